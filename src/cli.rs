@@ -1,0 +1,72 @@
+//! Command-line arguments (clap derive). Only the binary sees these types.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Wrench-feasible workspace of cable-driven parallel robots.
+#[derive(Debug, Parser)]
+#[command(name = "cdpr-wfw", version, about, long_about = None)]
+pub struct Cli {
+    /// The command to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Compute the wrench-feasible voxel map of the config's grid as CSV.
+    Analyze(AnalyzeArgs),
+    /// Report kinematics and tensions at one platform position.
+    Pose(PoseArgs),
+}
+
+/// Options shared by the commands that read a config.
+#[derive(Debug, Args)]
+pub struct ConfigArgs {
+    /// The robot and analysis config (TOML).
+    pub config: PathBuf,
+    /// Override a config key by its dotted path with a TOML value, e.g. grid.step=0.05
+    /// (repeatable; arrays of tables by index from 0 or by name: cables.P1.radius=0).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Replace the load cases with this one acceleration (m/s^2).
+    #[arg(long, value_name = "AX,AY,AZ", value_parser = parse_triple, allow_hyphen_values = true)]
+    pub accel: Option<[f64; 3]>,
+}
+
+/// `analyze`.
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Output CSV (`-` for standard output).
+    #[arg(short, long, default_value = "-")]
+    pub output: PathBuf,
+    /// Also write the run's summary as JSON to this file.
+    #[arg(long, value_name = "FILE.json")]
+    pub summary: Option<PathBuf>,
+    /// Worker threads (default: one per core). The output does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print no summary line (warnings and errors are still printed).
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `pose`.
+#[derive(Debug, Args)]
+pub struct PoseArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Platform centre (m).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_triple, allow_hyphen_values = true)]
+    pub at: [f64; 3],
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_triple(s: &str) -> Result<[f64; 3], String> {
+    cdpr_wfw::commands::parse_triple(s)
+}

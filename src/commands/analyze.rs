@@ -1,0 +1,71 @@
+//! `cdpr-wfw analyze`: the wrench-feasible voxel map of a config's grid, as CSV.
+
+use super::ConfigSource;
+use crate::error::{ConfigError, ConfigIssue, Error, Result};
+use crate::export::{csv, write_json, Output};
+use crate::workspace::{run_grid, Analysis, Summary};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Options of `analyze`.
+#[derive(Debug, Clone)]
+pub struct AnalyzeOptions {
+    /// Where the config comes from.
+    pub source: ConfigSource,
+    /// The CSV output (`-` for standard output).
+    pub output: PathBuf,
+    /// Also write the summary as JSON here.
+    pub summary: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    pub threads: Option<usize>,
+}
+
+/// Runs the analysis; returns the summary and the warnings to show the user.
+pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
+    let config = opts.source.load()?;
+    let mut warnings = config.warnings.clone();
+    let Some(grid) = config.grid.clone() else {
+        return Err(Error::Config(ConfigError {
+            file: opts.source.path.display().to_string(),
+            issues: vec![ConfigIssue {
+                key: "grid".into(),
+                line: None,
+                message: "analyze needs a [grid] table with x, y, z and step".into(),
+            }],
+        }));
+    };
+    let n = config.cable_count();
+    if n < 7 {
+        warnings.push(format!(
+            "{n} cables: fewer than 7 cannot fully constrain the 6 degrees of freedom of the platform, so few or no points will be wrench-feasible"
+        ));
+    }
+    let pool = thread_pool(opts.threads)?;
+    let mut out = Output::create(&opts.output)?;
+    let out_name = out.name();
+    let io_err = |e: std::io::Error| Error::io("cannot write output", Path::new(&out_name), e);
+    out.write_all(csv::header(n).as_bytes()).map_err(io_err)?;
+    let analysis = Analysis::new(&config);
+    let mut writer = csv::CsvWriter::default();
+    let summary = pool.install(|| {
+        run_grid(&analysis, &grid, 0..grid.len(), |records| {
+            writer.write(&mut out, records, &config).map_err(io_err)
+        })
+    })?;
+    out.commit()?;
+    if let Some(path) = &opts.summary {
+        write_json(path, &summary)?;
+    }
+    Ok((summary, warnings))
+}
+
+/// A rayon pool of `threads` workers (all cores when `None`).
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    if threads == Some(0) {
+        return Err(Error::Usage("--threads must be at least 1".into()));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Internal(format!("cannot start worker threads: {e}")))
+}

@@ -1,0 +1,58 @@
+//! The subcommands' logic, free of argument parsing: the binary turns its arguments
+//! into these option structs and reports what they return.
+
+mod analyze;
+mod pose;
+
+pub use analyze::{analyze, AnalyzeOptions};
+pub use pose::{pose, PoseOptions};
+
+use crate::config::Config;
+use crate::error::{Error, Result};
+use std::path::PathBuf;
+
+/// How a command gets its config: the file, `--set` overrides, and `--accel`.
+#[derive(Debug, Clone, Default)]
+pub struct ConfigSource {
+    /// The TOML file.
+    pub path: PathBuf,
+    /// `KEY=VALUE` overrides, applied in order.
+    pub sets: Vec<String>,
+    /// Replaces the load cases with one acceleration (m/s^2).
+    pub accel: Option<[f64; 3]>,
+}
+
+impl ConfigSource {
+    /// Loads and validates the config, applies `--accel`.
+    pub fn load(&self) -> Result<Config> {
+        let mut config = Config::load(&self.path, &self.sets)?;
+        if let Some(a) = self.accel {
+            if a.iter().any(|v| !v.is_finite()) {
+                return Err(Error::Usage(format!(
+                    "--accel: values must be finite, got {a:?}"
+                )));
+            }
+            config.set_single_acceleration(a.into());
+        }
+        Ok(config)
+    }
+}
+
+/// Parses `X,Y,Z` (three finite numbers) for `--at` and `--accel`.
+pub fn parse_triple(s: &str) -> std::result::Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected three comma-separated numbers X,Y,Z, got \"{s}\""
+        ));
+    }
+    let mut v = [0.0; 3];
+    for (k, p) in parts.iter().enumerate() {
+        v[k] = p
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("\"{p}\" is not a finite number (in \"{s}\")"))?;
+    }
+    Ok(v)
+}

@@ -1,0 +1,555 @@
+//! Loading a robot and analysis from TOML: parse into raw structs (unknown keys are an
+//! error), apply `--set` overrides, then validate into a [`Config`] whose numbers are
+//! finite, axes unit, limits ordered. Every problem is collected and reported at once,
+//! each with its dotted key and, where the file has it, its line.
+
+mod raw;
+mod set;
+
+pub use set::parse_set;
+
+use crate::cable::{CableProperties, TensionModel};
+use crate::distribution::{SolverMethod, SolverSettings, TensionLimits};
+use crate::error::{ConfigError, ConfigIssue, Error, Result};
+use crate::kinematics::{CableRoute, Pulley};
+use crate::workspace::{Grid, MAX_GRID_POINTS};
+use crate::wrench::{box_vertices, LoadCase, Platform};
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3, Vector6};
+use raw::*;
+use std::path::Path;
+
+/// A validated robot and analysis. Every field holds what its doc says; nothing needs
+/// checking again.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// Optional name of the robot or study.
+    pub name: Option<String>,
+    /// Gravity `g` (m/s^2, world frame).
+    pub gravity: Vector3<f64>,
+    /// Mass, inertia and centre of mass of the platform.
+    pub platform: Platform,
+    /// Platform orientation `R = Rz(yaw) Ry(pitch) Rx(roll)`, fixed over the analysis.
+    pub orientation: Rotation3<f64>,
+    /// Roll, pitch and yaw as configured (rad).
+    pub orientation_rpy: [f64; 3],
+    /// Material and model of the cables.
+    pub cable: CableProperties,
+    /// Tension limits of every cable.
+    pub limits: TensionLimits,
+    /// The cables: pulley and anchor of each, in config order.
+    pub routes: Vec<CableRoute>,
+    /// The required wrench set, with acceleration boxes expanded into their vertices.
+    pub load_cases: Vec<LoadCase>,
+    /// Settings of the tension distribution.
+    pub solver: SolverSettings,
+    /// The analysis grid, if the config has one.
+    pub grid: Option<Grid>,
+    /// Things worth saying that are not errors (for example a grid that does not reach
+    /// its upper bound).
+    pub warnings: Vec<String>,
+}
+
+impl Config {
+    /// Reads, overrides (`sets`, as `KEY=VALUE` strings) and validates the config at `path`.
+    pub fn load(path: &Path, sets: &[String]) -> Result<Config> {
+        let src =
+            std::fs::read_to_string(path).map_err(|e| Error::io("cannot read config", path, e))?;
+        Config::from_str_with_sets(&src, &path.display().to_string(), sets)
+    }
+
+    /// Parses and validates config text; `file` names it in messages.
+    pub fn from_str_with_sets(src: &str, file: &str, sets: &[String]) -> Result<Config> {
+        let config_error = |issues| {
+            Error::Config(ConfigError {
+                file: file.to_string(),
+                issues,
+            })
+        };
+        let raw: RawConfig = toml::from_str(src).map_err(|e| {
+            config_error(vec![ConfigIssue {
+                key: String::new(),
+                line: e.span().map(|s| line_of_offset(src, s.start)),
+                message: e.message().trim().to_string(),
+            }])
+        })?;
+        let mut set_keys = Vec::new();
+        let raw = if sets.is_empty() {
+            raw
+        } else {
+            let mut table: toml::Table =
+                toml::from_str(src).map_err(|e| Error::Internal(e.to_string()))?;
+            let mut raw = raw;
+            for s in sets {
+                let (key, value) = parse_set(s).map_err(Error::Usage)?;
+                set::apply(&mut table, &key, value)
+                    .map_err(|m| Error::Usage(format!("--set {s}: {m}")))?;
+                raw = toml::Value::Table(table.clone()).try_into().map_err(
+                    |e: toml::de::Error| Error::Usage(format!("--set {s}: {}", e.message().trim())),
+                )?;
+                set_keys.push(key);
+            }
+            raw
+        };
+        let mut v = Validator {
+            src,
+            issues: Vec::new(),
+            set_keys,
+        };
+        let config = v.config(&raw);
+        if v.issues.is_empty() {
+            Ok(config)
+        } else {
+            Err(config_error(v.issues))
+        }
+    }
+
+    /// The number of cables.
+    pub fn cable_count(&self) -> usize {
+        self.routes.len()
+    }
+
+    /// Replaces the load cases with one pure acceleration (`--accel`).
+    pub fn set_single_acceleration(&mut self, a: Vector3<f64>) {
+        self.load_cases = vec![LoadCase::acceleration(
+            format!("accel[{},{},{}]", a.x, a.y, a.z),
+            a,
+        )];
+    }
+}
+
+/// 1-based line of a byte offset.
+fn line_of_offset(src: &str, offset: usize) -> usize {
+    src.as_bytes()[..offset.min(src.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
+/// One step of a key path: a table key or an array index.
+#[derive(Clone, Copy)]
+enum Seg<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+/// Finds the line of the value at `path` in the original source.
+fn line_of_path(src: &str, path: &[Seg]) -> Option<usize> {
+    use toml::de::{DeTable, DeValue};
+    let doc = DeTable::parse(src).ok()?;
+    let mut span = doc.span();
+    let mut table = Some(doc.get_ref());
+    let mut array: Option<&[toml::Spanned<DeValue>]> = None;
+    for seg in path {
+        let value = match (*seg, table, array) {
+            (Seg::Key(k), Some(t), _) => t.iter().find(|(key, _)| key.get_ref().as_ref() == k)?.1,
+            (Seg::Index(i), _, Some(a)) => a.get(i)?,
+            _ => return None,
+        };
+        span = value.span();
+        table = None;
+        array = None;
+        match value.get_ref() {
+            DeValue::Table(t) => table = Some(t),
+            DeValue::Array(a) => array = Some(a),
+            _ => {}
+        }
+    }
+    Some(line_of_offset(src, span.start))
+}
+
+fn display_path(path: &[Seg]) -> String {
+    let mut s = String::new();
+    for seg in path {
+        match seg {
+            Seg::Key(k) => {
+                if !s.is_empty() {
+                    s.push('.');
+                }
+                s.push_str(k);
+            }
+            Seg::Index(i) => s.push_str(&format!("[{i}]")),
+        }
+    }
+    s
+}
+
+/// Collects issues while turning raw structs into the validated model.
+struct Validator<'a> {
+    src: &'a str,
+    issues: Vec<ConfigIssue>,
+    set_keys: Vec<String>,
+}
+
+impl Validator<'_> {
+    fn issue(&mut self, path: &[Seg], message: impl Into<String>) {
+        let key = display_path(path);
+        let dotted: String = path
+            .iter()
+            .map(|s| match s {
+                Seg::Key(k) => k.to_string(),
+                Seg::Index(i) => i.to_string(),
+            })
+            .collect::<Vec<_>>()
+            .join(".");
+        let mut message = message.into();
+        if self
+            .set_keys
+            .iter()
+            .any(|k| dotted.starts_with(k.as_str()) || k.starts_with(&dotted))
+        {
+            message.push_str(" (value from --set)");
+        }
+        self.issues.push(ConfigIssue {
+            line: line_of_path(self.src, path),
+            key,
+            message,
+        });
+    }
+
+    fn finite(&mut self, path: &[Seg], values: &[f64]) -> bool {
+        if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
+            self.issue(path, format!("must be a finite number, got {bad}"));
+            false
+        } else {
+            true
+        }
+    }
+
+    fn vec3(&mut self, path: &[Seg], v: Option<[f64; 3]>, default: [f64; 3]) -> Vector3<f64> {
+        let v = v.unwrap_or(default);
+        self.finite(path, &v);
+        Vector3::from(v)
+    }
+
+    fn positive(&mut self, path: &[Seg], v: f64) {
+        if self.finite(path, &[v]) && v <= 0.0 {
+            self.issue(path, format!("must be > 0, got {v}"));
+        }
+    }
+
+    fn axis(&mut self, path: &[Seg], v: [f64; 3]) -> Unit<Vector3<f64>> {
+        let a = Vector3::from(v);
+        if self.finite(path, &v) && a.norm() < 1e-12 {
+            self.issue(path, format!("must be a non-zero vector, got {v:?}"));
+        }
+        Unit::try_new(a, 1e-12).unwrap_or(Vector3::z_axis())
+    }
+
+    fn config(&mut self, raw: &RawConfig) -> Config {
+        use Seg::{Index, Key};
+        let gravity = self.vec3(&[Key("gravity")], raw.gravity, [0.0, 0.0, -9.81]);
+
+        // [platform]
+        let p = &raw.platform;
+        self.positive(&[Key("platform"), Key("mass")], p.mass);
+        let inertia = match p.inertia {
+            RawInertia::Principal(d) => Matrix3::from_diagonal(&Vector3::from(d)),
+            RawInertia::Matrix(m) => Matrix3::from_fn(|i, j| m[i][j]),
+        };
+        let ipath = [Key("platform"), Key("inertia")];
+        if self.finite(&ipath, inertia.as_slice()) {
+            let asym = (inertia - inertia.transpose()).amax();
+            if asym > 1e-9 * inertia.amax().max(1e-300) {
+                self.issue(&ipath, "must be symmetric");
+            } else if inertia.symmetric_eigenvalues().min() < -1e-12 * inertia.amax() {
+                self.issue(
+                    &ipath,
+                    "must be positive semidefinite (principal values >= 0)",
+                );
+            }
+        }
+        let rpy = p.orientation.unwrap_or([0.0; 3]);
+        self.finite(&[Key("platform"), Key("orientation")], &rpy);
+        // NB: from_euler_angles(roll, pitch, yaw) is R = Rz(yaw) Ry(pitch) Rx(roll).
+        let orientation = Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+        let com = self.vec3(&[Key("platform"), Key("com")], p.com, [0.0; 3]);
+        let platform = Platform {
+            mass: p.mass,
+            inertia,
+            com,
+        };
+
+        // [cable]
+        let c = &raw.cable;
+        self.positive(&[Key("cable"), Key("diameter")], c.diameter);
+        let (tmin, tmax) = (c.tension_min, c.tension_max);
+        let lim_ok = self.finite(&[Key("cable"), Key("tension_min")], &[tmin])
+            & self.finite(&[Key("cable"), Key("tension_max")], &[tmax]);
+        if lim_ok {
+            if tmin < 0.0 {
+                self.issue(
+                    &[Key("cable"), Key("tension_min")],
+                    format!("must be >= 0 (cables cannot push), got {tmin}"),
+                );
+            }
+            if tmin >= tmax {
+                self.issue(
+                    &[Key("cable"), Key("tension_max")],
+                    format!("must be greater than tension_min ({tmin}), got {tmax}"),
+                );
+            }
+        }
+        let model = match c.model.as_deref().unwrap_or("rigid") {
+            "rigid" => TensionModel::Rigid,
+            "linear" => TensionModel::Linear,
+            "log" => TensionModel::Log,
+            other => {
+                self.issue(
+                    &[Key("cable"), Key("model")],
+                    format!("must be \"rigid\", \"linear\" or \"log\", got \"{other}\""),
+                );
+                TensionModel::Rigid
+            }
+        };
+        if let Some(e) = c.modulus {
+            self.positive(&[Key("cable"), Key("modulus")], e);
+        } else if model != TensionModel::Rigid {
+            self.issue(
+                &[Key("cable"), Key("model")],
+                "an elastic model needs `cable.modulus` (Pa)",
+            );
+        }
+        let reference_tension = c.reference_tension.unwrap_or(0.0);
+        self.finite(
+            &[Key("cable"), Key("reference_tension")],
+            &[reference_tension],
+        );
+        let cable = CableProperties {
+            diameter: c.diameter,
+            model,
+            modulus: c.modulus,
+            reference_tension,
+        };
+
+        // [pulley] defaults
+        let default_radius = raw.pulley.as_ref().and_then(|p| p.radius).unwrap_or(0.0);
+        let default_axis = raw
+            .pulley
+            .as_ref()
+            .and_then(|p| p.axis)
+            .unwrap_or([0.0, 0.0, 1.0]);
+        if raw.pulley.as_ref().is_some_and(|p| p.radius.is_some()) {
+            self.radius(&[Key("pulley"), Key("radius")], default_radius);
+        }
+        let default_axis_unit = if raw.pulley.as_ref().is_some_and(|p| p.axis.is_some()) {
+            self.axis(&[Key("pulley"), Key("axis")], default_axis)
+        } else {
+            Vector3::z_axis()
+        };
+
+        // [[cables]]
+        if raw.cables.is_empty() {
+            self.issue(&[Key("cables")], "at least one [[cables]] entry is needed");
+        }
+        let mut routes = Vec::with_capacity(raw.cables.len());
+        for (i, e) in raw.cables.iter().enumerate() {
+            let base = [Key("cables"), Index(i)];
+            let at = |k| [base[0], base[1], Key(k)];
+            if e.name.trim().is_empty() {
+                self.issue(&at("name"), "must not be empty");
+            } else if raw.cables[..i].iter().any(|o| o.name == e.name) {
+                self.issue(&at("name"), format!("duplicate cable name \"{}\"", e.name));
+            }
+            self.finite(&at("pulley"), &e.pulley);
+            self.finite(&at("anchor"), &e.anchor);
+            let radius = match e.radius {
+                Some(r) => {
+                    self.radius(&at("radius"), r);
+                    r
+                }
+                None => default_radius,
+            };
+            let axis = match e.axis {
+                Some(a) => self.axis(&at("axis"), a),
+                None => default_axis_unit,
+            };
+            routes.push(CableRoute {
+                name: e.name.clone(),
+                pulley: Pulley {
+                    point: Vector3::from(e.pulley),
+                    radius,
+                    axis,
+                },
+                anchor: Vector3::from(e.anchor),
+            });
+        }
+
+        // [[load_cases]]
+        let mut load_cases = Vec::new();
+        for (i, lc) in raw.load_cases.iter().enumerate() {
+            let base = [Key("load_cases"), Index(i)];
+            let at = |k| [base[0], base[1], Key(k)];
+            if lc.name.trim().is_empty() {
+                self.issue(&at("name"), "must not be empty");
+            } else if raw.load_cases[..i].iter().any(|o| o.name == lc.name) {
+                self.issue(
+                    &at("name"),
+                    format!("duplicate load case name \"{}\"", lc.name),
+                );
+            }
+            let acceleration = self.vec3(&at("acceleration"), Some(lc.acceleration), [0.0; 3]);
+            let angular_acceleration = self.vec3(
+                &at("angular_acceleration"),
+                lc.angular_acceleration,
+                [0.0; 3],
+            );
+            let angular_velocity =
+                self.vec3(&at("angular_velocity"), lc.angular_velocity, [0.0; 3]);
+            let wrench = lc.wrench.unwrap_or([0.0; 6]);
+            self.finite(&at("wrench"), &wrench);
+            let case = LoadCase {
+                name: lc.name.clone(),
+                acceleration,
+                angular_acceleration,
+                angular_velocity,
+                external_wrench: Vector6::from_column_slice(&wrench),
+            };
+            match lc.accel_box {
+                Some(b) => {
+                    if self.finite(&at("accel_box"), &b) && b.iter().any(|&x| x < 0.0) {
+                        self.issue(
+                            &at("accel_box"),
+                            format!("half-widths must be >= 0, got {b:?}"),
+                        );
+                    }
+                    load_cases.extend(box_vertices(&case, &Vector3::from(b)));
+                }
+                None => load_cases.push(case),
+            }
+        }
+        if load_cases.is_empty() {
+            load_cases.push(LoadCase::acceleration("static", Vector3::zeros()));
+        }
+
+        let solver = self.solver(raw.solver.as_ref());
+        let mut warnings = Vec::new();
+        let grid = raw.grid.as_ref().and_then(|g| self.grid(g, &mut warnings));
+
+        Config {
+            name: raw.name.clone(),
+            gravity,
+            platform,
+            orientation,
+            orientation_rpy: rpy,
+            cable,
+            limits: TensionLimits {
+                min: tmin,
+                max: tmax,
+            },
+            routes,
+            load_cases,
+            solver,
+            grid,
+            warnings,
+        }
+    }
+
+    fn radius(&mut self, path: &[Seg], r: f64) {
+        if self.finite(path, &[r]) && r < 0.0 {
+            self.issue(path, format!("must be >= 0, got {r}"));
+        }
+    }
+
+    fn solver(&mut self, raw: Option<&RawSolver>) -> SolverSettings {
+        use Seg::Key;
+        let mut s = SolverSettings::default();
+        let Some(r) = raw else { return s };
+        match r.method.as_deref() {
+            None | Some("clarabel") => s.method = SolverMethod::Clarabel,
+            Some(other) => self.issue(
+                &[Key("solver"), Key("method")],
+                format!("must be \"clarabel\", got \"{other}\""),
+            ),
+        }
+        for (key, value, target) in [
+            ("tol_feas", r.tol_feas, &mut s.tol_feas),
+            ("tol_gap_abs", r.tol_gap_abs, &mut s.tol_gap_abs),
+            ("tol_gap_rel", r.tol_gap_rel, &mut s.tol_gap_rel),
+            ("verify_tol", r.verify_tol, &mut s.verify_tol),
+        ] {
+            if let Some(v) = value {
+                if !(v.is_finite() && v > 0.0 && v < 1.0) {
+                    self.issue(
+                        &[Key("solver"), Key(key)],
+                        format!("must be in (0, 1), got {v}"),
+                    );
+                }
+                *target = v;
+            }
+        }
+        if let Some(m) = r.max_iter {
+            if !(1..=100_000).contains(&m) {
+                self.issue(
+                    &[Key("solver"), Key("max_iter")],
+                    format!("must be in 1..=100000, got {m}"),
+                );
+            } else {
+                s.max_iter = m as u32;
+            }
+        }
+        s
+    }
+
+    fn grid(&mut self, g: &RawGrid, warnings: &mut Vec<String>) -> Option<Grid> {
+        use Seg::Key;
+        let steps = match g.step {
+            RawStep::Uniform(s) => [s; 3],
+            RawStep::PerAxis(s) => s,
+        };
+        let mut ok = true;
+        for s in steps {
+            if !(s.is_finite() && s > 0.0) {
+                self.issue(
+                    &[Key("grid"), Key("step")],
+                    format!("must be > 0 and finite, got {s}"),
+                );
+                ok = false;
+                break;
+            }
+        }
+        let ranges = [g.x, g.y, g.z];
+        for (axis, r) in ["x", "y", "z"].iter().zip(ranges) {
+            let path = [Key("grid"), Key(axis)];
+            if !self.finite(&path, &r) {
+                ok = false;
+            } else if r[0] > r[1] {
+                self.issue(
+                    &path,
+                    format!("lower bound {} is above upper bound {}", r[0], r[1]),
+                );
+                ok = false;
+            }
+        }
+        if !ok {
+            return None;
+        }
+        match Grid::new(ranges, steps) {
+            Ok((grid, w)) => {
+                warnings.extend(w);
+                if grid.len() > MAX_GRID_POINTS {
+                    self.issue(
+                        &[Key("grid")],
+                        format!(
+                            "{} points ({} x {} x {}) is more than the limit of {}: use a coarser step or a smaller box",
+                            grid.len(),
+                            grid.counts[0],
+                            grid.counts[1],
+                            grid.counts[2],
+                            MAX_GRID_POINTS
+                        ),
+                    );
+                    return None;
+                }
+                Some(grid)
+            }
+            Err(m) => {
+                self.issue(&[Key("grid")], m);
+                None
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

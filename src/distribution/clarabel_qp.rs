@@ -1,0 +1,318 @@
+//! The tension QP in clarabel's conic form, and the recovery chain for the points
+//! clarabel does not settle on the first attempt.
+//!
+//! Clarabel solves `min 1/2 x'Px + q'x  s.t.  A x + s = b, s in K`. Here `x = t`,
+//! `P = I`, `q = 0`, and the rows of `A` are `W` (zero cone: `W t = w`), then `I`
+//! (`t <= t_max`) and `-I` (`-t <= -t_min`) in the non-negative cone.
+
+use super::{
+    verify_feasible, verify_infeasible, Outcome, Recovery, Solve, SolverSettings, TensionLimits,
+};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use nalgebra::{DMatrix, Vector6};
+
+/// Which bound rows a formulation keeps.
+#[derive(Clone)]
+struct Rows {
+    upper: Vec<bool>,
+    lower: Vec<bool>,
+}
+
+impl Rows {
+    fn all(n: usize) -> Self {
+        Rows {
+            upper: vec![true; n],
+            lower: vec![true; n],
+        }
+    }
+}
+
+/// The result of one clarabel run, mapped back to full-problem multipliers.
+struct Attempt {
+    status: SolverStatus,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z_up: Vec<f64>,
+    z_lo: Vec<f64>,
+}
+
+/// The clarabel formulation of the tension QP, with reusable buffers.
+pub struct ClarabelQp {
+    n: usize,
+    p: CscMatrix<f64>,
+    q: Vec<f64>,
+}
+
+impl ClarabelQp {
+    /// A formulation for `n` cables.
+    pub fn new(n: usize) -> Self {
+        ClarabelQp {
+            n,
+            p: CscMatrix::identity(n),
+            q: vec![0.0; n],
+        }
+    }
+
+    fn settings(s: &SolverSettings, conservative: bool) -> DefaultSettings<f64> {
+        let mut d = DefaultSettings::<f64> {
+            // NB: clarabel prints by default, which also costs about half the time.
+            verbose: false,
+            tol_feas: s.tol_feas,
+            tol_gap_abs: s.tol_gap_abs,
+            tol_gap_rel: s.tol_gap_rel,
+            max_iter: s.max_iter,
+            max_threads: 1,
+            ..DefaultSettings::default()
+        };
+        if conservative {
+            d.max_iter = s.max_iter.max(500);
+            d.max_step_fraction = 0.999;
+        }
+        d
+    }
+
+    fn run(
+        &self,
+        w_mat: &DMatrix<f64>,
+        w: &Vector6<f64>,
+        limits: &TensionLimits,
+        rows: &Rows,
+        settings: DefaultSettings<f64>,
+    ) -> Attempt {
+        let n = self.n;
+        let n_up = rows.upper.iter().filter(|&&k| k).count();
+        let n_lo = rows.lower.iter().filter(|&&k| k).count();
+        let m = 6 + n_up + n_lo;
+        let mut colptr = Vec::with_capacity(n + 1);
+        let mut rowval = Vec::with_capacity(8 * n);
+        let mut nzval = Vec::with_capacity(8 * n);
+        let mut b = Vec::with_capacity(m);
+        b.extend_from_slice(w.as_slice());
+        let (mut up_row, mut lo_row) = (6, 6 + n_up);
+        let mut up_index = vec![usize::MAX; n];
+        let mut lo_index = vec![usize::MAX; n];
+        for j in 0..n {
+            if rows.upper[j] {
+                up_index[j] = up_row;
+                up_row += 1;
+            }
+            if rows.lower[j] {
+                lo_index[j] = lo_row;
+                lo_row += 1;
+            }
+        }
+        for j in 0..n {
+            colptr.push(rowval.len());
+            for i in 0..6 {
+                rowval.push(i);
+                nzval.push(w_mat[(i, j)]);
+            }
+            if rows.upper[j] {
+                rowval.push(up_index[j]);
+                nzval.push(1.0);
+            }
+            if rows.lower[j] {
+                rowval.push(lo_index[j]);
+                nzval.push(-1.0);
+            }
+        }
+        colptr.push(rowval.len());
+        b.extend((0..n).filter(|&j| rows.upper[j]).map(|_| limits.max));
+        b.extend((0..n).filter(|&j| rows.lower[j]).map(|_| -limits.min));
+        let a = CscMatrix::new(m, n, colptr, rowval, nzval);
+        let mut cones = vec![SupportedConeT::ZeroConeT(6)];
+        if n_up + n_lo > 0 {
+            cones.push(SupportedConeT::NonnegativeConeT(n_up + n_lo));
+        }
+        let failed = |status| Attempt {
+            status,
+            x: vec![f64::NAN; n],
+            y: vec![0.0; 6],
+            z_up: vec![0.0; n],
+            z_lo: vec![0.0; n],
+        };
+        let mut solver = match DefaultSolver::new(&self.p, &self.q, &a, &b, &cones, settings) {
+            Ok(s) => s,
+            Err(_) => return failed(SolverStatus::NumericalError),
+        };
+        solver.solve();
+        let sol = &solver.solution;
+        let z = &sol.z;
+        let pick = |index: &[usize]| -> Vec<f64> {
+            index
+                .iter()
+                .map(|&r| if r == usize::MAX { 0.0 } else { z[r] })
+                .collect()
+        };
+        Attempt {
+            status: sol.status,
+            x: sol.x.clone(),
+            y: z[..6].to_vec(),
+            z_up: pick(&up_index),
+            z_lo: pick(&lo_index),
+        }
+    }
+
+    /// Reads a verdict off an attempt: a verified solution or a verified certificate.
+    fn verdict(
+        a: &Attempt,
+        w_mat: &DMatrix<f64>,
+        w: &Vector6<f64>,
+        limits: &TensionLimits,
+        verify_tol: f64,
+        t: &mut [f64],
+    ) -> Option<Outcome> {
+        match a.status {
+            SolverStatus::Solved => {
+                t.copy_from_slice(&a.x);
+                verify_feasible(w_mat, w, limits, t, verify_tol).then_some(Outcome::Feasible)
+            }
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                verify_infeasible(w_mat, w, limits, &a.y, &a.z_up, &a.z_lo)
+                    .then_some(Outcome::Infeasible)
+            }
+            _ => None,
+        }
+    }
+
+    /// Solves the full QP, recovering from unsettled statuses (see [`Recovery`]).
+    pub fn solve(
+        &mut self,
+        w_mat: &DMatrix<f64>,
+        w: &Vector6<f64>,
+        limits: &TensionLimits,
+        settings: &SolverSettings,
+        t: &mut [f64],
+    ) -> Solve {
+        let full = Rows::all(self.n);
+        let first = self.run(w_mat, w, limits, &full, Self::settings(settings, false));
+        if let Some(outcome) = Self::verdict(&first, w_mat, w, limits, settings.verify_tol, t) {
+            return Solve {
+                outcome,
+                recovered_by: None,
+            };
+        }
+
+        // Recovery 1: drop the bound rows far from active at the last iterate. The reduced
+        // problem is a relaxation: its optimum, if it satisfies every bound, is the full
+        // problem's optimum; its (verified) infeasibility is the full problem's.
+        let reduced = self.solve_reduced(w_mat, w, limits, settings, &first.x, t);
+        if let Some(outcome) = reduced.0 {
+            return Solve {
+                outcome,
+                recovered_by: Some(Recovery::ReducedRows),
+            };
+        }
+
+        // Recovery 2: the full problem with conservative steps and more iterations.
+        let alt = self.run(w_mat, w, limits, &full, Self::settings(settings, true));
+        if let Some(outcome) = Self::verdict(&alt, w_mat, w, limits, settings.verify_tol, t) {
+            return Solve {
+                outcome,
+                recovered_by: Some(Recovery::AltSettings),
+            };
+        }
+        Solve {
+            outcome: Outcome::SolverError(format!(
+                "clarabel {:?}; without far bounds {:?}; conservative settings {:?}",
+                first.status, reduced.1, alt.status
+            )),
+            recovered_by: None,
+        }
+    }
+
+    fn solve_reduced(
+        &mut self,
+        w_mat: &DMatrix<f64>,
+        w: &Vector6<f64>,
+        limits: &TensionLimits,
+        settings: &SolverSettings,
+        iterate: &[f64],
+        t: &mut [f64],
+    ) -> (Option<Outcome>, SolverStatus) {
+        let n = self.n;
+        // NB: "far" is a quarter of the tension range from a bound; rows found violated
+        // by the relaxed optimum are added back, so the margin only affects speed.
+        let margin = 0.25 * (limits.max - limits.min);
+        let finite = iterate.iter().all(|x| x.is_finite());
+        let mut rows = Rows {
+            upper: (0..n)
+                .map(|j| !finite || iterate[j] > limits.max - margin)
+                .collect(),
+            lower: (0..n)
+                .map(|j| !finite || iterate[j] < limits.min + margin)
+                .collect(),
+        };
+        let mut status = SolverStatus::Unsolved;
+        for _ in 0..4 {
+            let a = self.run(w_mat, w, limits, &rows, Self::settings(settings, false));
+            status = a.status;
+            match a.status {
+                SolverStatus::Solved => {
+                    t.copy_from_slice(&a.x);
+                    let tol = settings.verify_tol;
+                    let mut violated = false;
+                    for (j, &tj) in t.iter().enumerate() {
+                        if !rows.upper[j] && tj > limits.max {
+                            rows.upper[j] = true;
+                            violated = true;
+                        }
+                        if !rows.lower[j] && tj < limits.min {
+                            rows.lower[j] = true;
+                            violated = true;
+                        }
+                    }
+                    if violated {
+                        continue;
+                    }
+                    return (
+                        verify_feasible(w_mat, w, limits, t, tol).then_some(Outcome::Feasible),
+                        status,
+                    );
+                }
+                SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                    let ok = verify_infeasible(w_mat, w, limits, &a.y, &a.z_up, &a.z_lo);
+                    return (ok.then_some(Outcome::Infeasible), status);
+                }
+                _ => return (None, status),
+            }
+        }
+        (None, status)
+    }
+
+    /// Solves with only the lower bound rows; `Feasible` only when the solution is
+    /// verified (its largest tension then shows how far `t_max` is exceeded). Anything
+    /// else is `SolverError`: infeasibility is not claimed from this formulation.
+    pub fn solve_lower_only(
+        &mut self,
+        w_mat: &DMatrix<f64>,
+        w: &Vector6<f64>,
+        limits: &TensionLimits,
+        settings: &SolverSettings,
+        t: &mut [f64],
+    ) -> Solve {
+        let n = self.n;
+        let rows = Rows {
+            upper: vec![false; n],
+            lower: vec![true; n],
+        };
+        let a = self.run(w_mat, w, limits, &rows, Self::settings(settings, false));
+        let mut outcome = Outcome::SolverError(format!("{:?}", a.status));
+        if a.status == SolverStatus::Solved {
+            t.copy_from_slice(&a.x);
+            let t_inf = t.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let open = TensionLimits {
+                min: limits.min,
+                max: t_inf.max(limits.max),
+            };
+            if verify_feasible(w_mat, w, &open, t, settings.verify_tol) {
+                outcome = Outcome::Feasible;
+            }
+        }
+        Solve {
+            outcome,
+            recovered_by: None,
+        }
+    }
+}

@@ -1,0 +1,263 @@
+//! The tension distribution (MODEL.md section 5): for a structure matrix `W`, a required
+//! wrench `w` and tension limits, the tensions minimising `sum t_i^2` subject to
+//! `W t = w` and `t_min <= t <= t_max`, or a proof that none exist.
+//!
+//! Every verdict is checked here, independently of the solver that produced it: a
+//! feasible answer by its equality residual and bounds, an infeasible one by verifying
+//! the Farkas certificate in exact arithmetic terms. What a solver cannot settle goes
+//! through a recovery chain before it may become `solver_error`.
+
+mod clarabel_qp;
+
+pub use clarabel_qp::ClarabelQp;
+
+use nalgebra::{DMatrix, Vector6};
+
+/// Tension limits common to all cables (N).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TensionLimits {
+    /// Smallest allowed tension (N).
+    pub min: f64,
+    /// Largest allowed tension (N).
+    pub max: f64,
+}
+
+/// Which algorithm solves the tension QP.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverMethod {
+    /// The clarabel interior-point solver.
+    Clarabel,
+}
+
+impl SolverMethod {
+    /// The name used in configs and output.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverMethod::Clarabel => "clarabel",
+        }
+    }
+}
+
+/// Settings of the tension distribution (`[solver]` in the config).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverSettings {
+    /// The algorithm.
+    pub method: SolverMethod,
+    /// Clarabel's primal/dual feasibility tolerance.
+    pub tol_feas: f64,
+    /// Clarabel's absolute duality-gap tolerance.
+    pub tol_gap_abs: f64,
+    /// Clarabel's relative duality-gap tolerance.
+    pub tol_gap_rel: f64,
+    /// Clarabel's iteration limit.
+    pub max_iter: u32,
+    /// Relative tolerance of the independent check of a feasible answer (MODEL.md 5: 1e-6).
+    pub verify_tol: f64,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            method: SolverMethod::Clarabel,
+            // NB: clarabel's defaults (1e-8) leave tensions off by ~3e-5 relative where a
+            // bound is barely active; 1e-10 brings that to ~1e-8 at little cost.
+            tol_feas: 1e-10,
+            tol_gap_abs: 1e-10,
+            tol_gap_rel: 1e-10,
+            max_iter: 200,
+            verify_tol: 1e-6,
+        }
+    }
+}
+
+/// How a verdict was reached when the first solve did not settle it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Recovery {
+    /// Re-solved without the bound rows far from active (a relaxation: its optimum, when
+    /// it satisfies every bound, is the optimum of the full problem; its infeasibility
+    /// proves the full problem's).
+    ReducedRows,
+    /// Re-solved with more conservative solver settings.
+    AltSettings,
+}
+
+impl Recovery {
+    /// Name used in summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            Recovery::ReducedRows => "reduced_rows",
+            Recovery::AltSettings => "alt_settings",
+        }
+    }
+}
+
+/// The outcome of one tension distribution.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Tensions found and verified: `W t = w` and the bounds hold within tolerance.
+    Feasible,
+    /// No tensions within the limits produce the wrench; a certificate was verified.
+    Infeasible,
+    /// Neither could be established; the reason says what was tried.
+    SolverError(String),
+}
+
+/// A solve's outcome and, when the first attempt did not settle it, what did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solve {
+    /// The verdict.
+    pub outcome: Outcome,
+    /// The recovery step that reached the verdict, if any.
+    pub recovered_by: Option<Recovery>,
+}
+
+/// Checks a feasible candidate `t`: the equality residual `|W t - w|_inf` within
+/// `tol * max(1, |w|_inf, |t|_inf)` and every bound within `tol * max(1, |t_max|)`.
+/// On success clamps `t` into the bounds (a change within the tolerance), so that no
+/// reported tension lies outside its limits.
+pub fn verify_feasible(
+    w_mat: &DMatrix<f64>,
+    w: &Vector6<f64>,
+    limits: &TensionLimits,
+    t: &mut [f64],
+    tol: f64,
+) -> bool {
+    if t.iter().any(|x| !x.is_finite()) {
+        return false;
+    }
+    let t_inf = t.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let eq_scale = 1f64.max(w.amax()).max(t_inf);
+    for row in 0..6 {
+        let mut r = -w[row];
+        for (j, tj) in t.iter().enumerate() {
+            r += w_mat[(row, j)] * tj;
+        }
+        if r.abs() > tol * eq_scale {
+            return false;
+        }
+    }
+    let bound_tol = tol * 1f64.max(limits.max.abs()).max(limits.min.abs());
+    if t.iter()
+        .any(|&x| x < limits.min - bound_tol || x > limits.max + bound_tol)
+    {
+        return false;
+    }
+    for x in t.iter_mut() {
+        *x = x.clamp(limits.min, limits.max);
+    }
+    true
+}
+
+/// Verifies a Farkas certificate of infeasibility for
+/// `{t : W t = w, t_min <= t <= t_max}`: multipliers `y` (free) on the equalities and
+/// `z_up, z_lo >= 0` on the bounds with `W^T y + z_up - z_lo = rho`.
+///
+/// For every feasible `t`, `y.w + z_up.t_max - z_lo.t_min >= rho.t >= -|rho|_1 T`
+/// (`T = max(|t_min|, |t_max|)`), so a negative margin
+/// `y.w + z_up.t_max - z_lo.t_min + |rho|_1 T` proves that no feasible `t` exists. Negative bound multipliers are
+/// clipped to 0 first, which keeps the argument exact.
+pub fn verify_infeasible(
+    w_mat: &DMatrix<f64>,
+    w: &Vector6<f64>,
+    limits: &TensionLimits,
+    y: &[f64],
+    z_up: &[f64],
+    z_lo: &[f64],
+) -> bool {
+    let n = w_mat.ncols();
+    if y.len() != 6 || z_up.len() != n || z_lo.len() != n {
+        return false;
+    }
+    if y.iter().chain(z_up).chain(z_lo).any(|v| !v.is_finite()) {
+        return false;
+    }
+    let big_t = limits.min.abs().max(limits.max.abs());
+    let mut rho_l1 = 0.0;
+    let mut dual = 0.0;
+    let mut z_l1 = 0.0;
+    for j in 0..n {
+        let (up, lo) = (z_up[j].max(0.0), z_lo[j].max(0.0));
+        let mut rho = up - lo;
+        for (i, yi) in y.iter().enumerate() {
+            rho += w_mat[(i, j)] * yi;
+        }
+        rho_l1 += rho.abs();
+        dual += up * limits.max - lo * limits.min;
+        z_l1 += up + lo;
+    }
+    for (i, yi) in y.iter().enumerate() {
+        dual += yi * w[i];
+        z_l1 += yi.abs();
+    }
+    let margin = dual + rho_l1 * big_t;
+    // NB: demand a margin well above rounding of the sums above.
+    let scale = z_l1 * 1f64.max(big_t).max(w.amax());
+    scale > 0.0 && margin < -1e-9 * scale
+}
+
+/// How far `solve_without_upper_limit` relaxes `t_max` when it proves infeasibility.
+pub const RELAXED_LIMIT_FACTOR: f64 = 10.0;
+
+/// Solves tension distributions for one robot; holds per-thread buffers.
+pub struct TensionDistributor {
+    limits: TensionLimits,
+    settings: SolverSettings,
+    clarabel: ClarabelQp,
+}
+
+impl TensionDistributor {
+    /// A distributor for `n` cables with the given limits and settings.
+    pub fn new(n: usize, limits: TensionLimits, settings: SolverSettings) -> Self {
+        TensionDistributor {
+            limits,
+            clarabel: ClarabelQp::new(n),
+            settings,
+        }
+    }
+
+    /// The tension limits.
+    pub fn limits(&self) -> &TensionLimits {
+        &self.limits
+    }
+
+    /// Distributes the wrench `w` over the cables of structure matrix `w_mat` (6 x n);
+    /// on a feasible outcome `t` holds the tensions.
+    pub fn solve(&mut self, w_mat: &DMatrix<f64>, w: &Vector6<f64>, t: &mut [f64]) -> Solve {
+        match self.settings.method {
+            SolverMethod::Clarabel => {
+                self.clarabel
+                    .solve(w_mat, w, &self.limits, &self.settings, t)
+            }
+        }
+    }
+
+    /// Solves with the upper tension limit relaxed, to explain an infeasible point:
+    /// `Feasible` if a verified solution exists with no upper limit at all (only
+    /// `tension_max` stands in the way); `Infeasible` if it is proved that no tensions
+    /// in `[t_min, RELAXED_LIMIT_FACTOR * t_max]` balance the wrench (no cable could
+    /// hold the platform there).
+    pub fn solve_without_upper_limit(
+        &mut self,
+        w_mat: &DMatrix<f64>,
+        w: &Vector6<f64>,
+        t: &mut [f64],
+    ) -> Solve {
+        let lower_only = self
+            .clarabel
+            .solve_lower_only(w_mat, w, &self.limits, &self.settings, t);
+        if lower_only.outcome == Outcome::Feasible {
+            return lower_only;
+        }
+        // NB: a certificate for unbounded tensions needs W^T y >= 0 exactly, which an
+        // interior-point certificate only meets to ~1e-5; a finite, generous limit turns
+        // the same question into one whose certificate can be verified.
+        let wide = TensionLimits {
+            min: self.limits.min,
+            max: RELAXED_LIMIT_FACTOR * self.limits.max,
+        };
+        self.clarabel.solve(w_mat, w, &wide, &self.settings, t)
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,107 @@
+//! The voxel-map CSV: one row per grid point in grid order. Columns:
+//! `x,y,z,feasible,status,max_tension,worst_case,t1..tN,min_tension,failed_case,cause,detail`.
+//! Numbers are plain decimals that round-trip (Rust's shortest representation);
+//! fields that do not apply are empty, never NaN.
+
+use crate::config::Config;
+use crate::workspace::{PointRecord, PointStatus};
+use std::fmt::Write as _;
+use std::io::{self, Write};
+
+/// The header line (with newline) for `n` cables.
+pub fn header(n: usize) -> String {
+    let mut h = String::from("x,y,z,feasible,status,max_tension,worst_case");
+    for i in 1..=n {
+        let _ = write!(h, ",t{i}");
+    }
+    h.push_str(",min_tension,failed_case,cause,detail\n");
+    h
+}
+
+/// Appends `v` as a plain decimal; `-0` is written `0`.
+pub fn push_number(buf: &mut String, v: f64) {
+    debug_assert!(v.is_finite());
+    let v = if v == 0.0 { 0.0 } else { v };
+    let _ = write!(buf, "{v}");
+}
+
+/// Appends a text field, quoted when it holds a comma, a quote or a line break.
+pub fn push_text(buf: &mut String, s: &str) {
+    if s.contains([',', '"', '\n', '\r']) {
+        buf.push('"');
+        buf.push_str(&s.replace('"', "\"\""));
+        buf.push('"');
+    } else {
+        buf.push_str(s);
+    }
+}
+
+/// Formats one record as a CSV line (with newline) into `buf` (cleared first).
+pub fn format_record(buf: &mut String, rec: &PointRecord, config: &Config) {
+    buf.clear();
+    for v in rec.position {
+        push_number(buf, v);
+        buf.push(',');
+    }
+    let feasible = rec.status == PointStatus::Feasible;
+    buf.push_str(if feasible { "true," } else { "false," });
+    buf.push_str(rec.status.name());
+    buf.push(',');
+    if feasible {
+        push_number(buf, rec.max_tension);
+        buf.push(',');
+        push_text(buf, &config.load_cases[rec.worst_case].name);
+    } else {
+        buf.push(',');
+    }
+    for i in 0..config.cable_count() {
+        buf.push(',');
+        if feasible {
+            push_number(buf, rec.tensions[i]);
+        }
+    }
+    buf.push(',');
+    if feasible {
+        push_number(buf, rec.min_tension);
+    }
+    buf.push(',');
+    if let Some(c) = rec.failed_case {
+        push_text(buf, &config.load_cases[c].name);
+    }
+    buf.push(',');
+    if let Some(c) = rec.cause {
+        buf.push_str(c.name());
+    }
+    buf.push(',');
+    push_text(buf, &rec.detail);
+    buf.push('\n');
+}
+
+/// Writes records as CSV lines.
+pub struct CsvWriter {
+    buf: String,
+}
+
+impl Default for CsvWriter {
+    fn default() -> Self {
+        CsvWriter {
+            buf: String::with_capacity(256),
+        }
+    }
+}
+
+impl CsvWriter {
+    /// Writes `records` to `out`.
+    pub fn write(
+        &mut self,
+        out: &mut impl Write,
+        records: &[PointRecord],
+        config: &Config,
+    ) -> io::Result<()> {
+        for rec in records {
+            format_record(&mut self.buf, rec, config);
+            out.write_all(self.buf.as_bytes())?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,112 @@
+//! Writing results: the voxel-map CSV, JSON summaries, and output files that appear
+//! only when complete (written to a temporary file beside the target, then renamed).
+
+pub mod csv;
+
+use crate::error::{Error, Result};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// An output that is either standard output or a file that appears only on
+/// [`Output::commit`]; dropped uncommitted, the temporary file is removed.
+pub enum Output {
+    /// Standard output.
+    Stdout(BufWriter<std::io::Stdout>),
+    /// A temporary file, renamed to `target` on commit.
+    File {
+        /// The temporary file.
+        writer: BufWriter<tempfile::NamedTempFile>,
+        /// Where it goes on commit.
+        target: PathBuf,
+    },
+}
+
+impl Output {
+    /// Opens `path` for writing (`-` is standard output). The temporary file is created in
+    /// the target's directory so the final rename does not cross file systems.
+    pub fn create(path: &Path) -> Result<Output> {
+        if path == Path::new("-") {
+            return Ok(Output::Stdout(BufWriter::new(std::io::stdout())));
+        }
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if path.is_dir() {
+            return Err(Error::io(
+                "cannot write output",
+                path,
+                std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
+            ));
+        }
+        let tmp = tempfile::Builder::new()
+            .prefix(".cdpr-wfw-")
+            .suffix(".tmp")
+            .tempfile_in(&dir)
+            .map_err(|e| Error::io("cannot write output", path, e))?;
+        Ok(Output::File {
+            writer: BufWriter::with_capacity(1 << 16, tmp),
+            target: path.to_path_buf(),
+        })
+    }
+
+    /// Flushes and, for a file, renames it into place.
+    pub fn commit(self) -> Result<()> {
+        match self {
+            Output::Stdout(mut w) => w
+                .flush()
+                .or_else(ignore_broken_pipe)
+                .map_err(|e| Error::io("cannot write", Path::new("standard output"), e)),
+            Output::File { writer, target } => {
+                let tmp = writer
+                    .into_inner()
+                    .map_err(|e| Error::io("cannot write output", &target, e.into_error()))?;
+                tmp.persist(&target)
+                    .map_err(|e| Error::io("cannot write output", &target, e.error))?;
+                Ok(())
+            }
+        }
+    }
+
+    /// The path written to, for messages.
+    pub fn name(&self) -> String {
+        match self {
+            Output::Stdout(_) => "standard output".into(),
+            Output::File { target, .. } => target.display().to_string(),
+        }
+    }
+}
+
+fn ignore_broken_pipe(e: std::io::Error) -> std::io::Result<()> {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        Ok(())
+    } else {
+        Err(e)
+    }
+}
+
+impl Write for Output {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Output::Stdout(w) => w.write(buf),
+            Output::File { writer, .. } => writer.write(buf),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Output::Stdout(w) => w.flush(),
+            Output::File { writer, .. } => writer.flush(),
+        }
+    }
+}
+
+/// Writes `value` as pretty JSON to `path` (atomically, like every output).
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    let mut out = Output::create(path)?;
+    serde_json::to_writer_pretty(&mut out, value)
+        .map_err(|e| Error::io("cannot write", path, e.into()))?;
+    out.write_all(b"\n")
+        .map_err(|e| Error::io("cannot write", path, e))?;
+    out.commit()
+}

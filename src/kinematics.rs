@@ -1,0 +1,332 @@
+//! Pulley-compensated inverse kinematics and the structure matrix (MODEL.md sections 2
+//! and 3): for each cable, where it leaves its pulley, its length, its direction, and
+//! the 6 x n matrix that maps cable tensions to the wrench on the platform.
+
+use nalgebra::{DMatrix, Rotation3, Unit, Vector3};
+use std::fmt;
+
+/// Below this distance (m) a length counts as zero: the pose is invalid rather than
+/// computed with a direction that rounding decides.
+pub const GEOMETRY_EPS: f64 = 1e-9;
+
+/// A swivelling pulley at the frame: where the cable enters it, its radius and axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pulley {
+    /// `O_i`: where the cable enters the pulley from the winch, on the swivel axis (world frame, m).
+    pub point: Vector3<f64>,
+    /// Pulley radius `r_i` (m, >= 0); 0 is the point model.
+    pub radius: f64,
+    /// Unit swivel axis `k_i`: the direction the cable travels along the axis as it arrives.
+    pub axis: Unit<Vector3<f64>>,
+}
+
+/// One cable: its name, its pulley on the frame and its anchor on the platform.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CableRoute {
+    /// Name used in output and messages.
+    pub name: String,
+    /// The frame-side pulley.
+    pub pulley: Pulley,
+    /// `e_i`: the anchor on the platform, in the platform frame (m).
+    pub anchor: Vector3<f64>,
+}
+
+/// Platform pose: centre `G` and orientation `R` (world frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Platform centre `G` (m).
+    pub position: Vector3<f64>,
+    /// Orientation `R` (platform to world).
+    pub rotation: Rotation3<f64>,
+}
+
+/// Why a pose cannot be evaluated for one cable (MODEL.md 2, "Invalid poses").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InvalidPose {
+    /// `D <= r`: the anchor lies inside (or on) the pulley.
+    AnchorInsidePulley,
+    /// `d_xy ~ 0` with `r > 0`: the anchor is on the swivel axis, the swivel angle is undefined.
+    SwivelUndefined,
+    /// `L_c ~ 0`: no free cable, the cable direction is undefined.
+    ZeroFreeLength,
+}
+
+impl fmt::Display for InvalidPose {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            InvalidPose::AnchorInsidePulley => "anchor inside the pulley (D <= r)",
+            InvalidPose::SwivelUndefined => "anchor on the swivel axis (swivel angle undefined)",
+            InvalidPose::ZeroFreeLength => "zero free cable length",
+        })
+    }
+}
+
+/// The geometry of one cable at one pose (MODEL.md 2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CableGeometry {
+    /// `L_c`: free cable length from the tangent point to the anchor (m).
+    pub free_length: f64,
+    /// `theta`: wrap angle on the pulley (rad).
+    pub wrap_angle: f64,
+    /// `L = L_c + r theta`: cable length from `O` to the anchor (m).
+    pub length: f64,
+    /// `u`: unit vector along the free cable, from the anchor towards the frame.
+    pub unit: Vector3<f64>,
+    /// `C`: where the cable leaves the pulley (world frame, m).
+    pub tangent_point: Vector3<f64>,
+    /// `M`: the pulley centre (world frame, m).
+    pub pulley_centre: Vector3<f64>,
+}
+
+/// Inverse kinematics of one cable with pulley wrap, MODEL.md 2, for the anchor at
+/// `anchor` (world frame).
+///
+/// The wrap angle uses the atan2 form, which is correct on both sides of `d_xy = r`
+/// (the paper's acos form takes the wrong branch for `d_xy < r`). `r = 0` is the exact
+/// point model.
+pub fn cable_geometry(
+    pulley: &Pulley,
+    anchor: &Vector3<f64>,
+) -> Result<CableGeometry, InvalidPose> {
+    let k = pulley.axis.as_ref();
+    let d = anchor - pulley.point;
+    let d_z = d.dot(k);
+    let p = d - d_z * k;
+    let d_xy = p.norm();
+    let r = pulley.radius;
+
+    if r == 0.0 {
+        // NB: special-cased so that r = 0 is the point model to the last bit.
+        let length = d.norm();
+        if length <= GEOMETRY_EPS {
+            return Err(InvalidPose::ZeroFreeLength);
+        }
+        return Ok(CableGeometry {
+            free_length: length,
+            wrap_angle: (d_z / length).clamp(-1.0, 1.0).acos(),
+            length,
+            unit: -d / length,
+            tangent_point: pulley.point,
+            pulley_centre: pulley.point,
+        });
+    }
+
+    if d_xy <= GEOMETRY_EPS {
+        return Err(InvalidPose::SwivelUndefined);
+    }
+    let s = p / d_xy;
+    let centre = pulley.point + r * s;
+    let big_d = ((d_xy - r).powi(2) + d_z * d_z).sqrt();
+    if big_d - r <= GEOMETRY_EPS {
+        return Err(InvalidPose::AnchorInsidePulley);
+    }
+    let free_length = ((big_d - r) * (big_d + r)).sqrt();
+    if free_length <= GEOMETRY_EPS {
+        return Err(InvalidPose::ZeroFreeLength);
+    }
+    let phi = d_z.atan2(d_xy - r);
+    let beta = (r / big_d).acos();
+    let wrap_angle = std::f64::consts::PI - phi - beta;
+    let gamma = phi + beta;
+    let tangent_point = centre + r * (gamma.cos() * s + gamma.sin() * k);
+    let unit = (tangent_point - anchor) / free_length;
+    Ok(CableGeometry {
+        free_length,
+        wrap_angle,
+        length: free_length + r * wrap_angle,
+        unit,
+        tangent_point,
+        pulley_centre: centre,
+    })
+}
+
+/// Anchor of a cable in the world frame: `A_i = G + R e_i`.
+pub fn anchor_world(pose: &Pose, route: &CableRoute) -> Vector3<f64> {
+    pose.position + pose.rotation * route.anchor
+}
+
+/// Fills `w` (6 x n) with the structure matrix at `pose` (MODEL.md 3): column i is
+/// `[u_i; (R e_i) x u_i]`, with the tangent-point direction `u_i` and the moment arm
+/// `R e_i` (not a unit vector: the paper's `e_i x L_i` with unit vectors is
+/// dimensionally wrong).
+///
+/// `geometry` receives each cable's geometry. On an invalid pose, returns the index of
+/// the first offending cable and the reason.
+pub fn structure_matrix(
+    routes: &[CableRoute],
+    pose: &Pose,
+    w: &mut DMatrix<f64>,
+    geometry: &mut Vec<CableGeometry>,
+) -> Result<(), (usize, InvalidPose)> {
+    debug_assert_eq!(w.ncols(), routes.len());
+    geometry.clear();
+    for (i, route) in routes.iter().enumerate() {
+        let arm = pose.rotation * route.anchor;
+        let anchor = pose.position + arm;
+        let g = cable_geometry(&route.pulley, &anchor).map_err(|e| (i, e))?;
+        let moment = arm.cross(&g.unit);
+        let mut col = w.column_mut(i);
+        col[0] = g.unit.x;
+        col[1] = g.unit.y;
+        col[2] = g.unit.z;
+        col[3] = moment.x;
+        col[4] = moment.y;
+        col[5] = moment.z;
+        geometry.push(g);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn pulley(point: [f64; 3], radius: f64, axis: [f64; 3]) -> Pulley {
+        Pulley {
+            point: Vector3::from(point),
+            radius,
+            axis: Unit::new_normalize(Vector3::from(axis)),
+        }
+    }
+
+    #[test]
+    fn zero_radius_is_point_model_exactly() {
+        let p = pulley([-0.455, 0.540, 0.884], 0.0, [0.0, 0.0, 1.0]);
+        let a = Vector3::new(0.1, -0.2, 0.3);
+        let g = cable_geometry(&p, &a).unwrap();
+        let d = p.point - a;
+        assert_eq!(g.length, d.norm());
+        assert_eq!(g.free_length, d.norm());
+        assert_eq!(g.unit, d / d.norm());
+        assert_eq!(g.tangent_point, p.point);
+    }
+
+    #[test]
+    fn small_radius_tends_to_point_model() {
+        let a = Vector3::new(0.1, -0.2, 0.3);
+        let g0 = cable_geometry(&pulley([-0.4, 0.5, 0.9], 0.0, [0.0, 0.0, 1.0]), &a).unwrap();
+        let g = cable_geometry(&pulley([-0.4, 0.5, 0.9], 1e-7, [0.0, 0.0, 1.0]), &a).unwrap();
+        assert!((g.length - g0.length).abs() < 1e-6);
+        assert!((g.unit - g0.unit).norm() < 1e-6);
+    }
+
+    #[test]
+    fn planar_case_by_hand() {
+        // Pulley at the origin, axis +z, radius 1, anchor straight above the centre
+        // M = (1, 0, 0): phi = 90 deg, D = 2, beta = acos(1/2) = 60 deg, so the cable
+        // leaves at 150 deg about M after wrapping from 180 deg: 30 deg, L_c = sqrt(3).
+        let p = pulley([0.0, 0.0, 0.0], 1.0, [0.0, 0.0, 1.0]);
+        let g = cable_geometry(&p, &Vector3::new(1.0, 0.0, 2.0)).unwrap();
+        let pi = std::f64::consts::PI;
+        assert!((g.free_length - 3f64.sqrt()).abs() < 1e-12);
+        assert!((g.wrap_angle - pi / 6.0).abs() < 1e-12);
+        assert!((g.length - (3f64.sqrt() + pi / 6.0)).abs() < 1e-12);
+        let c = Vector3::new(
+            1.0 + (150f64).to_radians().cos(),
+            0.0,
+            (150f64).to_radians().sin(),
+        );
+        assert!((g.tangent_point - c).norm() < 1e-12);
+    }
+
+    #[test]
+    fn invalid_poses_are_reported() {
+        let p = pulley([0.0, 0.0, 0.0], 0.1, [0.0, 0.0, 1.0]);
+        assert_eq!(
+            cable_geometry(&p, &Vector3::new(0.0, 0.0, 1.0)),
+            Err(InvalidPose::SwivelUndefined)
+        );
+        assert_eq!(
+            cable_geometry(&p, &Vector3::new(0.15, 0.0, 0.01)),
+            Err(InvalidPose::AnchorInsidePulley)
+        );
+        let p0 = pulley([0.0, 0.0, 0.0], 0.0, [0.0, 0.0, 1.0]);
+        assert_eq!(
+            cable_geometry(&p0, &Vector3::zeros()),
+            Err(InvalidPose::ZeroFreeLength)
+        );
+    }
+
+    /// The paper's Eq. 4 form of the wrap angle, valid only where `d_xy >= r`.
+    fn paper_wrap_angle(p: &Pulley, a: &Vector3<f64>) -> f64 {
+        let d = a - p.point;
+        let d_z = d.dot(&p.axis);
+        let d_xy = (d - d_z * p.axis.as_ref()).norm();
+        let big_d = ((d_xy - p.radius).powi(2) + d_z * d_z).sqrt();
+        let l_c = (big_d * big_d - p.radius * p.radius).sqrt();
+        (l_c / big_d).acos() + (d_z / big_d).acos()
+    }
+
+    fn arb_vec(scale: f64) -> impl Strategy<Value = Vector3<f64>> {
+        (-scale..scale, -scale..scale, -scale..scale).prop_map(|(x, y, z)| Vector3::new(x, y, z))
+    }
+
+    fn arb_axis() -> impl Strategy<Value = Unit<Vector3<f64>>> {
+        arb_vec(1.0)
+            .prop_filter("non-zero axis", |v| v.norm() > 0.1)
+            .prop_map(Unit::new_normalize)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// dL/dA = -u (MODEL.md 2) by central finite differences, random pulleys.
+        #[test]
+        fn length_gradient_is_minus_unit(
+            o in arb_vec(1.0), axis in arb_axis(), r in 0.0..0.1f64, a in arb_vec(1.0)
+        ) {
+            let p = Pulley { point: o, radius: r, axis };
+            let g = cable_geometry(&p, &a);
+            prop_assume!(g.is_ok());
+            let g = g.unwrap();
+            // Stay away from the invalid region so the finite difference is meaningful.
+            prop_assume!(g.free_length > 0.05);
+            let d = a - o;
+            let d_xy = (d - d.dot(&axis) * axis.as_ref()).norm();
+            prop_assume!(d_xy > 0.05);
+            let h = 1e-6;
+            for j in 0..3 {
+                let mut e = Vector3::zeros();
+                e[j] = h;
+                let lp = cable_geometry(&p, &(a + e)).unwrap().length;
+                let lm = cable_geometry(&p, &(a - e)).unwrap().length;
+                let fd = (lp - lm) / (2.0 * h);
+                prop_assert!((fd + g.unit[j]).abs() < 1e-7, "j={} fd={} u={}", j, fd, g.unit[j]);
+            }
+        }
+
+        /// The atan2 wrap angle equals the paper's acos form wherever `d_xy >= r`.
+        #[test]
+        fn wrap_angle_matches_paper_where_valid(
+            o in arb_vec(1.0), axis in arb_axis(), r in 0.001..0.1f64, a in arb_vec(1.0)
+        ) {
+            let p = Pulley { point: o, radius: r, axis };
+            let d = a - o;
+            let d_xy = (d - d.dot(&axis) * axis.as_ref()).norm();
+            prop_assume!(d_xy >= r);
+            let g = cable_geometry(&p, &a);
+            prop_assume!(g.is_ok());
+            let g = g.unwrap();
+            prop_assume!(g.free_length > 1e-3);
+            prop_assert!((g.wrap_angle - paper_wrap_angle(&p, &a)).abs() < 1e-9);
+        }
+
+        /// The tangent point lies on the pulley circle, the free cable is tangent to it,
+        /// and L_c = |C - A|.
+        #[test]
+        fn tangent_point_is_tangent(
+            o in arb_vec(1.0), axis in arb_axis(), r in 0.001..0.1f64, a in arb_vec(1.0)
+        ) {
+            let p = Pulley { point: o, radius: r, axis };
+            let g = cable_geometry(&p, &a);
+            prop_assume!(g.is_ok());
+            let g = g.unwrap();
+            let radial = g.tangent_point - g.pulley_centre;
+            prop_assert!((radial.norm() - r).abs() < 1e-12);
+            prop_assert!(radial.dot(&g.unit).abs() < 1e-9);
+            prop_assert!(((g.tangent_point - a).norm() - g.free_length).abs() < 1e-12);
+            prop_assert!(g.wrap_angle >= -1e-12 && g.wrap_angle <= 2.0 * std::f64::consts::PI);
+        }
+    }
+}

@@ -1,0 +1,32 @@
+//! # cdpr-wfw
+//!
+//! The wrench-feasible workspace (WFW) of a cable-driven parallel robot: the set of
+//! platform positions at which, for every load case of a required wrench set, cable
+//! tensions `t_min <= t <= t_max` exist with `W t = w_req`, where `W` is the structure
+//! matrix of the pulley-compensated kinematics and `w_req` the wrench that carrying
+//! and accelerating the platform demands. Among such tensions the tool reports the
+//! minimum-norm distribution (minimise `sum t_i^2`).
+//!
+//! The formulas are those of the project's MODEL.md; each module says which section it
+//! implements:
+//!
+//! - [`kinematics`]: pulley wrap, cable lengths and directions, structure matrix (2, 3);
+//! - [`wrench`]: load cases and the required wrench (4);
+//! - [`distribution`]: the tension QP and the checks of its verdicts (5);
+//! - [`cable`]: tension models (6);
+//! - [`workspace`]: the grid and its parallel, ordered evaluation (8);
+//! - [`config`], [`export`], [`commands`]: input, output and the subcommands.
+
+pub mod cable;
+pub mod commands;
+pub mod config;
+pub mod distribution;
+pub mod error;
+pub mod export;
+pub mod kinematics;
+pub mod workspace;
+pub mod wrench;
+
+pub use config::Config;
+pub use error::{Error, Result};
+pub use workspace::{Analysis, PointRecord, PointStatus, Summary};
