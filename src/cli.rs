@@ -19,6 +19,29 @@ pub enum Command {
     Analyze(AnalyzeArgs),
     /// Report kinematics and tensions at one platform position.
     Pose(PoseArgs),
+    /// Compare two voxel maps by position: exit 0 within tolerance, 1 regression, 2 unusable input.
+    Compare(CompareArgs),
+}
+
+/// `compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// The reference voxel map (CSV).
+    pub reference: PathBuf,
+    /// The new voxel map (CSV).
+    pub new: PathBuf,
+    /// Absolute tension tolerance (N).
+    #[arg(long, default_value_t = cdpr_wfw::compare::DEFAULT_TENSION_TOL)]
+    pub tension_tol: f64,
+    /// Relative tension tolerance.
+    #[arg(long, default_value_t = cdpr_wfw::compare::DEFAULT_REL_TOL)]
+    pub rel_tol: f64,
+    /// Feasibility flips allowed.
+    #[arg(long, default_value_t = cdpr_wfw::compare::DEFAULT_MAX_FLIPS)]
+    pub max_flips: usize,
+    /// Also write the comparison as JSON to this file.
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
 }
 
 /// Options shared by the commands that read a config.

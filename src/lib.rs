@@ -15,10 +15,12 @@
 //! - [`distribution`]: the tension QP and the checks of its verdicts (5);
 //! - [`cable`]: tension models (6);
 //! - [`workspace`]: the grid and its parallel, ordered evaluation (8);
+//! - [`compare`]: regression checks between two voxel maps;
 //! - [`config`], [`export`], [`commands`]: input, output and the subcommands.
 
 pub mod cable;
 pub mod commands;
+pub mod compare;
 pub mod config;
 pub mod distribution;
 pub mod error;

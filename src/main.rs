@@ -4,9 +4,12 @@
 mod cli;
 
 use cdpr_wfw::commands::{self, AnalyzeOptions, ConfigSource, PoseOptions};
-use cdpr_wfw::Result;
+use cdpr_wfw::compare;
+use cdpr_wfw::export::write_json;
+use cdpr_wfw::{Error, Result};
 use clap::Parser;
 use cli::{Cli, Command, ConfigArgs};
+use std::path::Path;
 use std::process::ExitCode;
 
 fn source(c: ConfigArgs) -> ConfigSource {
@@ -17,7 +20,7 @@ fn source(c: ConfigArgs) -> ConfigSource {
     }
 }
 
-fn run(cli: Cli) -> Result<()> {
+fn run(cli: Cli) -> Result<u8> {
     match cli.command {
         Command::Analyze(a) => {
             let opts = AnalyzeOptions {
@@ -48,14 +51,36 @@ fn run(cli: Cli) -> Result<()> {
                 print!("{}", report.to_text());
             }
         }
+        Command::Compare(c) => {
+            let opts = compare::CompareOptions {
+                tension_tol: c.tension_tol,
+                rel_tol: c.rel_tol,
+                max_flips: c.max_flips,
+            };
+            let report = match compare::compare_files(&c.reference, &c.new, &opts) {
+                Ok(r) => r,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return Ok(e.exit_code() as u8);
+                }
+            };
+            let mut stdout = std::io::stdout().lock();
+            report
+                .write_table(&mut stdout)
+                .map_err(|e| Error::io("cannot write", Path::new("standard output"), e))?;
+            if let Some(path) = &c.report {
+                write_json(path, &report.to_json())?;
+            }
+            return Ok(report.exit_code() as u8);
+        }
     }
-    Ok(())
+    Ok(0)
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(e.exit_code() as u8)
