@@ -28,13 +28,11 @@ impl Rows {
     }
 }
 
-/// The result of one clarabel run, mapped back to full-problem multipliers.
+/// The result of one clarabel run: status, last iterate, equality multipliers.
 struct Attempt {
     status: SolverStatus,
     x: Vec<f64>,
     y: Vec<f64>,
-    z_up: Vec<f64>,
-    z_lo: Vec<f64>,
 }
 
 /// The clarabel formulation of the tension QP, with reusable buffers.
@@ -129,8 +127,6 @@ impl ClarabelQp {
             status,
             x: vec![f64::NAN; n],
             y: vec![0.0; 6],
-            z_up: vec![0.0; n],
-            z_lo: vec![0.0; n],
         };
         let mut solver = match DefaultSolver::new(&self.p, &self.q, &a, &b, &cones, settings) {
             Ok(s) => s,
@@ -138,19 +134,10 @@ impl ClarabelQp {
         };
         solver.solve();
         let sol = &solver.solution;
-        let z = &sol.z;
-        let pick = |index: &[usize]| -> Vec<f64> {
-            index
-                .iter()
-                .map(|&r| if r == usize::MAX { 0.0 } else { z[r] })
-                .collect()
-        };
         Attempt {
             status: sol.status,
             x: sol.x.clone(),
-            y: z[..6].to_vec(),
-            z_up: pick(&up_index),
-            z_lo: pick(&lo_index),
+            y: sol.z[..6].to_vec(),
         }
     }
 
@@ -169,8 +156,7 @@ impl ClarabelQp {
                 verify_feasible(w_mat, w, limits, t, verify_tol).then_some(Outcome::Feasible)
             }
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                verify_infeasible(w_mat, w, limits, &a.y, &a.z_up, &a.z_lo)
-                    .then_some(Outcome::Infeasible)
+                verify_infeasible(w_mat, w, limits, &a.y).then_some(Outcome::Infeasible)
             }
             _ => None,
         }
@@ -272,7 +258,7 @@ impl ClarabelQp {
                     );
                 }
                 SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                    let ok = verify_infeasible(w_mat, w, limits, &a.y, &a.z_up, &a.z_lo);
+                    let ok = verify_infeasible(w_mat, w, limits, &a.y);
                     return (ok.then_some(Outcome::Infeasible), status);
                 }
                 _ => return (None, status),

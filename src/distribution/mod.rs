@@ -113,8 +113,9 @@ pub struct Solve {
 
 /// Checks a feasible candidate `t`: the equality residual `|W t - w|_inf` within
 /// `tol * max(1, |w|_inf, |t|_inf)` and every bound within `tol * max(1, |t_max|)`.
-/// On success clamps `t` into the bounds (a change within the tolerance), so that no
-/// reported tension lies outside its limits.
+/// On success clamps `t` into the bounds and snaps tensions within `1e-9 t_max` of a
+/// bound onto it (changes far inside the tolerance), so that no reported tension lies
+/// outside its limits and an active bound reads as the bound, not as solver residue.
 pub fn verify_feasible(
     w_mat: &DMatrix<f64>,
     w: &Vector6<f64>,
@@ -142,57 +143,50 @@ pub fn verify_feasible(
     {
         return false;
     }
+    let snap = 1e-9 * 1f64.max(limits.max.abs());
     for x in t.iter_mut() {
         *x = x.clamp(limits.min, limits.max);
+        if *x - limits.min < snap {
+            *x = limits.min;
+        } else if limits.max - *x < snap {
+            *x = limits.max;
+        }
     }
     true
 }
 
 /// Verifies a Farkas certificate of infeasibility for
-/// `{t : W t = w, t_min <= t <= t_max}`: multipliers `y` (free) on the equalities and
-/// `z_up, z_lo >= 0` on the bounds with `W^T y + z_up - z_lo = rho`.
+/// `{t : W t = w, t_min <= t <= t_max}`: a vector `y` (multipliers of the equalities)
+/// such that `y.w` lies outside the range of `y.(W t)` over the box of bounds.
 ///
-/// For every feasible `t`, `y.w + z_up.t_max - z_lo.t_min >= rho.t >= -|rho|_1 T`
-/// (`T = max(|t_min|, |t_max|)`), so a negative margin
-/// `y.w + z_up.t_max - z_lo.t_min + |rho|_1 T` proves that no feasible `t` exists. Negative bound multipliers are
-/// clipped to 0 first, which keeps the argument exact.
+/// With `v = W^T y`, every `t` in the box has
+/// `sum_j min(v_j t_min, v_j t_max) <= y.(W t) <= sum_j max(v_j t_min, v_j t_max)`,
+/// so `y.w` below the first sum (or above the second) proves that no `t` in the box
+/// gives `W t = w`. This is exact for a box: the best bound multipliers for a given
+/// `y` are implied, so the solver's own (less accurate) ones are not needed. Both
+/// signs of `y` are tried.
 pub fn verify_infeasible(
     w_mat: &DMatrix<f64>,
     w: &Vector6<f64>,
     limits: &TensionLimits,
     y: &[f64],
-    z_up: &[f64],
-    z_lo: &[f64],
 ) -> bool {
+    if y.len() != 6 || y.iter().any(|v| !v.is_finite()) {
+        return false;
+    }
     let n = w_mat.ncols();
-    if y.len() != 6 || z_up.len() != n || z_lo.len() != n {
-        return false;
-    }
-    if y.iter().chain(z_up).chain(z_lo).any(|v| !v.is_finite()) {
-        return false;
-    }
-    let big_t = limits.min.abs().max(limits.max.abs());
-    let mut rho_l1 = 0.0;
-    let mut dual = 0.0;
-    let mut z_l1 = 0.0;
+    let yw: f64 = (0..6).map(|i| y[i] * w[i]).sum();
+    let (mut low, mut high, mut scale) = (0.0, 0.0, yw.abs());
     for j in 0..n {
-        let (up, lo) = (z_up[j].max(0.0), z_lo[j].max(0.0));
-        let mut rho = up - lo;
-        for (i, yi) in y.iter().enumerate() {
-            rho += w_mat[(i, j)] * yi;
-        }
-        rho_l1 += rho.abs();
-        dual += up * limits.max - lo * limits.min;
-        z_l1 += up + lo;
+        let v: f64 = (0..6).map(|i| w_mat[(i, j)] * y[i]).sum();
+        let (a, b) = (v * limits.min, v * limits.max);
+        low += a.min(b);
+        high += a.max(b);
+        scale += a.abs().max(b.abs());
     }
-    for (i, yi) in y.iter().enumerate() {
-        dual += yi * w[i];
-        z_l1 += yi.abs();
-    }
-    let margin = dual + rho_l1 * big_t;
-    // NB: demand a margin well above rounding of the sums above.
-    let scale = z_l1 * 1f64.max(big_t).max(w.amax());
-    scale > 0.0 && margin < -1e-9 * scale
+    // NB: demand a margin far above the rounding of these sums.
+    let margin = 1e-9 * scale;
+    scale > 0.0 && (yw < low - margin || yw > high + margin)
 }
 
 /// How far `solve_without_upper_limit` relaxes `t_max` when it proves infeasibility.

@@ -1,1 +1,198 @@
+//! Tests of the tension distribution: invariants of feasible answers (residual, bounds,
+//! KKT optimality, checked here independently of the code under test), constructed
+//! infeasible cases, and the certificate checks.
 
+use super::*;
+use crate::config::Config;
+use crate::kinematics::{structure_matrix, Pose};
+use crate::wrench::{required_wrench, LoadCase};
+use nalgebra::{DMatrix, DVector, Rotation3, Vector3, Vector6};
+use proptest::prelude::*;
+
+fn paper() -> Config {
+    Config::load("configs/paper.toml".as_ref(), &[]).unwrap()
+}
+
+fn matrix_at(config: &Config, position: Vector3<f64>) -> Option<DMatrix<f64>> {
+    let mut w = DMatrix::zeros(6, config.cable_count());
+    let mut g = Vec::new();
+    let pose = Pose {
+        position,
+        rotation: config.orientation,
+    };
+    structure_matrix(&config.routes, &pose, &mut w, &mut g).ok()?;
+    Some(w)
+}
+
+/// Independent KKT check of `min |t|^2, W t = w, lo <= t <= hi` at `t`: with the bounds
+/// active at `t`, stationarity `t = W^T mu + lambda_lo - lambda_up` must hold with
+/// `lambda >= 0`. Returns `None` when too few free tensions determine `mu`.
+fn kkt_violation(w_mat: &DMatrix<f64>, t: &[f64], lo: f64, hi: f64) -> Option<f64> {
+    let n = t.len();
+    let tol = 1e-6 * hi.max(1.0);
+    let free: Vec<usize> = (0..n)
+        .filter(|&i| t[i] > lo + tol && t[i] < hi - tol)
+        .collect();
+    if free.len() < 6 {
+        return None;
+    }
+    // mu from the free components: W_free^T mu = t_free (least squares).
+    let a = DMatrix::from_fn(free.len(), 6, |r, c| w_mat[(c, free[r])]);
+    let b = DVector::from_iterator(free.len(), free.iter().map(|&i| t[i]));
+    let svd = a.clone().svd(true, true);
+    if svd.singular_values.min() < 1e-6 {
+        return None;
+    }
+    let mu = svd.solve(&b, 1e-12).ok()?;
+    let wt_mu = w_mat.transpose() * &mu;
+    let scale = t.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    let mut worst = 0.0f64;
+    for i in 0..n {
+        let g = t[i] - wt_mu[i];
+        let v = if free.contains(&i) {
+            g.abs() // must vanish
+        } else if t[i] <= lo + tol {
+            (-g).max(0.0) // lambda_lo = g >= 0
+        } else {
+            g.max(0.0) // lambda_up = -g >= 0
+        };
+        worst = worst.max(v / scale);
+    }
+    Some(worst)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Every feasible answer satisfies W t = w (1e-6 relative) and the bounds, and is
+    /// the minimum-norm distribution (KKT); random poses, accelerations and limits.
+    #[test]
+    fn feasible_answers_hold_equalities_bounds_and_kkt(
+        x in -0.3..0.3f64, y in -0.3..0.3f64, z in 0.1..0.7f64,
+        ax in -100.0..100.0f64, ay in -100.0..100.0f64, az in -100.0..100.0f64,
+        tmin in prop_oneof![Just(0.0), 0.0..50.0f64],
+        tmax in prop_oneof![Just(4000.0), 100.0..4000.0f64],
+    ) {
+        let config = paper();
+        let w_mat = matrix_at(&config, Vector3::new(x, y, z)).unwrap();
+        let case = LoadCase::acceleration("c", Vector3::new(ax, ay, az));
+        let w = required_wrench(&config.platform, &Rotation3::identity(), &config.gravity, &case);
+        let limits = TensionLimits { min: tmin, max: tmax };
+        let mut d = TensionDistributor::new(8, limits, SolverSettings::default());
+        let mut t = vec![0.0; 8];
+        let s = d.solve(&w_mat, &w, &mut t);
+        prop_assert!(!matches!(s.outcome, Outcome::SolverError(_)), "{:?}", s);
+        if s.outcome == Outcome::Feasible {
+            let tv = DVector::from_column_slice(&t);
+            let r = &w_mat * &tv - DVector::from_column_slice(w.as_slice());
+            let scale = w.amax().max(tv.amax()).max(1.0);
+            prop_assert!(r.amax() <= 1e-6 * scale, "residual {}", r.amax());
+            prop_assert!(t.iter().all(|&v| v >= tmin && v <= tmax));
+            if let Some(v) = kkt_violation(&w_mat, &t, tmin, tmax) {
+                prop_assert!(v < 1e-6, "KKT violation {v}");
+            }
+        }
+    }
+}
+
+#[test]
+fn centre_of_paper_robot_is_feasible_and_symmetric_enough() {
+    let config = paper();
+    let w_mat = matrix_at(&config, Vector3::new(0.0, 0.0, 0.4)).unwrap();
+    let w = Vector6::new(0.0, 0.0, 9.81, 0.0, 0.0, 0.0);
+    let mut d = TensionDistributor::new(8, config.limits, SolverSettings::default());
+    let mut t = vec![0.0; 8];
+    let s = d.solve(&w_mat, &w, &mut t);
+    assert_eq!(s.outcome, Outcome::Feasible);
+    // Holding 9.81 N needs at least 9.81 N of upward pull in total.
+    let up: f64 = (0..8).map(|i| t[i] * w_mat[(2, i)]).sum();
+    assert!((up - 9.81).abs() < 1e-6, "{up}");
+}
+
+#[test]
+fn tension_limit_makes_a_point_infeasible_by_tension_max() {
+    let config = paper();
+    let w_mat = matrix_at(&config, Vector3::new(0.0, 0.0, 0.4)).unwrap();
+    let w = Vector6::new(100.0, 0.0, 9.81, 0.0, 0.0, 0.0);
+    let limits = TensionLimits { min: 0.0, max: 1.0 };
+    let mut d = TensionDistributor::new(8, limits, SolverSettings::default());
+    let mut t = vec![0.0; 8];
+    assert_eq!(d.solve(&w_mat, &w, &mut t).outcome, Outcome::Infeasible);
+    // Without the upper limit it is feasible: the limit is the cause.
+    assert_eq!(
+        d.solve_without_upper_limit(&w_mat, &w, &mut t).outcome,
+        Outcome::Feasible
+    );
+    assert!(t.iter().cloned().fold(0.0, f64::max) > 1.0);
+}
+
+#[test]
+fn wrench_no_cable_can_give_is_infeasible_by_tension_min() {
+    // Only the four upper cables: they can pull up, never down.
+    let config = paper();
+    let full = matrix_at(&config, Vector3::new(0.0, 0.0, 0.4)).unwrap();
+    let w_mat = full.columns(0, 4).into_owned();
+    let w = Vector6::new(0.0, 0.0, -50.0, 0.0, 0.0, 0.0);
+    let mut d = TensionDistributor::new(4, config.limits, SolverSettings::default());
+    let mut t = vec![0.0; 4];
+    assert_eq!(d.solve(&w_mat, &w, &mut t).outcome, Outcome::Infeasible);
+    assert_eq!(
+        d.solve_without_upper_limit(&w_mat, &w, &mut t).outcome,
+        Outcome::Infeasible
+    );
+}
+
+#[test]
+fn hand_made_certificate_is_accepted_and_bogus_ones_rejected() {
+    let config = paper();
+    let full = matrix_at(&config, Vector3::new(0.0, 0.0, 0.4)).unwrap();
+    let w_mat = full.columns(0, 4).into_owned();
+    let limits = TensionLimits {
+        min: 0.0,
+        max: 4000.0,
+    };
+    let w = Vector6::new(0.0, 0.0, -50.0, 0.0, 0.0, 0.0);
+    // y = e_z: y.(W t) = sum u_z t >= 0 over the box, but y.w = -50.
+    let y = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+    assert!((0..4).all(|i| w_mat[(2, i)] > 0.0));
+    assert!(verify_infeasible(&w_mat, &w, &limits, &y));
+    // Either sign of y proves it.
+    let minus_y = [0.0, 0.0, -1.0, 0.0, 0.0, 0.0];
+    assert!(verify_infeasible(&w_mat, &w, &limits, &minus_y));
+    // The same y proves nothing about an upward wrench the cables can give...
+    let up = Vector6::new(0.0, 0.0, 50.0, 0.0, 0.0, 0.0);
+    assert!(!verify_infeasible(&w_mat, &up, &limits, &y));
+    // ...unless it needs more than the limits allow: sum u_z t <= 4000 sum u_z.
+    let uz: f64 = (0..4).map(|i| w_mat[(2, i)]).sum();
+    let huge = Vector6::new(0.0, 0.0, 4000.0 * uz * 1.01, 0.0, 0.0, 0.0);
+    assert!(verify_infeasible(&w_mat, &huge, &limits, &y));
+    let edge = Vector6::new(0.0, 0.0, 4000.0 * uz * 0.999, 0.0, 0.0, 0.0);
+    assert!(!verify_infeasible(&w_mat, &edge, &limits, &y));
+    // Zero and non-finite multipliers prove nothing.
+    assert!(!verify_infeasible(&w_mat, &w, &limits, &[0.0; 6]));
+    let nan = [f64::NAN, 0.0, 1.0, 0.0, 0.0, 0.0];
+    assert!(!verify_infeasible(&w_mat, &w, &limits, &nan));
+}
+
+#[test]
+fn verify_feasible_checks_residual_and_bounds_and_clamps() {
+    let w_mat = DMatrix::from_fn(6, 6, |i, j| if i == j { 1.0 } else { 0.0 });
+    let w = Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 0.0);
+    let limits = TensionLimits {
+        min: 0.0,
+        max: 10.0,
+    };
+    let mut t = vec![1.0, 2.0, 3.0, 4.0, 5.0, -1e-9];
+    assert!(verify_feasible(&w_mat, &w, &limits, &mut t, 1e-6));
+    assert_eq!(
+        t[5], 0.0,
+        "a tiny violation within tolerance is clamped to the bound"
+    );
+    let mut off = vec![1.0, 2.0, 3.0, 4.0, 5.1, 0.0];
+    assert!(!verify_feasible(&w_mat, &w, &limits, &mut off, 1e-6));
+    let mut out = vec![1.0, 2.0, 3.0, 4.0, 5.0, -0.5];
+    let w0 = Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, -0.5);
+    assert!(!verify_feasible(&w_mat, &w0, &limits, &mut out, 1e-6));
+    let mut nan = vec![f64::NAN; 6];
+    assert!(!verify_feasible(&w_mat, &w, &limits, &mut nan, 1e-6));
+}
