@@ -56,6 +56,9 @@ pub struct ConfigArgs {
     /// Replace the load cases with this one acceleration (m/s^2).
     #[arg(long, value_name = "AX,AY,AZ", value_parser = parse_triple, allow_hyphen_values = true)]
     pub accel: Option<[f64; 3]>,
+    /// Treat a [[cable.dma]] table that disagrees with itself as an error.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// `analyze`.
@@ -75,6 +78,21 @@ pub struct AnalyzeArgs {
     /// Print no summary line (warnings and errors are still printed).
     #[arg(short, long)]
     pub quiet: bool,
+    /// Optional column groups: `cable` adds commanded lengths l1..lN, elongations
+    /// dl1..dlN, axial stiffnesses k1..kN and the smallest platform stiffness
+    /// eigenvalue k_min with its direction (elastic tension models only).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub columns: Vec<ColumnGroup>,
+    /// Include the geometric term in the platform stiffness.
+    #[arg(long)]
+    pub geometric_stiffness: bool,
+}
+
+/// Optional CSV column groups.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ColumnGroup {
+    /// Cable-model columns.
+    Cable,
 }
 
 /// `pose`.
@@ -88,6 +106,13 @@ pub struct PoseArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Also print the commanded lengths under the linear and the log model and their
+    /// difference (elastic tension models).
+    #[arg(long)]
+    pub compare_models: bool,
+    /// Include the geometric term in the platform stiffness.
+    #[arg(long)]
+    pub geometric_stiffness: bool,
 }
 
 fn parse_triple(s: &str) -> Result<[f64; 3], String> {

@@ -17,6 +17,7 @@ fn source(c: ConfigArgs) -> ConfigSource {
         path: c.config,
         sets: c.sets,
         accel: c.accel,
+        strict: c.strict,
     }
 }
 
@@ -28,6 +29,8 @@ fn run(cli: Cli) -> Result<u8> {
                 output: a.output,
                 summary: a.summary,
                 threads: a.threads,
+                cable_columns: a.columns.contains(&cli::ColumnGroup::Cable),
+                geometric_stiffness: a.geometric_stiffness,
             };
             let (summary, warnings) = commands::analyze(&opts)?;
             for w in warnings {
@@ -41,6 +44,7 @@ fn run(cli: Cli) -> Result<u8> {
             let opts = PoseOptions {
                 source: source(p.config),
                 at: p.at,
+                geometric_stiffness: p.geometric_stiffness,
             };
             let report = commands::pose(&opts)?;
             if p.json {
@@ -48,7 +52,7 @@ fn run(cli: Cli) -> Result<u8> {
                     .map_err(|e| cdpr_wfw::Error::Internal(e.to_string()))?;
                 println!("{text}");
             } else {
-                print!("{}", report.to_text());
+                print!("{}", report.to_text(p.compare_models));
             }
         }
         Command::Compare(c) => {

@@ -1,13 +1,27 @@
-//! Cable material and tension model (MODEL.md section 6).
+//! Cable tension models (MODEL.md section 6): the unstretched (commanded) length,
+//! elongation and axial stiffness of a cable from its geometric length and tension,
+//! and the inverse law giving the tension at a fixed unstretched length.
+//!
+//! Submodules: [`dma`] reads and checks a table of dynamic moduli (MODEL.md section 7)
+//! and [`stiffness`] builds the platform stiffness from the structure matrix and the
+//! pulley kinematics (MODEL.md sections 2, 3 and 6).
 
-/// How tension relates to stretch (MODEL.md 6).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub mod dma;
+pub mod response;
+pub mod stiffness;
+
+use serde::Deserialize;
+use thiserror::Error;
+
+/// How a cable's tension depends on its geometric (stretched) length.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum TensionModel {
-    /// Inextensible cable: no elongation is computed.
+    /// Inextensible cable: no unstretched length, elongation or axial stiffness.
     Rigid,
-    /// Hooke's law on the engineering strain.
+    /// Hooke's law on the engineering strain: `t = T_0 + E A_c (L - l) / l`.
     Linear,
-    /// The paper's Eq. 18, on the logarithmic strain.
+    /// Logarithmic (true-strain) law of the paper's Eq. 18: `t = T_0 + E A_c ln(L / l)`.
     Log,
 }
 
@@ -22,7 +36,7 @@ impl TensionModel {
     }
 }
 
-/// The cable as configured in `[cable]`, limits aside.
+/// The cable as configured, limits aside.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CableProperties {
     /// Diameter (m).
@@ -33,4 +47,547 @@ pub struct CableProperties {
     pub modulus: Option<f64>,
     /// Reference tension `T_0` at which unstretched lengths are measured (N).
     pub reference_tension: f64,
+}
+
+/// Invalid input to, or result of, a cable law.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CableError {
+    /// A cable parameter (modulus, diameter, reference tension) is out of range.
+    #[error("cable parameter {name} = {value} is invalid: {requirement}")]
+    InvalidParameter {
+        /// Name of the parameter.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What the value must satisfy.
+        requirement: &'static str,
+    },
+    /// An argument (length, tension) is out of range.
+    #[error("{name} = {value} is invalid: {requirement}")]
+    InvalidInput {
+        /// Name of the argument.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What the value must satisfy.
+        requirement: &'static str,
+    },
+    /// An elastic model was configured without a modulus.
+    #[error("the {} tension model needs an elastic modulus", model.name())]
+    MissingModulus {
+        /// The model configured.
+        model: TensionModel,
+    },
+    /// The linear law has no unstretched length for `t - T_0 <= -E A_c`.
+    #[error(
+        "tension {tension} N is outside the linear model's range: t - T_0 must exceed -E A_c, \
+         i.e. t > {limit} N"
+    )]
+    TensionBelowLinearLimit {
+        /// The tension given (N).
+        tension: f64,
+        /// The lower bound `T_0 - E A_c` (N), excluded.
+        limit: f64,
+    },
+    /// The result overflowed or is otherwise not a finite number.
+    #[error("{quantity} is not finite for these inputs")]
+    NonFinite {
+        /// What was being computed.
+        quantity: &'static str,
+    },
+}
+
+/// The unstretched length, elongation and axial stiffness of one cable at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CableState {
+    /// Unstretched (commanded) length `l` (m): what the winch must pay out.
+    pub unstretched_length: f64,
+    /// Elongation `L - l` (m).
+    pub elongation: f64,
+    /// Axial stiffness `k = dt/dL` at constant unstretched length (N/m).
+    pub axial_stiffness: f64,
+}
+
+/// A cable's constitutive law: tension model, Young's modulus `E` (Pa), diameter
+/// `d` (m, cross-section `A_c = pi d^2 / 4`) and reference tension `T_0` (N) at which
+/// the unstretched length is measured.
+///
+/// Every method validates its arguments and returns `Ok(None)` for a rigid cable,
+/// an error for nonsense input, and never NaN. Negative tensions are accepted as
+/// numbers (the law is then extrapolated into compression); keeping cables taut is
+/// the tension distribution's job.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CableLaw {
+    model: TensionModel,
+    youngs_modulus: f64,
+    diameter: f64,
+    reference_tension: f64,
+}
+
+fn require_positive(name: &'static str, value: f64) -> Result<f64, CableError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(CableError::InvalidInput {
+            name,
+            value,
+            requirement: "must be finite and positive",
+        })
+    }
+}
+
+fn require_finite(name: &'static str, value: f64) -> Result<f64, CableError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(CableError::InvalidInput {
+            name,
+            value,
+            requirement: "must be finite",
+        })
+    }
+}
+
+fn finite(quantity: &'static str, value: f64) -> Result<f64, CableError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(CableError::NonFinite { quantity })
+    }
+}
+
+impl CableLaw {
+    /// A law from its model and parameters. For [`TensionModel::Rigid`] the
+    /// parameters are stored but not used nor validated; otherwise `E > 0`, `d > 0`
+    /// and `T_0` finite are required.
+    pub fn new(
+        model: TensionModel,
+        youngs_modulus: f64,
+        diameter: f64,
+        reference_tension: f64,
+    ) -> Result<Self, CableError> {
+        if model != TensionModel::Rigid {
+            let positive = |name, value: f64| {
+                if value.is_finite() && value > 0.0 {
+                    Ok(())
+                } else {
+                    Err(CableError::InvalidParameter {
+                        name,
+                        value,
+                        requirement: "must be finite and positive",
+                    })
+                }
+            };
+            positive("youngs_modulus", youngs_modulus)?;
+            positive("diameter", diameter)?;
+            if !reference_tension.is_finite() {
+                return Err(CableError::InvalidParameter {
+                    name: "reference_tension",
+                    value: reference_tension,
+                    requirement: "must be finite",
+                });
+            }
+            let axial_rigidity = youngs_modulus * std::f64::consts::PI * diameter * diameter / 4.0;
+            if !(axial_rigidity.is_finite() && axial_rigidity > 0.0) {
+                return Err(CableError::InvalidParameter {
+                    name: "youngs_modulus * cross_section_area",
+                    value: axial_rigidity,
+                    requirement: "must be finite and positive",
+                });
+            }
+        }
+        Ok(Self {
+            model,
+            youngs_modulus,
+            diameter,
+            reference_tension,
+        })
+    }
+
+    /// The law of configured cable properties; an elastic model needs a modulus.
+    pub fn from_properties(properties: &CableProperties) -> Result<Self, CableError> {
+        match (properties.model, properties.modulus) {
+            (TensionModel::Rigid, _) => Ok(Self::rigid()),
+            (model, Some(e)) => {
+                Self::new(model, e, properties.diameter, properties.reference_tension)
+            }
+            (model, None) => Err(CableError::MissingModulus { model }),
+        }
+    }
+
+    /// An inextensible cable.
+    pub fn rigid() -> Self {
+        Self {
+            model: TensionModel::Rigid,
+            youngs_modulus: f64::INFINITY,
+            diameter: 0.0,
+            reference_tension: 0.0,
+        }
+    }
+
+    /// The tension model.
+    pub fn model(&self) -> TensionModel {
+        self.model
+    }
+
+    /// Young's modulus `E` (Pa) as given.
+    pub fn youngs_modulus(&self) -> f64 {
+        self.youngs_modulus
+    }
+
+    /// Cable diameter `d` (m) as given.
+    pub fn diameter(&self) -> f64 {
+        self.diameter
+    }
+
+    /// Reference tension `T_0` (N) as given.
+    pub fn reference_tension(&self) -> f64 {
+        self.reference_tension
+    }
+
+    /// Cross-section area `A_c = pi d^2 / 4` (m^2).
+    pub fn cross_section_area(&self) -> f64 {
+        std::f64::consts::PI * self.diameter * self.diameter / 4.0
+    }
+
+    /// Axial rigidity `E A_c` (N); `None` for a rigid cable.
+    pub fn axial_rigidity(&self) -> Option<f64> {
+        match self.model {
+            TensionModel::Rigid => None,
+            _ => Some(self.youngs_modulus * self.cross_section_area()),
+        }
+    }
+
+    /// Strain measure `x = (t - T_0) / (E A_c)` (log: true strain, linear:
+    /// engineering strain) after validating the tension.
+    fn strain(&self, tension: f64) -> Result<Option<(f64, f64)>, CableError> {
+        require_finite("tension", tension)?;
+        let Some(ea) = self.axial_rigidity() else {
+            return Ok(None);
+        };
+        let x = finite("strain", (tension - self.reference_tension) / ea)?;
+        if self.model == TensionModel::Linear && x <= -1.0 {
+            return Err(CableError::TensionBelowLinearLimit {
+                tension,
+                limit: self.reference_tension - ea,
+            });
+        }
+        Ok(Some((x, ea)))
+    }
+
+    /// Unstretched (commanded) length `l` (m) of a cable of geometric length `L` (m)
+    /// carrying tension `t` (N).
+    pub fn unstretched_length(
+        &self,
+        geometric_length: f64,
+        tension: f64,
+    ) -> Result<Option<f64>, CableError> {
+        let length = require_positive("geometric_length", geometric_length)?;
+        let Some((x, _)) = self.strain(tension)? else {
+            return Ok(None);
+        };
+        let l = match self.model {
+            TensionModel::Log => length * (-x).exp(),
+            _ => length / (1.0 + x),
+        };
+        if !(l.is_finite() && l > 0.0) {
+            return Err(CableError::NonFinite {
+                quantity: "unstretched length",
+            });
+        }
+        Ok(Some(l))
+    }
+
+    /// Elongation `L - l` (m) of a cable of geometric length `L` (m) carrying
+    /// tension `t` (N).
+    pub fn elongation(
+        &self,
+        geometric_length: f64,
+        tension: f64,
+    ) -> Result<Option<f64>, CableError> {
+        let length = require_positive("geometric_length", geometric_length)?;
+        let Some((x, _)) = self.strain(tension)? else {
+            return Ok(None);
+        };
+        // NB: computed without forming L - l, which cancels at the strains of
+        // interest (~1e-3): log L (1 - e^-x) = -L expm1(-x), linear L x / (1 + x).
+        let e = match self.model {
+            TensionModel::Log => -length * (-x).exp_m1(),
+            _ => length * x / (1.0 + x),
+        };
+        finite("elongation", e).map(Some)
+    }
+
+    /// Axial stiffness `k = dt/dL` at constant unstretched length (N/m) of a cable of
+    /// geometric length `L` (m) carrying tension `t` (N): log `E A_c / L`, linear
+    /// `E A_c / l`.
+    pub fn axial_stiffness(
+        &self,
+        geometric_length: f64,
+        tension: f64,
+    ) -> Result<Option<f64>, CableError> {
+        let length = require_positive("geometric_length", geometric_length)?;
+        let Some((x, ea)) = self.strain(tension)? else {
+            return Ok(None);
+        };
+        let k = match self.model {
+            TensionModel::Log => ea / length,
+            // NB: E A_c / l with l = L / (1 + x), written without the division by l.
+            _ => ea * (1.0 + x) / length,
+        };
+        finite("axial stiffness", k).map(Some)
+    }
+
+    /// Axial stiffness `k = dt/dL` (N/m) at geometric length `L` and unstretched
+    /// length `l` (both m).
+    pub fn axial_stiffness_at(
+        &self,
+        geometric_length: f64,
+        unstretched_length: f64,
+    ) -> Result<Option<f64>, CableError> {
+        let length = require_positive("geometric_length", geometric_length)?;
+        let l = require_positive("unstretched_length", unstretched_length)?;
+        let Some(ea) = self.axial_rigidity() else {
+            return Ok(None);
+        };
+        let k = match self.model {
+            TensionModel::Log => ea / length,
+            _ => ea / l,
+        };
+        finite("axial stiffness", k).map(Some)
+    }
+
+    /// Tension `t` (N) of a cable of geometric length `L` and unstretched length `l`
+    /// (both m): the inverse of [`CableLaw::unstretched_length`].
+    pub fn tension(
+        &self,
+        geometric_length: f64,
+        unstretched_length: f64,
+    ) -> Result<Option<f64>, CableError> {
+        let length = require_positive("geometric_length", geometric_length)?;
+        let l = require_positive("unstretched_length", unstretched_length)?;
+        let Some(ea) = self.axial_rigidity() else {
+            return Ok(None);
+        };
+        let t = match self.model {
+            // NB: ln(L / l) rather than ln L - ln l: one rounding, no cancellation.
+            TensionModel::Log => self.reference_tension + ea * (length / l).ln(),
+            _ => self.reference_tension + ea * (length - l) / l,
+        };
+        finite("tension", t).map(Some)
+    }
+
+    /// Unstretched length, elongation and axial stiffness together.
+    pub fn state(
+        &self,
+        geometric_length: f64,
+        tension: f64,
+    ) -> Result<Option<CableState>, CableError> {
+        let Some(unstretched_length) = self.unstretched_length(geometric_length, tension)? else {
+            return Ok(None);
+        };
+        // Both are Some when the unstretched length is.
+        let elongation = self.elongation(geometric_length, tension)?.unwrap_or(0.0);
+        let axial_stiffness = self
+            .axial_stiffness(geometric_length, tension)?
+            .unwrap_or(0.0);
+        Ok(Some(CableState {
+            unstretched_length,
+            elongation,
+            axial_stiffness,
+        }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 6 mm cable with E = 75 GPa: E A_c ~ 2.12 MN.
+    fn law(model: TensionModel, t0: f64) -> CableLaw {
+        CableLaw::new(model, 75e9, 6e-3, t0).unwrap()
+    }
+
+    #[test]
+    fn axial_rigidity_of_the_papers_cable() {
+        let ea = law(TensionModel::Log, 0.0).axial_rigidity().unwrap();
+        let expected = 75e9 * std::f64::consts::PI * 36e-6 / 4.0;
+        assert!((ea - expected).abs() <= 1e-9 * expected);
+        assert!((ea - 2.1206e6).abs() < 1e2, "E A_c = {ea}");
+        assert_eq!(law(TensionModel::Rigid, 0.0).axial_rigidity(), None);
+    }
+
+    #[test]
+    fn log_and_linear_differ_by_the_second_order_term() {
+        let length = 0.9;
+        for eps in [1e-3, 1e-2] {
+            let log = law(TensionModel::Log, 50.0);
+            let lin = law(TensionModel::Linear, 50.0);
+            let t = 50.0 + log.axial_rigidity().unwrap() * eps;
+            let l_log = log.unstretched_length(length, t).unwrap().unwrap();
+            let l_lin = lin.unstretched_length(length, t).unwrap().unwrap();
+            // First order: both are L (1 - eps).
+            assert!((l_log - length * (1.0 - eps)).abs() <= length * eps * eps);
+            assert!((l_lin - length * (1.0 - eps)).abs() <= length * eps * eps);
+            // Second order: l_lin - l_log = L (eps^2/2 - 5 eps^3/6 + 23 eps^4/24 ...).
+            // The difference of elongations avoids the cancellation in l_lin - l_log.
+            let diff = log.elongation(length, t).unwrap().unwrap()
+                - lin.elongation(length, t).unwrap().unwrap();
+            assert!((diff - (l_lin - l_log)).abs() <= 1e-12 * length);
+            let ratio = diff / (length * eps * eps / 2.0);
+            assert!((ratio - 1.0).abs() <= 2.0 * eps, "eps {eps}: ratio {ratio}");
+            // Sharper: the O(eps) correction is -5 eps / 3, the next one 23 eps^2 / 12.
+            assert!(
+                (ratio - (1.0 - 5.0 * eps / 3.0)).abs() <= 2.0 * eps * eps,
+                "eps {eps}: ratio {ratio}"
+            );
+        }
+    }
+
+    #[test]
+    fn axial_stiffness_is_dt_dl_at_constant_unstretched_length() {
+        for model in [TensionModel::Log, TensionModel::Linear] {
+            let law = law(model, 20.0);
+            for (length, t) in [(0.35, 100.0), (0.9, 1500.0), (1.2, 4000.0), (0.5, 5.0)] {
+                let l = law.unstretched_length(length, t).unwrap().unwrap();
+                let k = law.axial_stiffness(length, t).unwrap().unwrap();
+                let k_at = law.axial_stiffness_at(length, l).unwrap().unwrap();
+                assert!((k - k_at).abs() <= 1e-12 * k, "{model:?}: {k} vs {k_at}");
+                let h = 1e-6 * length;
+                let tp = law.tension(length + h, l).unwrap().unwrap();
+                let tm = law.tension(length - h, l).unwrap().unwrap();
+                let fd = (tp - tm) / (2.0 * h);
+                // NB: truncation ~ k h^2 / L^2 ~ 1e-12 k; rounding ~ 1e-16 t / h.
+                assert!(
+                    (fd - k).abs() <= 1e-7 * k,
+                    "{model:?} L {length}: fd {fd} k {k}"
+                );
+            }
+        }
+        // The models' stiffnesses differ: E A_c / L versus E A_c / l.
+        let (log, lin) = (law(TensionModel::Log, 0.0), law(TensionModel::Linear, 0.0));
+        let (k_log, k_lin) = (
+            log.axial_stiffness(1.0, 4000.0).unwrap().unwrap(),
+            lin.axial_stiffness(1.0, 4000.0).unwrap().unwrap(),
+        );
+        assert!(((k_lin - k_log) / k_log - 4000.0 / log.axial_rigidity().unwrap()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tension_round_trip() {
+        for model in [TensionModel::Log, TensionModel::Linear] {
+            for t0 in [0.0, 1500.0] {
+                let law = law(model, t0);
+                for length in [0.1, 0.73, 2.5] {
+                    for t in [-500.0, 0.0, 1.0, 250.0, 4000.0, 1e5] {
+                        let l = law.unstretched_length(length, t).unwrap().unwrap();
+                        let back = law.tension(length, l).unwrap().unwrap();
+                        // NB: t is recovered from ln(L / l) times E A_c ~ 2e6 N, so the
+                        // absolute error is a few ulps of E A_c.
+                        assert!(
+                            (back - t).abs() <= 1e-8,
+                            "{model:?} {t0} {length} {t}: {back}"
+                        );
+                        let e = law.elongation(length, t).unwrap().unwrap();
+                        assert!((e - (length - l)).abs() <= 1e-15 + 1e-12 * length);
+                        let s = law.state(length, t).unwrap().unwrap();
+                        assert_eq!(s.unstretched_length, l);
+                        assert_eq!(s.elongation, e);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rigid_cables_have_no_elastic_quantities() {
+        for law in [CableLaw::rigid(), law(TensionModel::Rigid, 0.0)] {
+            assert_eq!(law.unstretched_length(1.0, 100.0), Ok(None));
+            assert_eq!(law.elongation(1.0, 100.0), Ok(None));
+            assert_eq!(law.axial_stiffness(1.0, 100.0), Ok(None));
+            assert_eq!(law.axial_stiffness_at(1.0, 0.9), Ok(None));
+            assert_eq!(law.tension(1.0, 0.9), Ok(None));
+            assert_eq!(law.state(1.0, 100.0), Ok(None));
+            // Inputs are still validated.
+            assert!(law.unstretched_length(-1.0, 100.0).is_err());
+        }
+    }
+
+    #[test]
+    fn nonsense_is_an_error_never_nan() {
+        let lin = law(TensionModel::Linear, 100.0);
+        let log = law(TensionModel::Log, 100.0);
+        let ea = lin.axial_rigidity().unwrap();
+        // The linear law has no unstretched length at t - T_0 <= -E A_c.
+        for t in [100.0 - ea, 100.0 - 2.0 * ea] {
+            assert!(matches!(
+                lin.unstretched_length(1.0, t),
+                Err(CableError::TensionBelowLinearLimit { .. })
+            ));
+            assert!(lin.elongation(1.0, t).is_err());
+            assert!(lin.axial_stiffness(1.0, t).is_err());
+        }
+        // The log law overflows rather than failing in range: reported, not inf.
+        assert!(matches!(
+            log.unstretched_length(1.0, -1e4 * ea),
+            Err(CableError::NonFinite { .. })
+        ));
+        for law in [lin, log] {
+            for bad in [f64::NAN, f64::INFINITY, 0.0, -1.0] {
+                assert!(law.unstretched_length(bad, 10.0).is_err());
+                assert!(law.tension(bad, 0.5).is_err());
+                assert!(law.tension(0.5, bad).is_err());
+                assert!(law.axial_stiffness_at(0.5, bad).is_err());
+            }
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                assert!(law.unstretched_length(1.0, bad).is_err());
+                assert!(law.state(1.0, bad).is_err());
+            }
+        }
+        for (e, d, t0) in [(0.0, 6e-3, 0.0), (75e9, -1.0, 0.0), (75e9, 6e-3, f64::NAN)] {
+            assert!(CableLaw::new(TensionModel::Log, e, d, t0).is_err());
+            assert!(CableLaw::new(TensionModel::Linear, e, d, t0).is_err());
+            assert!(CableLaw::new(TensionModel::Rigid, e, d, t0).is_ok());
+        }
+    }
+
+    #[test]
+    fn law_from_configured_properties() {
+        let props = |model, modulus| CableProperties {
+            diameter: 6e-3,
+            model,
+            modulus,
+            reference_tension: 10.0,
+        };
+        let law = CableLaw::from_properties(&props(TensionModel::Log, Some(75e9))).unwrap();
+        assert_eq!(
+            law,
+            CableLaw::new(TensionModel::Log, 75e9, 6e-3, 10.0).unwrap()
+        );
+        assert_eq!(
+            CableLaw::from_properties(&props(TensionModel::Linear, None)),
+            Err(CableError::MissingModulus {
+                model: TensionModel::Linear
+            })
+        );
+        let rigid = CableLaw::from_properties(&props(TensionModel::Rigid, None)).unwrap();
+        assert_eq!(rigid.model(), TensionModel::Rigid);
+        for m in [TensionModel::Rigid, TensionModel::Linear, TensionModel::Log] {
+            assert_eq!(m.name(), format!("{m:?}").to_lowercase());
+        }
+    }
+
+    #[test]
+    fn models_deserialize_from_lowercase_names() {
+        use serde::de::value::{Error, StrDeserializer};
+        use serde::de::IntoDeserializer;
+        let parse = |s: &'static str| {
+            let d: StrDeserializer<'_, Error> = s.into_deserializer();
+            TensionModel::deserialize(d)
+        };
+        assert_eq!(parse("log").unwrap(), TensionModel::Log);
+        assert_eq!(parse("linear").unwrap(), TensionModel::Linear);
+        assert_eq!(parse("rigid").unwrap(), TensionModel::Rigid);
+        assert!(parse("Log").is_err());
+    }
 }

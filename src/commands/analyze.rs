@@ -1,6 +1,7 @@
 //! `cdpr-wfw analyze`: the wrench-feasible voxel map of a config's grid, as CSV.
 
 use super::ConfigSource;
+use crate::cable::TensionModel;
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
 use crate::export::{csv, write_json, Output};
 use crate::workspace::{run_grid, Analysis, Summary};
@@ -18,6 +19,10 @@ pub struct AnalyzeOptions {
     pub summary: Option<PathBuf>,
     /// Worker threads (default: all cores).
     pub threads: Option<usize>,
+    /// Add the cable-model columns (needs an elastic tension model).
+    pub cable_columns: bool,
+    /// Include the geometric term in the platform stiffness.
+    pub geometric_stiffness: bool,
 }
 
 /// Runs the analysis; returns the summary and the warnings to show the user.
@@ -40,13 +45,23 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
             "{n} cables: fewer than 7 cannot fully constrain the 6 degrees of freedom of the platform, so few or no points will be wrench-feasible"
         ));
     }
+    let elastic = config.cable.model != TensionModel::Rigid;
+    if opts.cable_columns && !elastic {
+        warnings.push(
+            "--columns cable: the cable model is rigid, so there are no commanded lengths, elongations or stiffnesses; the columns are left out".into(),
+        );
+    }
+    let columns = csv::Columns {
+        cable: opts.cable_columns && elastic,
+    };
     let pool = thread_pool(opts.threads)?;
     let mut out = Output::create(&opts.output)?;
     let out_name = out.name();
     let io_err = |e: std::io::Error| Error::io("cannot write output", Path::new(&out_name), e);
-    out.write_all(csv::header(n).as_bytes()).map_err(io_err)?;
-    let analysis = Analysis::new(&config);
-    let mut writer = csv::CsvWriter::default();
+    out.write_all(csv::header(n, columns).as_bytes())
+        .map_err(io_err)?;
+    let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
+    let mut writer = csv::CsvWriter::new(columns);
     let summary = pool.install(|| {
         run_grid(&analysis, &grid, 0..grid.len(), |records| {
             writer.write(&mut out, records, &config).map_err(io_err)

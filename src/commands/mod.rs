@@ -20,12 +20,20 @@ pub struct ConfigSource {
     pub sets: Vec<String>,
     /// Replaces the load cases with one acceleration (m/s^2).
     pub accel: Option<[f64; 3]>,
+    /// Makes a DMA table that disagrees with itself an error, not a warning.
+    pub strict: bool,
 }
 
 impl ConfigSource {
     /// Loads and validates the config, applies `--accel`.
     pub fn load(&self) -> Result<Config> {
         let mut config = Config::load(&self.path, &self.sets)?;
+        if self.strict && !config.dma_issues.is_empty() {
+            return Err(Error::Config(crate::error::ConfigError {
+                file: self.path.display().to_string(),
+                issues: config.dma_issues.clone(),
+            }));
+        }
         if let Some(a) = self.accel {
             if a.iter().any(|v| !v.is_finite()) {
                 return Err(Error::Usage(format!(

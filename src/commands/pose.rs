@@ -2,8 +2,13 @@
 //! kinematics, per load case the required wrench and the tension distribution.
 
 use super::ConfigSource;
+use crate::cable::stiffness::{
+    compliance_displacement, smallest_eigen, DEFAULT_SINGULAR_TOLERANCE,
+};
+use crate::cable::{response::CableResponse, CableLaw};
 use crate::distribution::Outcome;
 use crate::error::{Error, Result};
+use crate::kinematics::Pose;
 use crate::workspace::Analysis;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -15,6 +20,38 @@ pub struct PoseOptions {
     pub source: ConfigSource,
     /// The platform centre (m).
     pub at: [f64; 3],
+    /// Include the geometric term in the platform stiffness.
+    pub geometric_stiffness: bool,
+}
+
+/// One cable under one load case's tensions (elastic tension models).
+#[derive(Debug, Clone, Serialize)]
+pub struct CableState {
+    /// Cable name.
+    pub name: String,
+    /// Commanded (unstretched) length `l` (m).
+    pub unstretched_length: f64,
+    /// Elongation `L - l` (m).
+    pub elongation: f64,
+    /// Axial stiffness `k` (N/m).
+    pub axial_stiffness: f64,
+    /// Commanded length under the linear model at the same tension (m).
+    pub unstretched_length_linear: Option<f64>,
+    /// Commanded length under the log model at the same tension (m).
+    pub unstretched_length_log: Option<f64>,
+}
+
+/// The cable response of one load case (elastic tension models).
+#[derive(Debug, Clone, Serialize)]
+pub struct CableCase {
+    /// Per cable.
+    pub cables: Vec<CableState>,
+    /// Smallest eigenvalue of the platform stiffness.
+    pub k_min: f64,
+    /// Its unit eigenvector (translation, rotation).
+    pub k_min_direction: [f64; 6],
+    /// `K^-1 w_req` (translation m, rotation rad), when `K` is not singular.
+    pub compliance_displacement: Option<[f64; 6]>,
 }
 
 /// One cable at the pose.
@@ -49,6 +86,8 @@ pub struct CaseReport {
     pub cause: Option<String>,
     /// Solver error text or recovery step, if any.
     pub detail: Option<String>,
+    /// Commanded lengths, elongations and stiffness, when feasible and elastic.
+    pub cable: Option<CableCase>,
 }
 
 /// Everything `pose` reports.
@@ -67,7 +106,7 @@ pub struct PoseReport {
 /// Evaluates one pose. An invalid pose is a usage error naming the cable.
 pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
     let config = opts.source.load()?;
-    let analysis = Analysis::new(&config);
+    let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
     let mut ev = analysis.evaluator();
     ev.kinematics(opts.at).map_err(|why| {
         Error::Usage(format!(
@@ -89,12 +128,73 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
         })
         .collect();
     let results = ev.solve_cases();
-    let load_cases: Vec<CaseReport> = config
+    let pose = Pose {
+        position: opts.at.into(),
+        rotation: config.orientation,
+    };
+    let cable_case = |tensions: &[f64], w: &nalgebra::Vector6<f64>| -> Result<Option<CableCase>> {
+        let Some(resp) = CableResponse::at(
+            &config.cable_law,
+            &config.routes,
+            &pose,
+            ev.geometry(),
+            tensions,
+            analysis.geometric_stiffness,
+        )
+        .map_err(|e| Error::Usage(format!("cable model at this pose: {e}")))?
+        else {
+            return Ok(None);
+        };
+        let eig = smallest_eigen(&resp.stiffness)
+            .ok_or_else(|| Error::Internal("platform stiffness is not finite".into()))?;
+        let mut dir = [0.0; 6];
+        dir.copy_from_slice(eig.vector.as_slice());
+        let compliance = compliance_displacement(&resp.stiffness, w, DEFAULT_SINGULAR_TOLERANCE)
+            .map(|d| {
+                let mut a = [0.0; 6];
+                a.copy_from_slice(d.as_slice());
+                a
+            });
+        let cables = config
+            .routes
+            .iter()
+            .zip(ev.geometry())
+            .zip(&resp.states)
+            .zip(tensions)
+            .map(|(((r, g), s), &t)| {
+                let pair = analysis.model_pair.as_ref();
+                let l = |law: Option<&CableLaw>| {
+                    law.and_then(|law| law.unstretched_length(g.length, t).ok().flatten())
+                };
+                CableState {
+                    name: r.name.clone(),
+                    unstretched_length: s.unstretched_length,
+                    elongation: s.elongation,
+                    axial_stiffness: s.axial_stiffness,
+                    unstretched_length_linear: l(pair.map(|p| &p.0)),
+                    unstretched_length_log: l(pair.map(|p| &p.1)),
+                }
+            })
+            .collect();
+        Ok(Some(CableCase {
+            cables,
+            k_min: eig.value,
+            k_min_direction: dir,
+            compliance_displacement: compliance,
+        }))
+    };
+    let mut load_cases = Vec::with_capacity(results.len());
+    for ((case, w), r) in config
         .load_cases
         .iter()
         .zip(&analysis.wrenches)
         .zip(results)
-        .map(|((case, w), r)| {
+    {
+        let cable = match &r.tensions {
+            Some(t) => cable_case(t, w)?,
+            None => None,
+        };
+        load_cases.push({
             let (status, detail) = match &r.solve.outcome {
                 Outcome::Feasible => (
                     "feasible",
@@ -114,9 +214,10 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
                 tensions: r.tensions,
                 cause: r.cause.map(|c| c.name().to_string()),
                 detail,
+                cable,
             }
-        })
-        .collect();
+        });
+    }
     let feasible = load_cases.iter().all(|c| c.status == "feasible");
     Ok(PoseReport {
         position: opts.at,
@@ -127,8 +228,9 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
 }
 
 impl PoseReport {
-    /// A table for people.
-    pub fn to_text(&self) -> String {
+    /// A table for people; `compare_models` adds the commanded lengths under the linear
+    /// and log models and their difference.
+    pub fn to_text(&self, compare_models: bool) -> String {
         let mut s = String::new();
         let [x, y, z] = self.position;
         let _ = writeln!(
@@ -175,6 +277,55 @@ impl PoseReport {
             }
             if let Some(c) = &case.cause {
                 let _ = writeln!(s, "  cause: {c}");
+            }
+            if let Some(cc) = &case.cable {
+                let _ = writeln!(
+                    s,
+                    "  {:<8} {:>14} {:>14} {:>14}",
+                    "cable", "commanded [m]", "elongation [mm]", "k [N/m]"
+                );
+                for c in &cc.cables {
+                    let _ = writeln!(
+                        s,
+                        "  {:<8} {:>14.9} {:>14.6} {:>14.6e}",
+                        c.name,
+                        c.unstretched_length,
+                        1e3 * c.elongation,
+                        c.axial_stiffness
+                    );
+                }
+                let d = cc.k_min_direction;
+                let _ = writeln!(
+                    s,
+                    "  smallest platform stiffness eigenvalue {:.6e} along ({:.3}, {:.3}, {:.3}, {:.3}, {:.3}, {:.3})",
+                    cc.k_min, d[0], d[1], d[2], d[3], d[4], d[5]
+                );
+                if let Some(x) = cc.compliance_displacement {
+                    let _ = writeln!(
+                        s,
+                        "  compliance displacement K^-1 w: ({:.3e}, {:.3e}, {:.3e}) m, ({:.3e}, {:.3e}, {:.3e}) rad",
+                        x[0], x[1], x[2], x[3], x[4], x[5]
+                    );
+                }
+                if compare_models {
+                    let _ = writeln!(
+                        s,
+                        "  {:<8} {:>16} {:>16} {:>18}",
+                        "cable", "linear l [m]", "log l [m]", "linear - log [um]"
+                    );
+                    for c in &cc.cables {
+                        if let (Some(a), Some(b)) =
+                            (c.unstretched_length_linear, c.unstretched_length_log)
+                        {
+                            let _ = writeln!(
+                                s,
+                                "  {:<8} {a:>16.12} {b:>16.12} {:>18.6}",
+                                c.name,
+                                1e6 * (a - b)
+                            );
+                        }
+                    }
+                }
             }
             if let Some(d) = &case.detail {
                 let _ = writeln!(s, "  {d}");

@@ -8,7 +8,8 @@ mod set;
 
 pub use set::parse_set;
 
-use crate::cable::{CableProperties, TensionModel};
+use crate::cable::dma::{check_dma_rows, DmaTable, DEFAULT_DMA_TOLERANCE};
+use crate::cable::{CableLaw, CableProperties, TensionModel};
 use crate::distribution::{SolverMethod, SolverSettings, TensionLimits};
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
 use crate::kinematics::{CableRoute, Pulley};
@@ -44,6 +45,13 @@ pub struct Config {
     pub solver: SolverSettings,
     /// The analysis grid, if the config has one.
     pub grid: Option<Grid>,
+    /// The tension law built from `cable` (rigid, or elastic with its modulus).
+    pub cable_law: CableLaw,
+    /// Where the modulus came from: `modulus`, or the DMA table at `cable.frequency`.
+    pub modulus_source: Option<String>,
+    /// Disagreements found in the `[[cable.dma]]` table (MODEL.md 7): warnings, or
+    /// errors under `--strict`.
+    pub dma_issues: Vec<ConfigIssue>,
     /// Things worth saying that are not errors (for example a grid that does not reach
     /// its upper bound).
     pub warnings: Vec<String>,
@@ -302,13 +310,55 @@ impl Validator<'_> {
                 TensionModel::Rigid
             }
         };
-        if let Some(e) = c.modulus {
-            self.positive(&[Key("cable"), Key("modulus")], e);
-        } else if model != TensionModel::Rigid {
-            self.issue(
-                &[Key("cable"), Key("model")],
-                "an elastic model needs `cable.modulus` (Pa)",
-            );
+        let mut warnings = Vec::new();
+        let mut dma_issues = Vec::new();
+        let mut modulus_source = None;
+        let modulus = match (c.modulus, &c.dma) {
+            (Some(_), Some(_)) => {
+                self.issue(
+                    &[Key("cable"), Key("dma")],
+                    "give either `cable.modulus` or a [[cable.dma]] table, not both",
+                );
+                None
+            }
+            (Some(e), None) => {
+                self.positive(&[Key("cable"), Key("modulus")], e);
+                modulus_source = Some(format!("cable.modulus = {e} Pa"));
+                Some(e)
+            }
+            (None, Some(rows)) => {
+                let tol = c.dma_tolerance.unwrap_or(DEFAULT_DMA_TOLERANCE);
+                if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
+                    self.issue(
+                        &[Key("cable"), Key("dma_tolerance")],
+                        format!("must be in (0, 1), got {tol}"),
+                    );
+                }
+                self.dma(
+                    rows,
+                    c.frequency,
+                    tol,
+                    &mut warnings,
+                    &mut dma_issues,
+                    &mut modulus_source,
+                )
+            }
+            (None, None) => {
+                if model != TensionModel::Rigid {
+                    self.issue(
+                        &[Key("cable"), Key("model")],
+                        format!(
+                            "the {} model needs `cable.modulus` (Pa) or a [[cable.dma]] table",
+                            model.name()
+                        ),
+                    );
+                }
+                None
+            }
+        };
+        if c.frequency.is_some() && c.dma.is_none() {
+            warnings
+                .push("cable.frequency is used only with a [[cable.dma]] table; ignored".into());
         }
         let reference_tension = c.reference_tension.unwrap_or(0.0);
         self.finite(
@@ -318,8 +368,18 @@ impl Validator<'_> {
         let cable = CableProperties {
             diameter: c.diameter,
             model,
-            modulus: c.modulus,
+            modulus,
             reference_tension,
+        };
+        // The properties were checked above; a law that still fails is reported once.
+        let cable_law = match CableLaw::from_properties(&cable) {
+            Ok(law) => law,
+            Err(e) => {
+                if self.issues.is_empty() {
+                    self.issue(&[Key("cable")], e.to_string());
+                }
+                CableLaw::rigid()
+            }
         };
 
         // [pulley] defaults
@@ -423,7 +483,6 @@ impl Validator<'_> {
         }
 
         let solver = self.solver(raw.solver.as_ref());
-        let mut warnings = Vec::new();
         let grid = raw.grid.as_ref().and_then(|g| self.grid(g, &mut warnings));
 
         Config {
@@ -441,7 +500,73 @@ impl Validator<'_> {
             load_cases,
             solver,
             grid,
+            cable_law,
+            modulus_source,
+            dma_issues,
             warnings,
+        }
+    }
+
+    /// Reads the storage modulus at `cable.frequency` from the DMA table and checks the
+    /// table (MODEL.md 7). Disagreeing rows become warnings (one line per row) and
+    /// `dma_issues` (one per disagreement, for `--strict`).
+    fn dma(
+        &mut self,
+        rows: &[crate::cable::dma::DmaRow],
+        frequency: Option<f64>,
+        tolerance: f64,
+        warnings: &mut Vec<String>,
+        dma_issues: &mut Vec<ConfigIssue>,
+        source: &mut Option<String>,
+    ) -> Option<f64> {
+        use Seg::{Index, Key};
+        let table = match DmaTable::new(rows) {
+            Ok(t) => t,
+            Err(e) => {
+                self.issue(&[Key("cable"), Key("dma")], e.to_string());
+                return None;
+            }
+        };
+        if let Ok(check) = check_dma_rows(rows, tolerance) {
+            for summary in check.rows.iter().filter(|r| !r.failing.is_empty()) {
+                warnings.push(format!("cable.dma[{}]: {}", summary.row, summary.message));
+            }
+            for issue in &check.issues {
+                let path = [
+                    Key("cable"),
+                    Key("dma"),
+                    Index(issue.row),
+                    Key(issue.column.name()),
+                ];
+                dma_issues.push(ConfigIssue {
+                    key: display_path(&path),
+                    line: line_of_path(self.src, &path),
+                    message: issue.message.clone(),
+                });
+            }
+        }
+        let Some(f) = frequency else {
+            self.issue(
+                &[Key("cable"), Key("frequency")],
+                "a [[cable.dma]] table needs `cable.frequency`, the motion frequency (Hz) the analysis is for",
+            );
+            return None;
+        };
+        match table.storage_modulus_at(f) {
+            Ok(sm) => {
+                if let Some(x) = sm.extrapolation {
+                    warnings.push(format!("cable.frequency: {x}"));
+                }
+                *source = Some(format!(
+                    "storage modulus {} Pa at {f} Hz from [[cable.dma]]",
+                    sm.value
+                ));
+                Some(sm.value)
+            }
+            Err(e) => {
+                self.issue(&[Key("cable"), Key("frequency")], e.to_string());
+                None
+            }
         }
     }
 

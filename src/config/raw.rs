@@ -48,6 +48,9 @@ pub struct RawCable {
     pub model: Option<String>,
     pub modulus: Option<f64>,
     pub reference_tension: Option<f64>,
+    pub frequency: Option<f64>,
+    pub dma: Option<Vec<crate::cable::dma::DmaRow>>,
+    pub dma_tolerance: Option<f64>,
 }
 
 /// `[pulley]`: defaults for every cable.

@@ -8,6 +8,9 @@ mod grid;
 
 pub use grid::{Grid, COORDINATE_RESOLUTION, MAX_GRID_POINTS};
 
+use crate::cable::response::CableResponse;
+use crate::cable::stiffness::{smallest_eigen, GeometricStiffness};
+use crate::cable::{CableLaw, TensionModel};
 use crate::config::Config;
 use crate::distribution::{Outcome, Recovery, Solve, TensionDistributor};
 use crate::error::{Error, Result};
@@ -88,6 +91,30 @@ pub struct PointRecord {
     pub detail: String,
     /// Solves settled by a recovery step, per step.
     pub recoveries: [u32; 2],
+    /// The cable response, for feasible points under an elastic tension model.
+    pub cable: Option<CablePoint>,
+}
+
+/// The cable response at a feasible point (MODEL.md 6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CablePoint {
+    /// Commanded (unstretched) lengths `l_i` under the worst case's tensions (m).
+    pub unstretched: Vec<f64>,
+    /// Elongations `L_i - l_i` under the worst case's tensions (m).
+    pub elongation: Vec<f64>,
+    /// Axial stiffnesses `k_i` under the worst case's tensions (N/m).
+    pub axial_stiffness: Vec<f64>,
+    /// Smallest eigenvalue of the platform stiffness (worst case).
+    pub k_min: f64,
+    /// Its unit eigenvector (translation, rotation).
+    pub k_min_direction: [f64; 6],
+    /// Largest elongation over cables and load cases (m) and its cable and case.
+    pub max_elongation: (f64, usize, usize),
+    /// Largest `|l_linear - l_log|` over cables and cases (m) and its cable and case.
+    pub max_model_difference: (f64, usize, usize),
+    /// Largest translational compliance displacement `|K^-1 w|` over cases (m) and its
+    /// case; `None` where `K` is singular.
+    pub max_compliance: Option<(f64, usize)>,
 }
 
 /// Load cases with their required wrenches: constant over the grid because the
@@ -97,6 +124,11 @@ pub struct Analysis<'a> {
     pub config: &'a Config,
     /// `w_req` per load case (MODEL.md 4).
     pub wrenches: Vec<Vector6<f64>>,
+    /// Whether the platform stiffness includes the geometric term.
+    pub geometric_stiffness: GeometricStiffness,
+    /// The linear and log laws with the config's modulus, to compare their commanded
+    /// lengths; `None` for a rigid cable.
+    pub model_pair: Option<(CableLaw, CableLaw)>,
 }
 
 impl<'a> Analysis<'a> {
@@ -107,7 +139,30 @@ impl<'a> Analysis<'a> {
             .iter()
             .map(|c| required_wrench(&config.platform, &config.orientation, &config.gravity, c))
             .collect();
-        Analysis { config, wrenches }
+        let c = &config.cable;
+        let model_pair = match (c.model, c.modulus) {
+            (TensionModel::Rigid, _) | (_, None) => None,
+            (_, Some(e)) => {
+                let law = |m| CableLaw::new(m, e, c.diameter, c.reference_tension).ok();
+                law(TensionModel::Linear).zip(law(TensionModel::Log))
+            }
+        };
+        Analysis {
+            config,
+            wrenches,
+            geometric_stiffness: GeometricStiffness::Exclude,
+            model_pair,
+        }
+    }
+
+    /// Includes the geometric term in the platform stiffness.
+    pub fn with_geometric_stiffness(mut self, on: bool) -> Self {
+        self.geometric_stiffness = if on {
+            GeometricStiffness::Include
+        } else {
+            GeometricStiffness::Exclude
+        };
+        self
     }
 
     /// A per-thread evaluator with its own buffers and solver.
@@ -115,6 +170,10 @@ impl<'a> Analysis<'a> {
         let n = self.config.cable_count();
         PointEvaluator {
             analysis: self,
+            pose: Pose {
+                position: Vector3::zeros(),
+                rotation: self.config.orientation,
+            },
             w_mat: DMatrix::zeros(6, n),
             geometry: Vec::with_capacity(n),
             distributor: TensionDistributor::new(n, self.config.limits, self.config.solver.clone()),
@@ -138,6 +197,7 @@ pub struct CaseResult {
 /// Evaluates grid points; holds the buffers one thread needs.
 pub struct PointEvaluator<'a> {
     analysis: &'a Analysis<'a>,
+    pose: Pose,
     w_mat: DMatrix<f64>,
     geometry: Vec<CableGeometry>,
     distributor: TensionDistributor,
@@ -150,12 +210,14 @@ impl PointEvaluator<'_> {
     /// pose is invalid.
     pub fn kinematics(&mut self, position: [f64; 3]) -> std::result::Result<(), String> {
         let config = self.analysis.config;
-        let pose = Pose {
-            position: Vector3::from(position),
-            rotation: config.orientation,
-        };
-        structure_matrix(&config.routes, &pose, &mut self.w_mat, &mut self.geometry)
-            .map_err(|(i, why)| format!("cable {}: {why}", config.routes[i].name))
+        self.pose.position = Vector3::from(position);
+        structure_matrix(
+            &config.routes,
+            &self.pose,
+            &mut self.w_mat,
+            &mut self.geometry,
+        )
+        .map_err(|(i, why)| format!("cable {}: {why}", config.routes[i].name))
     }
 
     /// The cable geometry of the last successful [`Self::kinematics`] call.
@@ -218,6 +280,7 @@ impl PointEvaluator<'_> {
             cause: None,
             detail: String::new(),
             recoveries: [0; 2],
+            cable: None,
         };
         if let Err(why) = self.kinematics(position) {
             rec.status = PointStatus::InvalidPose;
@@ -226,6 +289,7 @@ impl PointEvaluator<'_> {
         }
         let mut best: Option<Vec<f64>> = None;
         let mut error: Option<(usize, String)> = None;
+        let mut cable = CableTracker::default();
         for c in 0..self.analysis.wrenches.len() {
             let solve =
                 self.distributor
@@ -248,11 +312,18 @@ impl PointEvaluator<'_> {
                             );
                     let tmin = self.t.iter().fold(f64::INFINITY, |m, &x| m.min(x));
                     rec.min_tension = rec.min_tension.min(tmin);
-                    if tmax > rec.max_tension {
+                    let worst = tmax > rec.max_tension;
+                    if worst {
                         rec.max_tension = tmax;
                         rec.worst_case = c;
                         rec.worst_cable = imax;
                         best.get_or_insert_with(Vec::new).clone_from(&self.t);
+                    }
+                    if let Err(why) = self.track_cable(&mut cable, c, worst) {
+                        // NB: the verdict stands; only the cable columns are missing.
+                        if rec.detail.is_empty() {
+                            rec.detail = format!("cable model: {why}");
+                        }
                     }
                 }
                 Outcome::Infeasible => {
@@ -275,7 +346,84 @@ impl PointEvaluator<'_> {
             return rec;
         }
         rec.tensions = best.unwrap_or_default();
+        rec.cable = cable.finish();
         rec
+    }
+
+    /// Updates the point's cable response with load case `c`, whose tensions are in
+    /// `self.t`; `worst` says whether `c` is now the worst case.
+    fn track_cable(
+        &self,
+        tracker: &mut CableTracker,
+        c: usize,
+        worst: bool,
+    ) -> std::result::Result<(), String> {
+        let config = self.analysis.config;
+        let Some(resp) = CableResponse::at(
+            &config.cable_law,
+            &config.routes,
+            &self.pose,
+            &self.geometry,
+            &self.t,
+            self.analysis.geometric_stiffness,
+        )?
+        else {
+            return Ok(());
+        };
+        for (i, s) in resp.states.iter().enumerate() {
+            if tracker.max_elongation.is_none_or(|m| s.elongation > m.0) {
+                tracker.max_elongation = Some((s.elongation, i, c));
+            }
+        }
+        if let Some((lin, log)) = &self.analysis.model_pair {
+            for (i, g) in self.geometry.iter().enumerate() {
+                let l_lin = lin.unstretched_length(g.length, self.t[i]);
+                let l_log = log.unstretched_length(g.length, self.t[i]);
+                if let (Ok(Some(a)), Ok(Some(b))) = (l_lin, l_log) {
+                    let d = (a - b).abs();
+                    if tracker.max_model_difference.is_none_or(|m| d > m.0) {
+                        tracker.max_model_difference = Some((d, i, c));
+                    }
+                }
+            }
+        }
+        if let Some(d) = resp.compliance_displacement(&self.analysis.wrenches[c]) {
+            if tracker.max_compliance.is_none_or(|m| d > m.0) {
+                tracker.max_compliance = Some((d, c));
+            }
+        }
+        if worst {
+            tracker.worst = Some(resp);
+        }
+        Ok(())
+    }
+}
+
+/// The cable response of one point, gathered over its load cases.
+#[derive(Default)]
+struct CableTracker {
+    worst: Option<CableResponse>,
+    max_elongation: Option<(f64, usize, usize)>,
+    max_model_difference: Option<(f64, usize, usize)>,
+    max_compliance: Option<(f64, usize)>,
+}
+
+impl CableTracker {
+    fn finish(self) -> Option<CablePoint> {
+        let worst = self.worst?;
+        let eig = smallest_eigen(&worst.stiffness)?;
+        let mut dir = [0.0; 6];
+        dir.copy_from_slice(eig.vector.as_slice());
+        Some(CablePoint {
+            unstretched: worst.states.iter().map(|s| s.unstretched_length).collect(),
+            elongation: worst.states.iter().map(|s| s.elongation).collect(),
+            axial_stiffness: worst.states.iter().map(|s| s.axial_stiffness).collect(),
+            k_min: eig.value,
+            k_min_direction: dir,
+            max_elongation: self.max_elongation?,
+            max_model_difference: self.max_model_difference.unwrap_or((0.0, 0, 0)),
+            max_compliance: self.max_compliance,
+        })
     }
 }
 
@@ -290,6 +438,34 @@ pub struct MaxTension {
     pub case: String,
     /// The cable.
     pub cable: String,
+}
+
+/// An extreme value of a cable quantity over a run and where it occurred.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Extreme {
+    /// The value (SI units of the quantity).
+    pub value: f64,
+    /// The platform centre (m).
+    pub position: [f64; 3],
+    /// The load case, where it applies.
+    pub case: Option<String>,
+    /// The cable, where it applies.
+    pub cable: Option<String>,
+}
+
+/// Cable-model figures of a run (MODEL.md 6), for an elastic tension model.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct CableSummary {
+    /// The tension model.
+    pub model: String,
+    /// Largest elongation `L - l` (m).
+    pub max_elongation: Option<Extreme>,
+    /// Largest `|l_linear - l_log|` (m) between the two models at the same tensions.
+    pub max_model_difference: Option<Extreme>,
+    /// Smallest eigenvalue of the platform stiffness over feasible points (worst case).
+    pub min_stiffness: Option<Extreme>,
+    /// Largest translational compliance displacement `|K^-1 w_req|` (m).
+    pub max_compliance_displacement: Option<Extreme>,
 }
 
 /// Counts and extremes of a run, accumulated in grid order (so deterministic).
@@ -329,6 +505,8 @@ pub struct Summary {
     pub load_cases: usize,
     /// Solver method.
     pub solver: String,
+    /// Cable-model figures; `None` for a rigid cable.
+    pub cable: Option<CableSummary>,
     #[serde(skip)]
     sum_max_tension: f64,
 }
@@ -340,6 +518,9 @@ impl Summary {
             PointStatus::Feasible => {
                 self.feasible += 1;
                 self.sum_max_tension += rec.max_tension;
+                if let (Some(cs), Some(cp)) = (self.cable.as_mut(), rec.cable.as_ref()) {
+                    cs.add(rec.position, cp, config);
+                }
                 if self
                     .max_tension
                     .as_ref()
@@ -426,6 +607,14 @@ impl Summary {
         if let Some(mean) = self.mean_max_tension {
             s += &format!("; mean per-point largest {mean:.1} N");
         }
+        if let Some(c) = &self.cable {
+            if let Some(e) = &c.max_elongation {
+                s += &format!("; largest elongation {:.3} mm", 1e3 * e.value);
+            }
+            if let Some(k) = &c.min_stiffness {
+                s += &format!("; smallest stiffness eigenvalue {:.4e}", k.value);
+            }
+        }
         if !self.recovered.is_empty() {
             let parts: Vec<String> = self
                 .recovered
@@ -442,6 +631,45 @@ impl Summary {
             if self.threads == 1 { "" } else { "s" }
         );
         s
+    }
+}
+
+impl CableSummary {
+    fn add(&mut self, position: [f64; 3], cp: &CablePoint, config: &Config) {
+        let extreme = |value, case: Option<usize>, cable: Option<usize>| Extreme {
+            value,
+            position,
+            case: case.map(|c| config.load_cases[c].name.clone()),
+            cable: cable.map(|i| config.routes[i].name.clone()),
+        };
+        let (e, i, c) = cp.max_elongation;
+        if self.max_elongation.as_ref().is_none_or(|m| e > m.value) {
+            self.max_elongation = Some(extreme(e, Some(c), Some(i)));
+        }
+        let (d, i, c) = cp.max_model_difference;
+        if self
+            .max_model_difference
+            .as_ref()
+            .is_none_or(|m| d > m.value)
+        {
+            self.max_model_difference = Some(extreme(d, Some(c), Some(i)));
+        }
+        if self
+            .min_stiffness
+            .as_ref()
+            .is_none_or(|m| cp.k_min < m.value)
+        {
+            self.min_stiffness = Some(extreme(cp.k_min, None, None));
+        }
+        if let Some((d, c)) = cp.max_compliance {
+            if self
+                .max_compliance_displacement
+                .as_ref()
+                .is_none_or(|m| d > m.value)
+            {
+                self.max_compliance_displacement = Some(extreme(d, Some(c), None));
+            }
+        }
     }
 }
 
@@ -466,6 +694,10 @@ where
         threads: rayon::current_num_threads(),
         load_cases: config.load_cases.len(),
         solver: config.solver.method.name().to_string(),
+        cable: (config.cable.model != TensionModel::Rigid).then(|| CableSummary {
+            model: config.cable.model.name().to_string(),
+            ..CableSummary::default()
+        }),
         ..Summary::default()
     };
     std::thread::scope(|scope| -> Result<()> {

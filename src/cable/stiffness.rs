@@ -1,0 +1,887 @@
+//! Platform stiffness of a cable robot (MODEL.md sections 2, 3 and 6).
+//!
+//! The stiffness is `K = -d(wrench)/d(pose)` at constant unstretched lengths, where the
+//! cable wrench on the platform is `w = sum_i t_i [u_i; a_i x u_i]` (force; moment about
+//! the platform centre `G`) and the pose is `(translation of G, small rotation vector)`
+//! in the world frame, the rotation acting on the left: `R -> exp([dtheta]x) R`.
+//! With `dL_i = -u_i . dA_i` (MODEL.md section 2) and `dt_i = k_i dL_i`, `K` splits into
+//!
+//! - the elastic term `K_e = W diag(k) W^T` (symmetric, positive semidefinite), and
+//! - the geometric term from the change of `u_i` and of the moment arm `a_i = R e_i`
+//!   at constant tension. With `J_i = du_i/dA_i` (symmetric), `[a]x` the cross-product
+//!   matrix and `dA = dx - [a]x dtheta`, each cable adds
+//!
+//! ```text
+//!   K_g,i = t_i [ -J            J [a]x                  ]
+//!               [ -[a]x J       [a]x J [a]x - [u]x [a]x ]
+//! ```
+//!
+//! `K_g` is returned exactly, not symmetrised: its only asymmetric part is in the
+//! rotational block, `K_rr - K_rr^T = [m]x` with `m = sum_i t_i a_i x u_i` the cables'
+//! moment about `G`, so `K` is symmetric exactly where that moment vanishes.
+//!
+//! `J_i`: point model (pulley radius 0) `J = -(I - u u^T) / L`. Pulley model (radius
+//! `r > 0`, swivel axis `k`, swivel direction `s`, plane normal `b = k x s`, anchor at
+//! distance `d_xy` from the swivel axis, free length `L_c`):
+//!
+//! ```text
+//!   J = -(I - u u^T - b b^T) / L_c  +  (u . s) / d_xy  b b^T
+//! ```
+//!
+//! In the pulley plane the tangent line turns about the tangent point at the rate
+//! `delta / L_c` of the anchor's motion normal to the cable (motion along the cable
+//! only changes `L_c`). Motion `delta` along `b` swivels the whole plane, rigidly to
+//! first order, about the axis through `O` by `delta / d_xy`, turning `u` by
+//! `(delta / d_xy) k x u = (delta / d_xy) (u . s) b`. With `r = 0`, `u . s = -d_xy / L`
+//! and both reduce to the point model.
+
+use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3, Vector6};
+use thiserror::Error;
+
+/// Tolerance on unit vectors (direction, axis, swivel direction) and on their
+/// orthogonality.
+pub const UNIT_TOLERANCE: f64 = 1e-9;
+
+/// Tolerance on `|u . b|`: the cable direction must lie in the pulley plane.
+pub const IN_PLANE_TOLERANCE: f64 = 1e-8;
+
+/// Default relative tolerance of [`compliance_displacement`]: `K` counts as singular
+/// when its smallest singular value is at most this times its largest.
+pub const DEFAULT_SINGULAR_TOLERANCE: f64 = 1e-12;
+
+/// What the pulley's geometric term needs besides the cable direction and free length:
+/// the pulley plane, from MODEL.md section 2's kinematics. The radius itself is not
+/// needed: it enters through `u` and `L_c`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PulleySwivel {
+    /// Unit swivel axis `k` (world frame).
+    pub axis: Vector3<f64>,
+    /// Unit swivel direction `s = p / d_xy`, perpendicular to the axis, from the axis
+    /// towards the anchor.
+    pub swivel_direction: Vector3<f64>,
+    /// Distance `d_xy` (m) of the anchor from the swivel axis; must be positive.
+    pub axis_distance: f64,
+}
+
+impl PulleySwivel {
+    /// The swivel of a pulley with point `O` and unit axis `k` for an anchor at `A`
+    /// (all world frame): `s` and `d_xy` as in MODEL.md section 2. Fails on the axis.
+    pub fn new(
+        pulley_point: &Vector3<f64>,
+        axis: &Vector3<f64>,
+        anchor: &Vector3<f64>,
+    ) -> Result<Self, InvalidCableInput> {
+        if !is_unit(axis) {
+            return Err(InvalidCableInput("pulley axis is not a unit vector".into()));
+        }
+        let d = anchor - pulley_point;
+        let p = d - axis * d.dot(axis);
+        let axis_distance = p.norm();
+        // NB: same test as the kinematics' "d_xy ~ 0" within rounding of the coordinates.
+        if !(axis_distance.is_finite() && axis_distance > 1e-12 * d.norm().max(1.0)) {
+            return Err(InvalidCableInput(
+                "anchor on the swivel axis: swivel angle undefined".into(),
+            ));
+        }
+        Ok(Self {
+            axis: *axis,
+            swivel_direction: p / axis_distance,
+            axis_distance,
+        })
+    }
+}
+
+/// One cable's contribution to the platform stiffness.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CableStiffnessInput {
+    /// Unit cable direction `u`, from the platform anchor towards the frame (towards
+    /// the tangent point with a pulley).
+    pub direction: Vector3<f64>,
+    /// Moment arm `a = R e` (m, world frame): anchor relative to the platform centre.
+    pub moment_arm: Vector3<f64>,
+    /// Free length `L_c` (m): tangent point (or pulley point) to anchor.
+    pub free_length: f64,
+    /// Cable tension `t` (N).
+    pub tension: f64,
+    /// Axial stiffness `k = dt/dL` (N/m) at constant unstretched length; 0 gives the
+    /// constant-tension (geometric-only) contribution.
+    pub axial_stiffness: f64,
+    /// The pulley plane for a pulley of positive radius; `None` for the point model.
+    /// (`None` with the `u` and `L_c` of a pulley of radius `r` gives the point-model
+    /// approximation, off in the out-of-plane term by about the tangent point's
+    /// distance from the swivel axis, at most `2 r`, over `d_xy`.)
+    pub pulley: Option<PulleySwivel>,
+}
+
+/// Why a cable's stiffness input was rejected.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{0}")]
+pub struct InvalidCableInput(pub String);
+
+/// Errors of the platform stiffness.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum StiffnessError {
+    /// A cable's input is invalid.
+    #[error("cable {index} (0-based): {source}")]
+    InvalidCable {
+        /// 0-based index of the cable in the input slice.
+        index: usize,
+        /// What is wrong with it.
+        source: InvalidCableInput,
+    },
+}
+
+/// Whether [`platform_stiffness`] adds the geometric-stiffness term.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum GeometricStiffness {
+    /// Elastic term `W diag(k) W^T` only.
+    Exclude,
+    /// Elastic plus geometric term: the exact derivative `-dw/dpose`.
+    Include,
+}
+
+fn is_unit(v: &Vector3<f64>) -> bool {
+    v.iter().all(|x| x.is_finite()) && (v.norm() - 1.0).abs() <= UNIT_TOLERANCE
+}
+
+impl CableStiffnessInput {
+    /// Checks finiteness, unit vectors, positive lengths, a non-negative axial
+    /// stiffness and, with a pulley, an orthonormal `(k, s)` and `u` in their plane.
+    pub fn validate(&self) -> Result<(), InvalidCableInput> {
+        let fail = |m: String| Err(InvalidCableInput(m));
+        if !is_unit(&self.direction) {
+            return fail(format!(
+                "direction {:?} is not a unit vector",
+                self.direction
+            ));
+        }
+        if !self.moment_arm.iter().all(|x| x.is_finite()) {
+            return fail("moment arm is not finite".into());
+        }
+        if !(self.free_length.is_finite() && self.free_length > 0.0) {
+            return fail(format!(
+                "free length {} must be finite and positive",
+                self.free_length
+            ));
+        }
+        if !self.tension.is_finite() {
+            return fail(format!("tension {} is not finite", self.tension));
+        }
+        if !(self.axial_stiffness.is_finite() && self.axial_stiffness >= 0.0) {
+            return fail(format!(
+                "axial stiffness {} must be finite and non-negative",
+                self.axial_stiffness
+            ));
+        }
+        if let Some(p) = &self.pulley {
+            if !is_unit(&p.axis) || !is_unit(&p.swivel_direction) {
+                return fail("pulley axis and swivel direction must be unit vectors".into());
+            }
+            if p.axis.dot(&p.swivel_direction).abs() > UNIT_TOLERANCE {
+                return fail("swivel direction is not perpendicular to the axis".into());
+            }
+            if !(p.axis_distance.is_finite() && p.axis_distance > 0.0) {
+                return fail(format!(
+                    "distance {} of the anchor from the swivel axis must be positive \
+                     (the swivel angle is undefined on the axis)",
+                    p.axis_distance
+                ));
+            }
+            let normal = p.axis.cross(&p.swivel_direction);
+            if self.direction.dot(&normal).abs() > IN_PLANE_TOLERANCE {
+                return fail("cable direction is not in the pulley plane".into());
+            }
+        }
+        Ok(())
+    }
+
+    /// The cable's column of the structure matrix, `[u; a x u]` (MODEL.md section 3).
+    pub fn wrench_direction(&self) -> Vector6<f64> {
+        let m = self.moment_arm.cross(&self.direction);
+        Vector6::new(
+            self.direction.x,
+            self.direction.y,
+            self.direction.z,
+            m.x,
+            m.y,
+            m.z,
+        )
+    }
+
+    /// `J = du/dA`, the derivative of the cable direction with respect to the anchor
+    /// position (point or pulley model, see the module docs). Symmetric.
+    pub fn direction_derivative(&self) -> Result<Matrix3<f64>, InvalidCableInput> {
+        self.validate()?;
+        let u = self.direction;
+        let across = Matrix3::identity() - u * u.transpose();
+        Ok(match &self.pulley {
+            None => -across / self.free_length,
+            Some(p) => {
+                let b = p.axis.cross(&p.swivel_direction);
+                let bb = b * b.transpose();
+                // NB: I - uu^T - bb^T is the projector on the in-plane normal to u.
+                -(across - bb) / self.free_length
+                    + bb * (u.dot(&p.swivel_direction) / p.axis_distance)
+            }
+        })
+    }
+
+    /// This cable's geometric-stiffness term (see the module docs).
+    pub fn geometric_stiffness(&self) -> Result<Matrix6<f64>, InvalidCableInput> {
+        let j = self.direction_derivative()?;
+        let ax = self.moment_arm.cross_matrix();
+        let ux = self.direction.cross_matrix();
+        let t = self.tension;
+        let mut k = Matrix6::zeros();
+        k.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-j * t));
+        k.fixed_view_mut::<3, 3>(0, 3).copy_from(&(j * ax * t));
+        k.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-ax * j * t));
+        k.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&((ax * j * ax - ux * ax) * t));
+        Ok(k)
+    }
+}
+
+fn each_cable<F>(cables: &[CableStiffnessInput], mut f: F) -> Result<Matrix6<f64>, StiffnessError>
+where
+    F: FnMut(&CableStiffnessInput) -> Result<Matrix6<f64>, InvalidCableInput>,
+{
+    let mut k = Matrix6::zeros();
+    for (index, cable) in cables.iter().enumerate() {
+        k += f(cable).map_err(|source| StiffnessError::InvalidCable { index, source })?;
+    }
+    Ok(k)
+}
+
+/// Elastic stiffness `K_e = W diag(k) W^T` (symmetric, positive semidefinite).
+pub fn elastic_stiffness(cables: &[CableStiffnessInput]) -> Result<Matrix6<f64>, StiffnessError> {
+    each_cable(cables, |c| {
+        c.validate()?;
+        let w = c.wrench_direction();
+        Ok(w * w.transpose() * c.axial_stiffness)
+    })
+}
+
+/// Geometric stiffness `K_g` (exact, not symmetrised; see the module docs).
+pub fn geometric_stiffness(cables: &[CableStiffnessInput]) -> Result<Matrix6<f64>, StiffnessError> {
+    each_cable(cables, |c| c.geometric_stiffness())
+}
+
+/// Platform stiffness `K` (6x6; rows and columns: translation in m, then rotation in
+/// rad; entries in N/m, N/rad and N m/rad), with or without the geometric term.
+pub fn platform_stiffness(
+    cables: &[CableStiffnessInput],
+    geometric: GeometricStiffness,
+) -> Result<Matrix6<f64>, StiffnessError> {
+    let k = elastic_stiffness(cables)?;
+    Ok(match geometric {
+        GeometricStiffness::Exclude => k,
+        GeometricStiffness::Include => k + geometric_stiffness(cables)?,
+    })
+}
+
+/// The smallest eigenvalue of the symmetric part of a stiffness matrix and its unit
+/// eigenvector.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmallestEigen {
+    /// Smallest eigenvalue of `(K + K^T) / 2`. Mixed units: compare only within a
+    /// robot, the translational and rotational blocks differ by the square of a length.
+    pub value: f64,
+    /// Unit eigenvector (translation, rotation), signed so that its largest-magnitude
+    /// component is positive.
+    pub vector: Vector6<f64>,
+}
+
+/// Smallest eigenvalue and eigenvector of the symmetric part of `k`; `None` when `k`
+/// has a non-finite entry.
+pub fn smallest_eigen(k: &Matrix6<f64>) -> Option<SmallestEigen> {
+    if !k.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let eig = SymmetricEigen::new((k + k.transpose()) * 0.5);
+    let (i, &value) = eig
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))?;
+    let mut vector: Vector6<f64> = eig.eigenvectors.column(i).into_owned();
+    // NB: eigenvectors are defined up to sign; fix it for reproducible output.
+    if vector[vector.iamax()] < 0.0 {
+        vector = -vector;
+    }
+    Some(SmallestEigen { value, vector })
+}
+
+/// Small pose change `K^-1 w` (translation, rotation vector) under an extra external
+/// wrench `w` (force, moment about the platform centre) added at equilibrium, to first
+/// order (`K dx = w`, since the cable wrench changes by `-K dx`). `None` when `k` or
+/// `w` is not finite, or `k` is singular: its smallest
+/// singular value is at most `relative_tolerance` (see [`DEFAULT_SINGULAR_TOLERANCE`])
+/// times its largest, in SI units (`relative_tolerance >= 0`).
+pub fn compliance_displacement(
+    k: &Matrix6<f64>,
+    wrench: &Vector6<f64>,
+    relative_tolerance: f64,
+) -> Option<Vector6<f64>> {
+    if !k.iter().chain(wrench.iter()).all(|x| x.is_finite()) {
+        return None;
+    }
+    let svd = k.svd(true, true);
+    let (s_max, s_min) = (svd.singular_values.max(), svd.singular_values.min());
+    // NB: entries are finite here, so are the singular values.
+    if s_max <= 0.0 || s_min <= relative_tolerance * s_max {
+        return None;
+    }
+    svd.solve(wrench, 0.0).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{CableLaw, TensionModel};
+    use super::*;
+    use nalgebra::Rotation3;
+    use std::f64::consts::PI;
+
+    type V3 = Vector3<f64>;
+
+    /// A pulley as in MODEL.md section 2.
+    #[derive(Clone, Copy)]
+    struct Pulley {
+        o: V3,
+        r: f64,
+        k: V3,
+    }
+
+    /// Output of MODEL.md section 2's kinematics for one cable.
+    struct Kin {
+        length: f64,
+        free_length: f64,
+        u: V3,
+        s: V3,
+        d_xy: f64,
+    }
+
+    /// MODEL.md section 2, written independently of the module.
+    fn kinematics(p: &Pulley, a: V3) -> Kin {
+        if p.r == 0.0 {
+            let v = p.o - a;
+            let l = v.norm();
+            return Kin {
+                length: l,
+                free_length: l,
+                u: v / l,
+                s: V3::zeros(),
+                d_xy: 0.0,
+            };
+        }
+        let (o, r, k) = (p.o, p.r, p.k);
+        let d = a - o;
+        let d_z = d.dot(&k);
+        let pv = d - k * d_z;
+        let d_xy = pv.norm();
+        let s = pv / d_xy;
+        let m = o + s * r;
+        let big_d = ((d_xy - r).powi(2) + d_z * d_z).sqrt();
+        assert!(big_d > r && d_xy > 1e-9, "invalid test pose");
+        let l_c = (big_d * big_d - r * r).sqrt();
+        let phi = d_z.atan2(d_xy - r);
+        let beta = (r / big_d).acos();
+        let theta = PI - phi - beta;
+        let c = m + (s * (phi + beta).cos() + k * (phi + beta).sin()) * r;
+        Kin {
+            length: l_c + r * theta,
+            free_length: l_c,
+            u: (c - a) / l_c,
+            s,
+            d_xy,
+        }
+    }
+
+    /// The 8-cable test robot: pulley points and platform anchors (platform frame).
+    fn robot(r: f64) -> (Vec<Pulley>, Vec<V3>) {
+        let o = [
+            [-0.455, 0.540, 0.884],
+            [0.455, 0.540, 0.880],
+            [-0.445, -0.540, 0.860],
+            [0.455, -0.540, 0.881],
+            [-0.540, 0.465, 0.075],
+            [0.540, 0.455, 0.071],
+            [-0.540, -0.455, 0.073],
+            [0.540, -0.455, 0.072],
+        ];
+        let h = 0.13;
+        let pulleys = o
+            .iter()
+            .map(|p| Pulley {
+                o: V3::new(p[0], p[1], p[2]),
+                r,
+                k: V3::z(),
+            })
+            .collect();
+        let anchors = o
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let z = if i < 4 { -h } else { h };
+                V3::new(h * p[0].signum(), h * p[1].signum(), z)
+            })
+            .collect();
+        (pulleys, anchors)
+    }
+
+    /// Small deterministic generator (xorshift64*), uniform in [lo, hi).
+    struct Rng(u64);
+    impl Rng {
+        fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            let x = (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
+            lo + (hi - lo) * x
+        }
+        fn vec3(&mut self, lo: f64, hi: f64) -> V3 {
+            V3::new(
+                self.uniform(lo, hi),
+                self.uniform(lo, hi),
+                self.uniform(lo, hi),
+            )
+        }
+    }
+
+    struct Pose {
+        g: V3,
+        rot: Rotation3<f64>,
+    }
+
+    /// Stiffness inputs at a pose, with given tensions and the law's axial stiffness.
+    fn inputs(
+        pulleys: &[Pulley],
+        anchors: &[V3],
+        pose: &Pose,
+        t: &[f64],
+        law: &CableLaw,
+    ) -> Vec<CableStiffnessInput> {
+        pulleys
+            .iter()
+            .zip(anchors)
+            .zip(t)
+            .map(|((p, e), &t)| {
+                let a = pose.rot * e;
+                let kin = kinematics(p, pose.g + a);
+                if p.r > 0.0 {
+                    let sw = PulleySwivel::new(&p.o, &p.k, &(pose.g + a)).unwrap();
+                    assert!((sw.swivel_direction - kin.s).norm() < 1e-15);
+                    assert!((sw.axis_distance - kin.d_xy).abs() < 1e-15);
+                }
+                CableStiffnessInput {
+                    direction: kin.u,
+                    moment_arm: a,
+                    free_length: kin.free_length,
+                    tension: t,
+                    axial_stiffness: law.axial_stiffness(kin.length, t).unwrap().unwrap(),
+                    pulley: (p.r > 0.0).then_some(PulleySwivel {
+                        axis: p.k,
+                        swivel_direction: kin.s,
+                        axis_distance: kin.d_xy,
+                    }),
+                }
+            })
+            .collect()
+    }
+
+    /// Cable wrench at a pose: tensions from the law at fixed unstretched lengths, or
+    /// fixed tensions.
+    fn wrench(
+        pulleys: &[Pulley],
+        anchors: &[V3],
+        pose: &Pose,
+        law: &CableLaw,
+        unstretched: &[f64],
+        fixed_tension: Option<&[f64]>,
+    ) -> Vector6<f64> {
+        let mut w = Vector6::zeros();
+        for (i, (p, e)) in pulleys.iter().zip(anchors).enumerate() {
+            let a = pose.rot * e;
+            let kin = kinematics(p, pose.g + a);
+            let t = match fixed_tension {
+                Some(t) => t[i],
+                None => law.tension(kin.length, unstretched[i]).unwrap().unwrap(),
+            };
+            let m = a.cross(&kin.u);
+            w += Vector6::new(kin.u.x, kin.u.y, kin.u.z, m.x, m.y, m.z) * t;
+        }
+        w
+    }
+
+    /// `-dw/dpose` by central differences (translation of G, left rotation vector).
+    fn fd_stiffness(mut w: impl FnMut(&Pose) -> Vector6<f64>, pose: &Pose, h: f64) -> Matrix6<f64> {
+        let mut k = Matrix6::zeros();
+        for j in 0..6 {
+            let shifted = |sign: f64| {
+                let mut d = V3::zeros();
+                d[j % 3] = sign * h;
+                if j < 3 {
+                    Pose {
+                        g: pose.g + d,
+                        rot: pose.rot,
+                    }
+                } else {
+                    Pose {
+                        g: pose.g,
+                        rot: Rotation3::new(d) * pose.rot,
+                    }
+                }
+            };
+            let col = -(w(&shifted(1.0)) - w(&shifted(-1.0))) / (2.0 * h);
+            k.set_column(j, &col);
+        }
+        k
+    }
+
+    fn rel_err(a: &Matrix6<f64>, b: &Matrix6<f64>) -> f64 {
+        (a - b).amax() / b.amax()
+    }
+
+    fn random_pose(rng: &mut Rng) -> Pose {
+        Pose {
+            g: V3::new(
+                rng.uniform(-0.2, 0.2),
+                rng.uniform(-0.2, 0.2),
+                rng.uniform(0.3, 0.6),
+            ),
+            rot: Rotation3::new(rng.vec3(-0.2, 0.2)),
+        }
+    }
+
+    fn paper_law(model: TensionModel) -> CableLaw {
+        CableLaw::new(model, 75e9, 6e-3, 0.0).unwrap()
+    }
+
+    #[test]
+    fn test_kinematics_length_gradient_is_minus_u() {
+        // MODEL.md section 2: dL/dA = -u, also with a pulley.
+        let mut rng = Rng(7);
+        for r in [0.0, 0.03] {
+            let (pulleys, anchors) = robot(r);
+            for _ in 0..5 {
+                let pose = random_pose(&mut rng);
+                for (p, e) in pulleys.iter().zip(&anchors) {
+                    let a = pose.g + pose.rot * e;
+                    let kin = kinematics(p, a);
+                    let h = 1e-6;
+                    let grad = V3::from_fn(|i, _| {
+                        let mut d = V3::zeros();
+                        d[i] = h;
+                        (kinematics(p, a + d).length - kinematics(p, a - d).length) / (2.0 * h)
+                    });
+                    assert!(
+                        (grad + kin.u).norm() < 1e-8,
+                        "r {r}: {grad:?} vs {:?}",
+                        -kin.u
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn direction_derivative_matches_finite_differences() {
+        let mut rng = Rng(11);
+        let mut cases: Vec<(Pulley, V3)> = Vec::new();
+        for r in [0.0, 0.03] {
+            let (pulleys, anchors) = robot(r);
+            for _ in 0..5 {
+                let pose = random_pose(&mut rng);
+                for (p, e) in pulleys.iter().zip(&anchors) {
+                    cases.push((*p, pose.g + pose.rot * e));
+                }
+            }
+        }
+        // Anchors close to the swivel axis (d_xy < r and d_xy < 2r), above and below.
+        let p = Pulley {
+            o: V3::new(0.1, -0.2, 0.8),
+            r: 0.03,
+            k: V3::new(0.0, 0.6, 0.8),
+        };
+        let (s0, b0) = (V3::x(), p.k.cross(&V3::x()));
+        for (dxy, dz) in [(0.02, -0.5), (0.05, -0.4), (0.02, 0.3), (0.2, 0.01)] {
+            cases.push((p, p.o + s0 * dxy + b0 * 0.0 + p.k * dz));
+        }
+        for (p, a) in cases {
+            let kin = kinematics(&p, a);
+            let input = CableStiffnessInput {
+                direction: kin.u,
+                moment_arm: V3::zeros(),
+                free_length: kin.free_length,
+                tension: 1.0,
+                axial_stiffness: 0.0,
+                pulley: (p.r > 0.0).then_some(PulleySwivel {
+                    axis: p.k,
+                    swivel_direction: kin.s,
+                    axis_distance: kin.d_xy,
+                }),
+            };
+            let j = input.direction_derivative().unwrap();
+            let h = 1e-6;
+            let mut fd = Matrix3::zeros();
+            for c in 0..3 {
+                let mut d = V3::zeros();
+                d[c] = h;
+                fd.set_column(
+                    c,
+                    &((kinematics(&p, a + d).u - kinematics(&p, a - d).u) / (2.0 * h)),
+                );
+            }
+            let err = (j - fd).amax() / fd.amax();
+            assert!(err < 1e-6, "r {}: relative error {err}\n{j}\n{fd}", p.r);
+            if p.r > 0.0 {
+                // The point model's derivative is measurably wrong here.
+                let point = CableStiffnessInput {
+                    pulley: None,
+                    ..input
+                };
+                let err_point = (point.direction_derivative().unwrap() - fd).amax() / fd.amax();
+                assert!(
+                    err_point > 1e-3,
+                    "point model indistinguishable: {err_point}"
+                );
+            }
+        }
+    }
+
+    /// Tensions that leave no cable moment about G: t0 minus its projection on the
+    /// row space of the moment rows of W.
+    fn moment_free_tensions(cables: &[CableStiffnessInput], t0: &[f64]) -> Vec<f64> {
+        let n = cables.len();
+        let wm = nalgebra::DMatrix::from_fn(3, n, |r, c| cables[c].wrench_direction()[3 + r]);
+        let t0 = nalgebra::DVector::from_column_slice(t0);
+        let g = &wm * wm.transpose();
+        let t = &t0 - wm.transpose() * g.lu().solve(&(&wm * &t0)).unwrap();
+        t.iter().copied().collect()
+    }
+
+    #[test]
+    fn elastic_stiffness_is_symmetric_psd_at_equilibrium() {
+        let (pulleys, anchors) = robot(0.0);
+        let law = paper_law(TensionModel::Log);
+        let pose = Pose {
+            g: V3::new(0.03, -0.04, 0.45),
+            rot: Rotation3::new(V3::new(0.01, -0.02, 0.03)),
+        };
+        let base = inputs(&pulleys, &anchors, &pose, &[500.0; 8], &law);
+        let t: Vec<f64> = moment_free_tensions(
+            &base,
+            &[600.0, 620.0, 580.0, 610.0, 590.0, 605.0, 615.0, 595.0],
+        );
+        assert!(t.iter().all(|&t| t > 0.0), "tensions {t:?}");
+        let cables = inputs(&pulleys, &anchors, &pose, &t, &law);
+        // Equilibrium: the cable wrench is a pure force, balanced by a load through G.
+        let w: Vector6<f64> = cables
+            .iter()
+            .map(|c| c.wrench_direction() * c.tension)
+            .sum();
+        assert!(w.fixed_rows::<3>(3).norm() < 1e-9 * w.norm(), "moment {w}");
+        let k = platform_stiffness(&cables, GeometricStiffness::Exclude).unwrap();
+        assert!((k - k.transpose()).amax() <= 1e-12 * k.amax());
+        let eig = smallest_eigen(&k).unwrap();
+        // 8 cables of full rank: strictly positive, and far above rounding.
+        assert!(
+            eig.value > 1e-6 * k.amax(),
+            "smallest eigenvalue {}",
+            eig.value
+        );
+        let kv = k * eig.vector;
+        assert!((kv - eig.vector * eig.value).norm() <= 1e-9 * k.amax());
+        assert!((eig.vector.norm() - 1.0).abs() < 1e-12);
+        let all = SymmetricEigen::new(k).eigenvalues;
+        assert!(all.iter().all(|&l| l >= eig.value));
+        // With the geometric term: symmetric where the cable moment vanishes.
+        let kf = platform_stiffness(&cables, GeometricStiffness::Include).unwrap();
+        assert!((kf - kf.transpose()).amax() <= 1e-9 * kf.amax());
+        assert!((kf - k).amax() > 1e-6 * k.amax(), "geometric term missing");
+    }
+
+    fn check_against_fd(r: f64, seed: u64) {
+        let (pulleys, anchors) = robot(r);
+        let mut rng = Rng(seed);
+        for model in [TensionModel::Log, TensionModel::Linear] {
+            let law = paper_law(model);
+            for _ in 0..4 {
+                let pose = random_pose(&mut rng);
+                let t: Vec<f64> = (0..8).map(|_| rng.uniform(50.0, 2000.0)).collect();
+                let cables = inputs(&pulleys, &anchors, &pose, &t, &law);
+                let unstretched: Vec<f64> = pulleys
+                    .iter()
+                    .zip(&anchors)
+                    .zip(&t)
+                    .map(|((p, e), &t)| {
+                        let length = kinematics(p, pose.g + pose.rot * e).length;
+                        law.unstretched_length(length, t).unwrap().unwrap()
+                    })
+                    .collect();
+                let h = 1e-6;
+                // Full K at constant unstretched lengths.
+                let fd = fd_stiffness(
+                    |q| wrench(&pulleys, &anchors, q, &law, &unstretched, None),
+                    &pose,
+                    h,
+                );
+                let k = platform_stiffness(&cables, GeometricStiffness::Include).unwrap();
+                let err = rel_err(&k, &fd);
+                assert!(
+                    err < 1e-5,
+                    "r {r} {model:?}: K relative error {err}\n{k}\n{fd}"
+                );
+                // Geometric term alone: derivative at constant tension, ~1e-3 of K.
+                let fd_g = fd_stiffness(
+                    |q| wrench(&pulleys, &anchors, q, &law, &unstretched, Some(&t)),
+                    &pose,
+                    h,
+                );
+                let kg = geometric_stiffness(&cables).unwrap();
+                let err_g = rel_err(&kg, &fd_g);
+                assert!(
+                    err_g < 1e-5,
+                    "r {r} {model:?}: K_g relative error {err_g}\n{kg}\n{fd_g}"
+                );
+                // Away from equilibrium the derivative is not symmetric: symmetrising
+                // would fail the comparison; the skew part is [m]x in the rotation block.
+                assert!((fd_g - fd_g.transpose()).amax() > 1e-3 * fd_g.amax());
+                let m: Vector6<f64> = cables
+                    .iter()
+                    .map(|c| c.wrench_direction() * c.tension)
+                    .sum();
+                let skew = kg - kg.transpose();
+                let expected = V3::new(m[3], m[4], m[5]).cross_matrix();
+                assert!((skew.fixed_view::<3, 3>(3, 3) - expected).amax() <= 1e-9 * kg.amax());
+                assert!(skew.fixed_view::<3, 3>(0, 0).amax() <= 1e-9 * kg.amax());
+                assert!(skew.fixed_view::<3, 3>(0, 3).amax() <= 1e-9 * kg.amax());
+                if r > 0.0 {
+                    // The point-model derivative fails on the pulley robot.
+                    let point: Vec<_> = cables
+                        .iter()
+                        .map(|c| CableStiffnessInput { pulley: None, ..*c })
+                        .collect();
+                    let err_point = rel_err(&geometric_stiffness(&point).unwrap(), &fd_g);
+                    assert!(err_point > 1e-3, "pulley term not exercised: {err_point}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn point_model_stiffness_matches_finite_differences() {
+        check_against_fd(0.0, 3);
+    }
+
+    #[test]
+    fn pulley_model_stiffness_matches_finite_differences() {
+        check_against_fd(0.03, 5);
+    }
+
+    #[test]
+    fn compliance_inverts_stiffness_or_reports_singularity() {
+        let (pulleys, anchors) = robot(0.03);
+        let law = paper_law(TensionModel::Log);
+        let pose = Pose {
+            g: V3::new(0.0, 0.0, 0.4),
+            rot: Rotation3::identity(),
+        };
+        let cables = inputs(&pulleys, &anchors, &pose, &[400.0; 8], &law);
+        let k = platform_stiffness(&cables, GeometricStiffness::Include).unwrap();
+        let x = Vector6::new(1e-4, -2e-4, 3e-4, 1e-3, 2e-3, -1e-3);
+        let back = compliance_displacement(&k, &(k * x), DEFAULT_SINGULAR_TOLERANCE).unwrap();
+        assert!((back - x).norm() <= 1e-9 * x.norm(), "{back} vs {x}");
+        // Three cables span at most three directions: singular.
+        let k3 = platform_stiffness(&cables[..3], GeometricStiffness::Exclude).unwrap();
+        assert_eq!(
+            compliance_displacement(&k3, &Vector6::repeat(1.0), DEFAULT_SINGULAR_TOLERANCE),
+            None
+        );
+        assert_eq!(
+            compliance_displacement(&Matrix6::zeros(), &Vector6::repeat(1.0), 1e-12),
+            None
+        );
+        let mut bad = k;
+        bad[(0, 0)] = f64::NAN;
+        assert_eq!(
+            compliance_displacement(&bad, &Vector6::repeat(1.0), 1e-12),
+            None
+        );
+        assert_eq!(smallest_eigen(&bad), None);
+    }
+
+    #[test]
+    fn smallest_eigen_of_a_known_matrix() {
+        let k = Matrix6::from_diagonal(&Vector6::new(5.0, 3.0, 4.0, 2.0, 6.0, 7.0));
+        let e = smallest_eigen(&k).unwrap();
+        assert!((e.value - 2.0).abs() < 1e-12);
+        assert!((e.vector - Vector6::new(0.0, 0.0, 0.0, 1.0, 0.0, 0.0)).norm() < 1e-12);
+        // Only the symmetric part counts: an added skew part changes nothing.
+        let mut skewed = k;
+        skewed[(0, 1)] += 1.5;
+        skewed[(1, 0)] -= 1.5;
+        assert!((smallest_eigen(&skewed).unwrap().value - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn invalid_inputs_are_rejected() {
+        let good = CableStiffnessInput {
+            direction: V3::new(0.0, 0.6, 0.8),
+            moment_arm: V3::new(0.1, 0.0, 0.0),
+            free_length: 0.5,
+            tension: 100.0,
+            axial_stiffness: 1e6,
+            pulley: Some(PulleySwivel {
+                axis: V3::z(),
+                swivel_direction: -V3::y(),
+                axis_distance: 0.3,
+            }),
+        };
+        assert!(good.validate().is_ok());
+        assert!(PulleySwivel::new(&V3::zeros(), &V3::z(), &V3::new(0.0, 0.0, -1.0)).is_err());
+        assert!(PulleySwivel::new(&V3::zeros(), &V3::new(0.0, 0.0, 2.0), &V3::x()).is_err());
+        let bad = [
+            CableStiffnessInput {
+                direction: V3::new(0.0, 1.0, 1.0),
+                ..good
+            },
+            CableStiffnessInput {
+                free_length: 0.0,
+                ..good
+            },
+            CableStiffnessInput {
+                tension: f64::NAN,
+                ..good
+            },
+            CableStiffnessInput {
+                axial_stiffness: -1.0,
+                ..good
+            },
+            CableStiffnessInput {
+                pulley: Some(PulleySwivel {
+                    axis: V3::z(),
+                    swivel_direction: V3::x(),
+                    axis_distance: 0.3,
+                }),
+                ..good
+            },
+            CableStiffnessInput {
+                pulley: Some(PulleySwivel {
+                    axis: V3::z(),
+                    swivel_direction: -V3::y(),
+                    axis_distance: 0.0,
+                }),
+                ..good
+            },
+        ];
+        for (i, c) in bad.iter().enumerate() {
+            assert!(c.validate().is_err(), "case {i}");
+            let err = platform_stiffness(&[good, *c], GeometricStiffness::Include).unwrap_err();
+            assert!(
+                matches!(err, StiffnessError::InvalidCable { index: 1, .. }),
+                "case {i}"
+            );
+        }
+    }
+}
