@@ -69,3 +69,140 @@ impl CableResponse {
             .map(|d| d.fixed_rows::<3>(0).norm())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::kinematics::cable_geometry;
+    use nalgebra::{Rotation3, Vector3};
+
+    /// The cable wrench `sum t_i [u_i; (R e_i) x u_i]` at `pose` with the commanded
+    /// lengths `l` held, through this crate's kinematics and tension law.
+    fn wrench_at(config: &Config, pose: &Pose, l: &[f64]) -> Vector6<f64> {
+        let mut w = Vector6::zeros();
+        for (i, r) in config.routes.iter().enumerate() {
+            let arm = pose.rotation * r.anchor;
+            let g = cable_geometry(&r.pulley, &(pose.position + arm)).unwrap();
+            let t = config.cable_law.tension(g.length, l[i]).unwrap().unwrap();
+            let m = arm.cross(&g.unit);
+            w += t * Vector6::new(g.unit.x, g.unit.y, g.unit.z, m.x, m.y, m.z);
+        }
+        w
+    }
+
+    /// K with the geometric term is -d(wrench)/d(pose) at constant commanded lengths,
+    /// for the paper robot with and without pulleys, both elastic models (MODEL.md 6).
+    #[test]
+    fn stiffness_matches_finite_difference_of_wrench() {
+        for (radius, model) in [(0.03, "log"), (0.0, "log"), (0.03, "linear")] {
+            let sets = [
+                format!("pulley.radius={radius}"),
+                format!("cable.model={model}"),
+            ];
+            let config = Config::load("configs/paper.toml".as_ref(), &sets).unwrap();
+            for (k, position) in [[0.1, -0.05, 0.35], [-0.2, 0.15, 0.55], [0.25, 0.2, 0.15]]
+                .into_iter()
+                .enumerate()
+            {
+                let rotation = Rotation3::from_euler_angles(0.05 * k as f64, -0.03, 0.1);
+                let pose = Pose {
+                    position: Vector3::from(position),
+                    rotation,
+                };
+                let geometry: Vec<_> = config
+                    .routes
+                    .iter()
+                    .map(|r| {
+                        cable_geometry(&r.pulley, &(pose.position + rotation * r.anchor)).unwrap()
+                    })
+                    .collect();
+                // Arbitrary positive tensions: K is the derivative wherever it is taken.
+                let tensions: Vec<f64> = (0..8).map(|i| 50.0 + 37.0 * i as f64).collect();
+                let resp = CableResponse::at(
+                    &config.cable_law,
+                    &config.routes,
+                    &pose,
+                    &geometry,
+                    &tensions,
+                    GeometricStiffness::Include,
+                )
+                .unwrap()
+                .unwrap();
+                let l: Vec<f64> = resp.states.iter().map(|s| s.unstretched_length).collect();
+                let h = 1e-7;
+                let mut fd = Matrix6::zeros();
+                for j in 0..6 {
+                    let shifted = |sign: f64| {
+                        let mut p = pose;
+                        if j < 3 {
+                            p.position[j] += sign * h;
+                        } else {
+                            let mut axis = Vector3::zeros();
+                            axis[j - 3] = sign * h;
+                            // NB: a left (world-frame) rotation, as K's convention.
+                            p.rotation = Rotation3::new(axis) * rotation;
+                        }
+                        wrench_at(&config, &p, &l)
+                    };
+                    let col = -(shifted(1.0) - shifted(-1.0)) / (2.0 * h);
+                    fd.set_column(j, &col);
+                }
+                let err = (fd - resp.stiffness).amax() / resp.stiffness.amax();
+                assert!(
+                    err < 1e-5,
+                    "r={radius} {model} pose {k}: relative error {err:e}"
+                );
+                // Without the geometric term the difference is that term: small but not zero.
+                let elastic = CableResponse::at(
+                    &config.cable_law,
+                    &config.routes,
+                    &pose,
+                    &geometry,
+                    &tensions,
+                    GeometricStiffness::Exclude,
+                )
+                .unwrap()
+                .unwrap();
+                let sym = (elastic.stiffness - elastic.stiffness.transpose()).amax();
+                assert!(
+                    sym < 1e-9 * elastic.stiffness.amax(),
+                    "W diag(k) W^T is symmetric"
+                );
+                assert!(
+                    smallest_eigen_value(&elastic.stiffness) > -1e-9 * elastic.stiffness.amax()
+                );
+                // The geometric term is what makes K match: it is far above the FD error.
+                assert!((fd - elastic.stiffness).amax() > 100.0 * (fd - resp.stiffness).amax());
+            }
+        }
+    }
+
+    fn smallest_eigen_value(k: &Matrix6<f64>) -> f64 {
+        crate::cable::stiffness::smallest_eigen(k).unwrap().value
+    }
+
+    #[test]
+    fn rigid_law_gives_no_response() {
+        let config =
+            Config::load("configs/paper.toml".as_ref(), &["cable.model=rigid".into()]).unwrap();
+        let pose = Pose {
+            position: Vector3::new(0.0, 0.0, 0.4),
+            rotation: Rotation3::identity(),
+        };
+        let geometry: Vec<_> = config
+            .routes
+            .iter()
+            .map(|r| cable_geometry(&r.pulley, &(pose.position + r.anchor)).unwrap())
+            .collect();
+        let r = CableResponse::at(
+            &config.cable_law,
+            &config.routes,
+            &pose,
+            &geometry,
+            &[10.0; 8],
+            GeometricStiffness::Exclude,
+        );
+        assert_eq!(r, Ok(None));
+    }
+}
