@@ -49,6 +49,8 @@ pub enum InvalidPose {
     SwivelUndefined,
     /// `L_c ~ 0`: no free cable, the cable direction is undefined.
     ZeroFreeLength,
+    /// The geometry is not finite (coordinates far beyond any robot).
+    NonFinite,
 }
 
 impl fmt::Display for InvalidPose {
@@ -57,6 +59,7 @@ impl fmt::Display for InvalidPose {
             InvalidPose::AnchorInsidePulley => "anchor inside the pulley (D <= r)",
             InvalidPose::SwivelUndefined => "anchor on the swivel axis (swivel angle undefined)",
             InvalidPose::ZeroFreeLength => "zero free cable length",
+            InvalidPose::NonFinite => "geometry not finite (coordinates too large)",
         })
     }
 }
@@ -90,6 +93,9 @@ pub fn cable_geometry(
 ) -> Result<CableGeometry, InvalidPose> {
     let k = pulley.axis.as_ref();
     let d = anchor - pulley.point;
+    if !(d.norm().is_finite()) {
+        return Err(InvalidPose::NonFinite);
+    }
     let d_z = d.dot(k);
     let p = d - d_z * k;
     let d_xy = p.norm();

@@ -3,7 +3,7 @@
 use super::ConfigSource;
 use crate::cable::TensionModel;
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
-use crate::export::{csv, write_json, Output};
+use crate::export::{csv, write_json_to, Output};
 use crate::workspace::{run_grid, Analysis, Summary};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -56,6 +56,13 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
     };
     let pool = thread_pool(opts.threads)?;
     let mut out = Output::create(&opts.output)?;
+    // NB: every output is opened before the run, so that an unwritable one fails it
+    // before anything is replaced.
+    let summary_out = opts
+        .summary
+        .as_ref()
+        .map(|p| Output::create(p))
+        .transpose()?;
     let out_name = out.name();
     let io_err = |e: std::io::Error| Error::io("cannot write output", Path::new(&out_name), e);
     out.write_all(csv::header(n, columns).as_bytes())
@@ -68,8 +75,8 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
         })
     })?;
     out.commit()?;
-    if let Some(path) = &opts.summary {
-        write_json(path, &summary)?;
+    if let (Some(path), Some(sout)) = (&opts.summary, summary_out) {
+        write_json_to(sout, path, &summary)?;
     }
     Ok((summary, warnings))
 }

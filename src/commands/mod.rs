@@ -59,8 +59,13 @@ pub fn parse_triple(s: &str) -> std::result::Result<[f64; 3], String> {
         v[k] = p
             .parse::<f64>()
             .ok()
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| format!("\"{p}\" is not a finite number (in \"{s}\")"))?;
+            .filter(|x| x.is_finite() && x.abs() <= crate::config::MAX_MAGNITUDE)
+            .ok_or_else(|| {
+                format!(
+                    "\"{p}\" is not a finite number of magnitude at most {:e} (in \"{s}\")",
+                    crate::config::MAX_MAGNITUDE
+                )
+            })?;
     }
     Ok(v)
 }

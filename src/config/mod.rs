@@ -19,6 +19,10 @@ use nalgebra::{Matrix3, Rotation3, Unit, Vector3, Vector6};
 use raw::*;
 use std::path::Path;
 
+/// Largest magnitude accepted for any number in a config (SI units). Far beyond any
+/// robot, and small enough that products of such numbers stay finite.
+pub const MAX_MAGNITUDE: f64 = 1e15;
+
 /// A validated robot and analysis. Every field holds what its doc says; nothing needs
 /// checking again.
 #[derive(Debug, Clone)]
@@ -75,9 +79,12 @@ impl Config {
         };
         let raw: RawConfig = toml::from_str(src).map_err(|e| {
             config_error(vec![ConfigIssue {
-                key: String::new(),
+                key: e
+                    .span()
+                    .and_then(|s| path_at_offset(src, s.start))
+                    .unwrap_or_default(),
                 line: e.span().map(|s| line_of_offset(src, s.start)),
-                message: e.message().trim().to_string(),
+                message: explain_parse_message(e.message()),
             }])
         })?;
         let mut set_keys = Vec::new();
@@ -92,7 +99,12 @@ impl Config {
                 set::apply(&mut table, &key, value)
                     .map_err(|m| Error::Usage(format!("--set {s}: {m}")))?;
                 raw = toml::Value::Table(table.clone()).try_into().map_err(
-                    |e: toml::de::Error| Error::Usage(format!("--set {s}: {}", e.message().trim())),
+                    |e: toml::de::Error| {
+                        Error::Usage(format!(
+                            "--set {s}: `{key}`: {}",
+                            explain_parse_message(e.message())
+                        ))
+                    },
                 )?;
                 set_keys.push(key);
             }
@@ -123,6 +135,56 @@ impl Config {
             a,
         )];
     }
+}
+
+/// Makes serde's messages about untagged enums say what is expected.
+fn explain_parse_message(message: &str) -> String {
+    let m = message.trim();
+    if m.contains("untagged enum RawInertia") {
+        "expected 3 principal values [Ixx, Iyy, Izz] or a 3x3 matrix [[..], [..], [..]] (kg m^2)"
+            .into()
+    } else if m.contains("untagged enum RawStep") {
+        "expected a number or 3 numbers [sx, sy, sz] (m)".into()
+    } else {
+        m.to_string()
+    }
+}
+
+/// The dotted key path of the innermost key or value whose span contains `offset`.
+fn path_at_offset(src: &str, offset: usize) -> Option<String> {
+    use toml::de::{DeTable, DeValue};
+    // NB: a table's own span need not cover its body (a `[header]` table), so the
+    // search descends into every child rather than only into spans that contain it.
+    fn in_value(v: &toml::Spanned<DeValue>, offset: usize) -> Option<String> {
+        match v.get_ref() {
+            DeValue::Table(t) => in_table(t, offset),
+            DeValue::Array(a) => {
+                a.iter()
+                    .enumerate()
+                    .find_map(|(i, item)| match in_value(item, offset) {
+                        Some(sub) if sub.starts_with('[') => Some(format!("[{i}]{sub}")),
+                        Some(sub) => Some(format!("[{i}].{sub}")),
+                        None => item.span().contains(&offset).then(|| format!("[{i}]")),
+                    })
+            }
+            _ => None,
+        }
+    }
+    fn in_table(t: &DeTable, offset: usize) -> Option<String> {
+        t.iter().find_map(|(k, v)| {
+            let key = k.get_ref().as_ref();
+            if k.span().contains(&offset) {
+                return Some(key.to_string());
+            }
+            match in_value(v, offset) {
+                Some(sub) if sub.starts_with('[') => Some(format!("{key}{sub}")),
+                Some(sub) => Some(format!("{key}.{sub}")),
+                None => v.span().contains(&offset).then(|| key.to_string()),
+            }
+        })
+    }
+    let doc = DeTable::parse(src).ok()?;
+    in_table(doc.get_ref(), offset)
 }
 
 /// 1-based line of a byte offset.
@@ -218,6 +280,12 @@ impl Validator<'_> {
     fn finite(&mut self, path: &[Seg], values: &[f64]) -> bool {
         if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
             self.issue(path, format!("must be a finite number, got {bad}"));
+            false
+        } else if let Some(big) = values.iter().find(|v| v.abs() > MAX_MAGNITUDE) {
+            self.issue(
+                path,
+                format!("must be at most {MAX_MAGNITUDE:e} in magnitude (SI units), got {big:e}"),
+            );
             false
         } else {
             true

@@ -39,9 +39,16 @@ impl Output {
                 std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
             ));
         }
-        let tmp = tempfile::Builder::new()
-            .prefix(".cdpr-wfw-")
-            .suffix(".tmp")
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(".cdpr-wfw-").suffix(".tmp");
+        // NB: tempfile creates 0600 files; ask for 0666 so the umask decides, as for
+        // any other file the user creates.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let tmp = builder
             .tempfile_in(&dir)
             .map_err(|e| Error::io("cannot write output", path, e))?;
         Ok(Output::File {
@@ -103,7 +110,12 @@ impl Write for Output {
 
 /// Writes `value` as pretty JSON to `path` (atomically, like every output).
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
-    let mut out = Output::create(path)?;
+    let out = Output::create(path)?;
+    write_json_to(out, path, value)
+}
+
+/// Writes `value` as pretty JSON into an already opened output and commits it.
+pub fn write_json_to(mut out: Output, path: &Path, value: &impl serde::Serialize) -> Result<()> {
     serde_json::to_writer_pretty(&mut out, value)
         .map_err(|e| Error::io("cannot write", path, e.into()))?;
     out.write_all(b"\n")
