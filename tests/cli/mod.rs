@@ -1,0 +1,11 @@
+//! The command-line tests, one module per concern; `common` holds the helpers.
+
+mod analyze;
+mod common;
+mod compare;
+mod determinism;
+mod options;
+mod outputs;
+mod pose;
+mod robustness;
+mod validation;

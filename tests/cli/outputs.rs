@@ -1,0 +1,135 @@
+//! Outputs appear only when complete: a failing run leaves no file and no temporary
+//! file behind, and leaves an existing output as it was.
+
+use super::common::{cdpr, config, fixture, listing, tempdir};
+use std::path::Path;
+
+/// Runs `analyze CONFIG -o DIR/out.csv EXTRA...`; returns the exit code.
+fn run_into(dir: &Path, config: &Path, extra: &[&str]) -> super::common::Outcome {
+    let out = dir.join("out.csv");
+    let mut args = vec![
+        "analyze".to_string(),
+        config.display().to_string(),
+        "-o".to_string(),
+        out.display().to_string(),
+    ];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    cdpr(args)
+}
+
+#[track_caller]
+fn assert_no_temporary_files(dir: &Path) {
+    let names = listing(dir);
+    assert!(
+        !names
+            .iter()
+            .any(|n| n.starts_with(".cdpr-wfw-") || n.ends_with(".tmp")),
+        "temporary files left in the output directory: {names:?}"
+    );
+}
+
+#[test]
+fn bad_config_leaves_no_file() {
+    let dir = tempdir();
+    run_into(dir.path(), &fixture("many-errors.toml"), &[]).code(2);
+    assert_eq!(listing(dir.path()), Vec::<String>::new());
+}
+
+#[test]
+fn bad_set_leaves_no_file() {
+    let dir = tempdir();
+    run_into(
+        dir.path(),
+        &config("paper.toml"),
+        &["--set", "grid.stepp=0.05"],
+    )
+    .code(2);
+    assert_eq!(listing(dir.path()), Vec::<String>::new());
+}
+
+#[test]
+fn failing_run_leaves_an_existing_output_untouched() {
+    let dir = tempdir();
+    let out = dir.path().join("out.csv");
+    std::fs::write(&out, "precious\n").unwrap();
+    run_into(dir.path(), &fixture("tension-order.toml"), &[]).code(2);
+    run_into(
+        dir.path(),
+        &config("paper.toml"),
+        &["--set", "nosuch.key=1"],
+    )
+    .code(2);
+    run_into(dir.path(), &config("paper.toml"), &["--threads", "0"]).code(2);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious\n");
+    assert_eq!(listing(dir.path()), ["out.csv"]);
+}
+
+/// A run that fails once points are being written removes its temporary file.
+#[test]
+fn run_aborted_while_writing_leaves_no_file() {
+    let dir = tempdir();
+    let out = run_into(dir.path(), &fixture("huge-grid.toml"), &[]);
+    assert_ne!(out.code, Some(0), "{out:?}");
+    assert_eq!(listing(dir.path()), Vec::<String>::new());
+}
+
+/// When the summary cannot be written the run fails, so it must not replace the CSV.
+#[test]
+fn unwritable_summary_leaves_the_csv_untouched() {
+    let dir = tempdir();
+    let out = dir.path().join("out.csv");
+    std::fs::write(&out, "precious\n").unwrap();
+    let summary = dir.path().join("nosuch").join("summary.json");
+    run_into(
+        dir.path(),
+        &config("paper.toml"),
+        &["--summary", summary.to_str().unwrap()],
+    )
+    .code(2)
+    .stderr_has(&["summary.json"]);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious\n");
+    assert_eq!(listing(dir.path()), ["out.csv"]);
+}
+
+#[test]
+fn successful_run_leaves_only_its_outputs() {
+    let dir = tempdir();
+    let summary = dir.path().join("summary.json");
+    run_into(
+        dir.path(),
+        &fixture("small.toml"),
+        &["--summary", summary.to_str().unwrap()],
+    )
+    .code(0);
+    assert_eq!(listing(dir.path()), ["out.csv", "summary.json"]);
+    assert_no_temporary_files(dir.path());
+}
+
+#[test]
+fn successful_run_replaces_an_existing_output() {
+    let dir = tempdir();
+    let out = dir.path().join("out.csv");
+    std::fs::write(&out, "old\n").unwrap();
+    run_into(dir.path(), &fixture("small.toml"), &[]).code(0);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("x,y,z,"), "{text}");
+    assert_eq!(listing(dir.path()), ["out.csv"]);
+}
+
+/// The output gets the permissions of any file the user creates (the umask), not the
+/// private mode of a temporary file.
+#[cfg(unix)]
+#[test]
+fn output_has_ordinary_permissions() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempdir();
+    let reference = dir.path().join("reference");
+    std::fs::write(&reference, "").unwrap();
+    run_into(dir.path(), &fixture("small.toml"), &[]).code(0);
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    assert_eq!(
+        format!("{:o}", mode(&dir.path().join("out.csv"))),
+        format!("{:o}", mode(&reference)),
+        "mode of the output vs. a file created with the same umask"
+    );
+}
