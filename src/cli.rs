@@ -59,6 +59,9 @@ pub struct ConfigArgs {
     /// Treat a [[cable.dma]] table that disagrees with itself as an error.
     #[arg(long)]
     pub strict: bool,
+    /// Tension-distribution method (same as --set solver.method=...).
+    #[arg(long, value_parser = ["clarabel", "nullspace", "auto"])]
+    pub solver: Option<String>,
 }
 
 /// `analyze`.

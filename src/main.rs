@@ -13,9 +13,13 @@ use std::path::Path;
 use std::process::ExitCode;
 
 fn source(c: ConfigArgs) -> ConfigSource {
+    let mut sets = c.sets;
+    if let Some(m) = c.solver {
+        sets.push(format!("solver.method=\"{m}\""));
+    }
     ConfigSource {
         path: c.config,
-        sets: c.sets,
+        sets,
         accel: c.accel,
         strict: c.strict,
     }

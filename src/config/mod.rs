@@ -648,12 +648,14 @@ impl Validator<'_> {
         use Seg::Key;
         let mut s = SolverSettings::default();
         let Some(r) = raw else { return s };
-        match r.method.as_deref() {
-            None | Some("clarabel") => s.method = SolverMethod::Clarabel,
-            Some(other) => self.issue(
-                &[Key("solver"), Key("method")],
-                format!("must be \"clarabel\", got \"{other}\""),
-            ),
+        if let Some(name) = r.method.as_deref() {
+            match SolverMethod::from_name(name) {
+                Some(m) => s.method = m,
+                None => self.issue(
+                    &[Key("solver"), Key("method")],
+                    format!("must be \"clarabel\", \"nullspace\" or \"auto\", got \"{name}\""),
+                ),
+            }
         }
         for (key, value, target) in [
             ("tol_feas", r.tol_feas, &mut s.tol_feas),

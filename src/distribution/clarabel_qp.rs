@@ -6,7 +6,8 @@
 //! (`t <= t_max`) and `-I` (`-t <= -t_min`) in the non-negative cone.
 
 use super::{
-    verify_feasible, verify_infeasible, Outcome, Recovery, Solve, SolverSettings, TensionLimits,
+    polish, verify_feasible, verify_infeasible, Outcome, Recovery, Solve, SolverSettings,
+    TensionLimits,
 };
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -153,6 +154,7 @@ impl ClarabelQp {
         match a.status {
             SolverStatus::Solved => {
                 t.copy_from_slice(&a.x);
+                polish(w_mat, w, limits, t);
                 verify_feasible(w_mat, w, limits, t, verify_tol).then_some(Outcome::Feasible)
             }
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
@@ -252,6 +254,7 @@ impl ClarabelQp {
                     if violated {
                         continue;
                     }
+                    polish(w_mat, w, limits, t);
                     return (
                         verify_feasible(w_mat, w, limits, t, tol).then_some(Outcome::Feasible),
                         status,

@@ -8,8 +8,10 @@
 //! through a recovery chain before it may become `solver_error`.
 
 mod clarabel_qp;
+mod nullspace;
 
 pub use clarabel_qp::ClarabelQp;
+pub use nullspace::{NullspaceOutcome, NullspaceSolver};
 
 use nalgebra::{DMatrix, Vector6};
 
@@ -25,16 +27,36 @@ pub struct TensionLimits {
 /// Which algorithm solves the tension QP.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolverMethod {
-    /// The clarabel interior-point solver.
+    /// The clarabel interior-point solver, with its recovery chain and the exact
+    /// method as the last resort.
     Clarabel,
+    /// The exact null-space method alone: a solve it cannot certify is `solver_error`.
+    Nullspace,
+    /// The exact null-space method, falling back to clarabel (with its recovery chain)
+    /// where it cannot certify its answer.
+    Auto,
 }
 
 impl SolverMethod {
+    /// Every method, in the order of their names in messages.
+    pub const ALL: [SolverMethod; 3] = [
+        SolverMethod::Clarabel,
+        SolverMethod::Nullspace,
+        SolverMethod::Auto,
+    ];
+
     /// The name used in configs and output.
     pub fn name(self) -> &'static str {
         match self {
             SolverMethod::Clarabel => "clarabel",
+            SolverMethod::Nullspace => "nullspace",
+            SolverMethod::Auto => "auto",
         }
+    }
+
+    /// The method of a config name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
     }
 }
 
@@ -79,15 +101,34 @@ pub enum Recovery {
     ReducedRows,
     /// Re-solved with more conservative solver settings.
     AltSettings,
+    /// Settled by the exact null-space method after clarabel's chain failed.
+    ExactMethod,
+    /// The exact method could not certify; clarabel settled it (method `auto`).
+    ClarabelFallback,
 }
 
 impl Recovery {
+    /// Every recovery step, in the order of [`Recovery::index`].
+    pub const ALL: [Recovery; 4] = [
+        Recovery::ReducedRows,
+        Recovery::AltSettings,
+        Recovery::ExactMethod,
+        Recovery::ClarabelFallback,
+    ];
+
     /// Name used in summaries.
     pub fn name(self) -> &'static str {
         match self {
             Recovery::ReducedRows => "reduced_rows",
             Recovery::AltSettings => "alt_settings",
+            Recovery::ExactMethod => "exact_method",
+            Recovery::ClarabelFallback => "clarabel_fallback",
         }
+    }
+
+    /// Position in [`Recovery::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
     }
 }
 
@@ -189,6 +230,78 @@ pub fn verify_infeasible(
     scale > 0.0 && (yw < low - margin || yw > high + margin)
 }
 
+/// Polishes an interior-point answer into the exact optimum: with the bounds that are
+/// active at `t` (within `1e-6 max(1, |t_max|)`) held, the remaining tensions of least
+/// norm are `t_F = W_F^T mu` with `W_F W_F^T mu = w - W_A t_A`. The polished `t` is
+/// accepted only if it satisfies the KKT conditions (free tensions within bounds,
+/// multipliers of the held bounds of the right sign), which makes it the unique
+/// optimum; otherwise `t` is left as it was. Returns whether it was polished.
+///
+/// Interior-point solvers stop short of active bounds: here by up to ~1e-6 relative
+/// at tolerances of 1e-10, which two correct solvers must not disagree by.
+pub fn polish(
+    w_mat: &DMatrix<f64>,
+    w: &Vector6<f64>,
+    limits: &TensionLimits,
+    t: &mut [f64],
+) -> bool {
+    let n = t.len();
+    let near = 1e-6 * 1f64.max(limits.max.abs());
+    let mut held = [0i8; 64];
+    if n > held.len() {
+        return false;
+    }
+    let mut rhs = *w;
+    let mut free = 0;
+    for j in 0..n {
+        let b = if t[j] - limits.min < near {
+            held[j] = -1;
+            limits.min
+        } else if limits.max - t[j] < near {
+            held[j] = 1;
+            limits.max
+        } else {
+            free += 1;
+            continue;
+        };
+        for i in 0..6 {
+            rhs[i] -= w_mat[(i, j)] * b;
+        }
+    }
+    if free < 6 {
+        return false;
+    }
+    let mut gram = nalgebra::Matrix6::<f64>::zeros();
+    for j in (0..n).filter(|&j| held[j] == 0) {
+        let c = w_mat.fixed_view::<6, 1>(0, j);
+        gram += c * c.transpose();
+    }
+    let Some(chol) = gram.cholesky() else {
+        return false;
+    };
+    let mu = chol.solve(&rhs);
+    let scale = 1f64.max(limits.max.abs());
+    let mut polished = [0.0f64; 64];
+    for j in 0..n {
+        let wt_mu = w_mat.fixed_view::<6, 1>(0, j).dot(&mu);
+        polished[j] = match held[j] {
+            0 => {
+                if wt_mu < limits.min || wt_mu > limits.max {
+                    return false;
+                }
+                wt_mu
+            }
+            // NB: stationarity t = W^T mu + lambda_lo - lambda_up with lambda >= 0.
+            -1 if limits.min - wt_mu < -1e-9 * scale => return false,
+            1 if wt_mu - limits.max < -1e-9 * scale => return false,
+            -1 => limits.min,
+            _ => limits.max,
+        };
+    }
+    t.copy_from_slice(&polished[..n]);
+    true
+}
+
 /// How far `solve_without_upper_limit` relaxes `t_max` when it proves infeasibility.
 pub const RELAXED_LIMIT_FACTOR: f64 = 10.0;
 
@@ -197,6 +310,9 @@ pub struct TensionDistributor {
     limits: TensionLimits,
     settings: SolverSettings,
     clarabel: ClarabelQp,
+    exact: NullspaceSolver,
+    t_min: Vec<f64>,
+    t_max: Vec<f64>,
 }
 
 impl TensionDistributor {
@@ -205,6 +321,9 @@ impl TensionDistributor {
         TensionDistributor {
             limits,
             clarabel: ClarabelQp::new(n),
+            exact: NullspaceSolver::new(n),
+            t_min: vec![limits.min; n],
+            t_max: vec![limits.max; n],
             settings,
         }
     }
@@ -217,11 +336,82 @@ impl TensionDistributor {
     /// Distributes the wrench `w` over the cables of structure matrix `w_mat` (6 x n);
     /// on a feasible outcome `t` holds the tensions.
     pub fn solve(&mut self, w_mat: &DMatrix<f64>, w: &Vector6<f64>, t: &mut [f64]) -> Solve {
+        let settled = |outcome| Solve {
+            outcome,
+            recovered_by: None,
+        };
         match self.settings.method {
             SolverMethod::Clarabel => {
-                self.clarabel
-                    .solve(w_mat, w, &self.limits, &self.settings, t)
+                let s = self
+                    .clarabel
+                    .solve(w_mat, w, &self.limits, &self.settings, t);
+                let Outcome::SolverError(msg) = &s.outcome else {
+                    return s;
+                };
+                match self.exact(w_mat, w, t) {
+                    Ok(outcome) => Solve {
+                        outcome,
+                        recovered_by: Some(Recovery::ExactMethod),
+                    },
+                    Err(why) => {
+                        settled(Outcome::SolverError(format!("{msg}; exact method: {why}")))
+                    }
+                }
             }
+            SolverMethod::Nullspace => match self.exact(w_mat, w, t) {
+                Ok(outcome) => settled(outcome),
+                Err(why) => settled(Outcome::SolverError(format!("exact method: {why}"))),
+            },
+            SolverMethod::Auto => match self.exact(w_mat, w, t) {
+                Ok(outcome) => settled(outcome),
+                Err(why) => {
+                    let s = self
+                        .clarabel
+                        .solve(w_mat, w, &self.limits, &self.settings, t);
+                    match s.outcome {
+                        Outcome::SolverError(msg) => {
+                            settled(Outcome::SolverError(format!("exact method: {why}; {msg}")))
+                        }
+                        outcome => Solve {
+                            outcome,
+                            recovered_by: Some(Recovery::ClarabelFallback),
+                        },
+                    }
+                }
+            },
+        }
+    }
+
+    /// The exact null-space method, its verdict checked here like any other solver's
+    /// (residual and bounds; the certificate's `y`). `Err` says why there is none.
+    fn exact(
+        &mut self,
+        w_mat: &DMatrix<f64>,
+        w: &Vector6<f64>,
+        t: &mut [f64],
+    ) -> std::result::Result<Outcome, &'static str> {
+        let w6: [f64; 6] = [w[0], w[1], w[2], w[3], w[4], w[5]];
+        match self
+            .exact
+            .solve(w_mat.as_slice(), &w6, &self.t_min, &self.t_max)
+        {
+            NullspaceOutcome::Feasible => {
+                t.copy_from_slice(self.exact.tensions());
+                if verify_feasible(w_mat, w, &self.limits, t, self.settings.verify_tol) {
+                    Ok(Outcome::Feasible)
+                } else {
+                    Err("solution failed the independent check")
+                }
+            }
+            NullspaceOutcome::Infeasible => {
+                let (y, _, _) = self.exact.farkas_certificate();
+                if verify_infeasible(w_mat, w, &self.limits, y) {
+                    Ok(Outcome::Infeasible)
+                } else {
+                    Err("certificate failed the independent check")
+                }
+            }
+            NullspaceOutcome::Uncertified(why) => Err(why),
         }
     }
 

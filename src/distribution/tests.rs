@@ -196,3 +196,83 @@ fn verify_feasible_checks_residual_and_bounds_and_clamps() {
     let mut nan = vec![f64::NAN; 6];
     assert!(!verify_feasible(&w_mat, &w, &limits, &mut nan, 1e-6));
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    /// The exact method agrees with clarabel: same verdict, tensions within 1e-6
+    /// relative or 1e-6 N, over random poses, radii, accelerations and limits
+    /// (including tight limits with active bounds and infeasible cases).
+    #[test]
+    fn exact_method_agrees_with_clarabel(
+        x in -0.35..0.35f64, y in -0.35..0.35f64, z in 0.05..0.75f64,
+        radius in prop_oneof![Just(0.0), 0.0..0.05f64],
+        ax in -150.0..150.0f64, ay in -150.0..150.0f64, az in -150.0..150.0f64,
+        tmin in prop_oneof![Just(0.0), 0.0..50.0f64],
+        tmax in prop_oneof![Just(4000.0), 60.0..4000.0f64],
+    ) {
+        let config = Config::load("configs/paper.toml".as_ref(), &[format!("pulley.radius={radius}")]).unwrap();
+        let Some(w_mat) = matrix_at(&config, Vector3::new(x, y, z)) else { return Ok(()) };
+        let case = LoadCase::acceleration("c", Vector3::new(ax, ay, az));
+        let w = required_wrench(&config.platform, &Rotation3::identity(), &config.gravity, &case);
+        let limits = TensionLimits { min: tmin, max: tmax };
+        let run = |method| {
+            let settings = SolverSettings { method, ..SolverSettings::default() };
+            let mut d = TensionDistributor::new(8, limits, settings);
+            let mut t = vec![0.0; 8];
+            let s = d.solve(&w_mat, &w, &mut t);
+            (s, t)
+        };
+        let (sc, tc) = run(SolverMethod::Clarabel);
+        let (se, te) = run(SolverMethod::Nullspace);
+        prop_assert_eq!(&sc.outcome, &se.outcome);
+        if sc.outcome == Outcome::Feasible {
+            for i in 0..8 {
+                let tol = 1e-6f64.max(1e-6 * tc[i].abs().max(te[i].abs()));
+                prop_assert!((tc[i] - te[i]).abs() <= tol, "t{}: {} vs {}", i + 1, tc[i], te[i]);
+            }
+        }
+    }
+}
+
+/// A rank-deficient structure matrix (every moment row zero: rank 3)
+/// cannot be certified by the exact method: `nullspace` says so, `auto` falls back.
+#[test]
+fn degenerate_structure_matrix_falls_back_to_clarabel() {
+    // Eight cables meeting at the platform centre: no moments at all, rank 3.
+    let config = paper();
+    let mut w_mat = matrix_at(&config, Vector3::new(0.0, 0.0, 0.4)).unwrap();
+    for j in 0..8 {
+        for i in 3..6 {
+            w_mat[(i, j)] = 0.0;
+        }
+    }
+    let w = Vector6::new(0.0, 0.0, 9.81, 0.0, 0.0, 0.0);
+    let mut t = vec![0.0; 8];
+    let mut strict = TensionDistributor::new(
+        8,
+        config.limits,
+        SolverSettings {
+            method: SolverMethod::Nullspace,
+            ..SolverSettings::default()
+        },
+    );
+    assert!(matches!(
+        strict.solve(&w_mat, &w, &mut t).outcome,
+        Outcome::SolverError(_)
+    ));
+    let mut auto = TensionDistributor::new(
+        8,
+        config.limits,
+        SolverSettings {
+            method: SolverMethod::Auto,
+            ..SolverSettings::default()
+        },
+    );
+    let s = auto.solve(&w_mat, &w, &mut t);
+    assert_eq!(s.outcome, Outcome::Feasible);
+    assert_eq!(s.recovered_by, Some(Recovery::ClarabelFallback));
+    // The fallback's answer holds the weight.
+    let up: f64 = (0..8).map(|i| t[i] * w_mat[(2, i)]).sum();
+    assert!((up - 9.81).abs() < 1e-6);
+}

@@ -89,8 +89,8 @@ pub struct PointRecord {
     pub cause: Option<InfeasibleCause>,
     /// Reason for `invalid_pose` or `solver_error`.
     pub detail: String,
-    /// Solves settled by a recovery step, per step.
-    pub recoveries: [u32; 2],
+    /// Solves settled by a recovery step, per step of [`Recovery::ALL`].
+    pub recoveries: [u32; 4],
     /// The cable response, for feasible points under an elastic tension model.
     pub cable: Option<CablePoint>,
 }
@@ -279,7 +279,7 @@ impl PointEvaluator<'_> {
             failed_case: None,
             cause: None,
             detail: String::new(),
-            recoveries: [0; 2],
+            recoveries: [0; 4],
             cable: None,
         };
         if let Err(why) = self.kinematics(position) {
@@ -295,10 +295,7 @@ impl PointEvaluator<'_> {
                 self.distributor
                     .solve(&self.w_mat, &self.analysis.wrenches[c], &mut self.t);
             if let Some(r) = solve.recovered_by {
-                rec.recoveries[match r {
-                    Recovery::ReducedRows => 0,
-                    Recovery::AltSettings => 1,
-                }] += 1;
+                rec.recoveries[r.index()] += 1;
             }
             match solve.outcome {
                 Outcome::Feasible => {
@@ -553,7 +550,7 @@ impl Summary {
         }
         for (k, &count) in rec.recoveries.iter().enumerate() {
             if count > 0 {
-                let name = [Recovery::ReducedRows, Recovery::AltSettings][k].name();
+                let name = Recovery::ALL[k].name();
                 *self.recovered.entry(name.to_string()).or_default() += u64::from(count);
             }
         }
