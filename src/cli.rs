@@ -21,6 +21,54 @@ pub enum Command {
     Pose(PoseArgs),
     /// Compare two voxel maps by position: exit 0 within tolerance, 1 regression, 2 unusable input.
     Compare(CompareArgs),
+    /// Join the parts of a sharded analysis into the unsharded CSV, byte for byte.
+    Merge(MergeArgs),
+    /// One summary row per acceleration magnitude along a direction.
+    Sweep(SweepArgs),
+}
+
+/// `merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The parts written by `analyze --shard K/N -o PART` (each with PART.meta.json).
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// The merged CSV.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// `sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Direction: x, y, z or AX,AY,AZ (normalised).
+    #[arg(long, value_parser = parse_direction, allow_hyphen_values = true)]
+    pub accel_along: [f64; 3],
+    /// Acceleration magnitudes (m/s^2), comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        required = true
+    )]
+    pub magnitudes: Vec<f64>,
+    /// Output CSV (`-` for standard output).
+    #[arg(short, long, default_value = "-")]
+    pub output: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+fn parse_direction(s: &str) -> Result<[f64; 3], String> {
+    match s.to_ascii_lowercase().as_str() {
+        "x" => Ok([1.0, 0.0, 0.0]),
+        "y" => Ok([0.0, 1.0, 0.0]),
+        "z" => Ok([0.0, 0.0, 1.0]),
+        _ => parse_triple(s),
+    }
 }
 
 /// `compare`.
@@ -89,6 +137,9 @@ pub struct AnalyzeArgs {
     /// Include the geometric term in the platform stiffness.
     #[arg(long)]
     pub geometric_stiffness: bool,
+    /// Compute only part K of N of the grid (1 <= K <= N) and write OUT.meta.json for `merge`.
+    #[arg(long, value_name = "K/N", value_parser = cdpr_wfw::workspace::Shard::parse)]
+    pub shard: Option<cdpr_wfw::workspace::Shard>,
 }
 
 /// Optional CSV column groups.

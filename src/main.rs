@@ -35,6 +35,7 @@ fn run(cli: Cli) -> Result<u8> {
                 threads: a.threads,
                 cable_columns: a.columns.contains(&cli::ColumnGroup::Cable),
                 geometric_stiffness: a.geometric_stiffness,
+                shard: a.shard,
             };
             let (summary, warnings) = commands::analyze(&opts)?;
             for w in warnings {
@@ -80,6 +81,23 @@ fn run(cli: Cli) -> Result<u8> {
                 write_json(path, &report.to_json())?;
             }
             return Ok(report.exit_code() as u8);
+        }
+        Command::Merge(m) => {
+            let rows = commands::merge(&commands::MergeOptions {
+                parts: m.parts,
+                output: m.output.clone(),
+            })?;
+            eprintln!("merged {rows} rows into {}", m.output.display());
+        }
+        Command::Sweep(s) => {
+            let rows = commands::sweep(&commands::SweepOptions {
+                source: source(s.config),
+                direction: s.accel_along,
+                magnitudes: s.magnitudes,
+                output: s.output,
+                threads: s.threads,
+            })?;
+            eprintln!("{rows} sweep rows");
         }
     }
     Ok(0)

@@ -3,7 +3,9 @@
 use super::ConfigSource;
 use crate::cable::TensionModel;
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
+use crate::export::meta::{fnv1a64, sidecar_path, RunMeta};
 use crate::export::{csv, write_json_to, Output};
+use crate::workspace::Shard;
 use crate::workspace::{run_grid, Analysis, Summary};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -23,6 +25,18 @@ pub struct AnalyzeOptions {
     pub cable_columns: bool,
     /// Include the geometric term in the platform stiffness.
     pub geometric_stiffness: bool,
+    /// Compute only this part of the grid (and write a sidecar for `merge`).
+    pub shard: Option<Shard>,
+}
+
+/// The hash that identifies a run's rows: the effective config and the options that
+/// change what the rows hold.
+pub fn run_hash(config: &crate::Config, opts: &AnalyzeOptions) -> String {
+    let text = format!(
+        "{}\n# columns cable={} geometric_stiffness={}\n",
+        config.canonical, opts.cable_columns, opts.geometric_stiffness
+    );
+    format!("{:016x}", fnv1a64(text.as_bytes()))
 }
 
 /// Runs the analysis; returns the summary and the warnings to show the user.
@@ -55,7 +69,17 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
         cable: opts.cable_columns && elastic,
     };
     let pool = thread_pool(opts.threads)?;
+    if opts.shard.is_some() && opts.output == Path::new("-") {
+        return Err(Error::Usage(
+            "--shard needs -o FILE: the part's sidecar FILE.meta.json is written beside it".into(),
+        ));
+    }
+    let indices = opts.shard.map_or(0..grid.len(), |s| s.range(grid.len()));
     let mut out = Output::create(&opts.output)?;
+    let meta_out = match opts.shard {
+        Some(_) => Some(Output::create(&sidecar_path(&opts.output))?),
+        None => None,
+    };
     // NB: every output is opened before the run, so that an unwritable one fails it
     // before anything is replaced.
     let summary_out = opts
@@ -65,16 +89,28 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
         .transpose()?;
     let out_name = out.name();
     let io_err = |e: std::io::Error| Error::io("cannot write output", Path::new(&out_name), e);
-    out.write_all(csv::header(n, columns).as_bytes())
-        .map_err(io_err)?;
+    let header = csv::header(n, columns);
+    out.write_all(header.as_bytes()).map_err(io_err)?;
     let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
     let mut writer = csv::CsvWriter::new(columns);
     let summary = pool.install(|| {
-        run_grid(&analysis, &grid, 0..grid.len(), |records| {
+        run_grid(&analysis, &grid, indices.clone(), |records| {
             writer.write(&mut out, records, &config).map_err(io_err)
         })
     })?;
     out.commit()?;
+    if let (Some(shard), Some(mout)) = (opts.shard, meta_out) {
+        let meta = RunMeta {
+            tool: "cdpr-wfw".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            config_hash: run_hash(&config, opts),
+            grid_points: grid.len(),
+            shard,
+            rows: [indices.start, indices.end],
+            header: header.trim_end().to_string(),
+        };
+        write_json_to(mout, &sidecar_path(&opts.output), &meta)?;
+    }
     if let (Some(path), Some(sout)) = (&opts.summary, summary_out) {
         write_json_to(sout, path, &summary)?;
     }

@@ -2,10 +2,14 @@
 //! into these option structs and reports what they return.
 
 mod analyze;
+mod merge;
 mod pose;
+mod sweep;
 
-pub use analyze::{analyze, AnalyzeOptions};
+pub use analyze::{analyze, run_hash, AnalyzeOptions};
+pub use merge::{merge, MergeOptions};
 pub use pose::{pose, PoseOptions};
+pub use sweep::{sweep, SweepOptions, SWEEP_HEADER};
 
 use crate::config::Config;
 use crate::error::{Error, Result};

@@ -59,6 +59,9 @@ pub struct Config {
     /// Things worth saying that are not errors (for example a grid that does not reach
     /// its upper bound).
     pub warnings: Vec<String>,
+    /// The effective config (the file with its `--set` overrides) re-serialised as
+    /// TOML: what identifies a run's input, whatever the file's formatting.
+    pub canonical: String,
 }
 
 impl Config {
@@ -88,34 +91,31 @@ impl Config {
             }])
         })?;
         let mut set_keys = Vec::new();
-        let raw = if sets.is_empty() {
-            raw
-        } else {
-            let mut table: toml::Table =
-                toml::from_str(src).map_err(|e| Error::Internal(e.to_string()))?;
-            let mut raw = raw;
-            for s in sets {
-                let (key, value) = parse_set(s).map_err(Error::Usage)?;
-                set::apply(&mut table, &key, value)
-                    .map_err(|m| Error::Usage(format!("--set {s}: {m}")))?;
-                raw = toml::Value::Table(table.clone()).try_into().map_err(
-                    |e: toml::de::Error| {
-                        Error::Usage(format!(
-                            "--set {s}: `{key}`: {}",
-                            explain_parse_message(e.message())
-                        ))
-                    },
-                )?;
-                set_keys.push(key);
-            }
-            raw
-        };
+        let mut table: toml::Table =
+            toml::from_str(src).map_err(|e| Error::Internal(e.to_string()))?;
+        let mut raw = raw;
+        for s in sets {
+            let (key, value) = parse_set(s).map_err(Error::Usage)?;
+            set::apply(&mut table, &key, value)
+                .map_err(|m| Error::Usage(format!("--set {s}: {m}")))?;
+            raw = toml::Value::Table(table.clone())
+                .try_into()
+                .map_err(|e: toml::de::Error| {
+                    Error::Usage(format!(
+                        "--set {s}: `{key}`: {}",
+                        explain_parse_message(e.message())
+                    ))
+                })?;
+            set_keys.push(key);
+        }
+        let canonical = toml::to_string(&table).map_err(|e| Error::Internal(e.to_string()))?;
         let mut v = Validator {
             src,
             issues: Vec::new(),
             set_keys,
         };
-        let config = v.config(&raw);
+        let mut config = v.config(&raw);
+        config.canonical = canonical;
         if v.issues.is_empty() {
             Ok(config)
         } else {
@@ -128,12 +128,15 @@ impl Config {
         self.routes.len()
     }
 
-    /// Replaces the load cases with one pure acceleration (`--accel`).
+    /// Replaces the load cases with one pure acceleration (`--accel`); the canonical
+    /// text records it.
     pub fn set_single_acceleration(&mut self, a: Vector3<f64>) {
         self.load_cases = vec![LoadCase::acceleration(
             format!("accel[{},{},{}]", a.x, a.y, a.z),
             a,
         )];
+        self.canonical
+            .push_str(&format!("\n# --accel {},{},{}\n", a.x, a.y, a.z));
     }
 }
 
@@ -572,6 +575,7 @@ impl Validator<'_> {
             modulus_source,
             dma_issues,
             warnings,
+            canonical: String::new(),
         }
     }
 

@@ -2,6 +2,7 @@
 //! only when complete (written to a temporary file beside the target, then renamed).
 
 pub mod csv;
+pub mod meta;
 
 use crate::error::{Error, Result};
 use std::io::{BufWriter, Write};

@@ -5,8 +5,10 @@
 //! grid and output does not depend on the thread count.
 
 mod grid;
+mod shard;
 
 pub use grid::{Grid, COORDINATE_RESOLUTION, MAX_GRID_POINTS};
+pub use shard::Shard;
 
 use crate::cable::response::CableResponse;
 use crate::cable::stiffness::{smallest_eigen, GeometricStiffness};

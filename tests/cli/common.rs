@@ -110,9 +110,19 @@ where
     I: IntoIterator<Item = S>,
     S: AsRef<OsStr>,
 {
+    cdpr_in(Path::new("."), args)
+}
+
+/// Runs `cdpr-wfw` with `args` in the directory `dir`.
+pub fn cdpr_in<I, S>(dir: &Path, args: I) -> Outcome
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<OsStr>,
+{
     let output = Command::cargo_bin("cdpr-wfw")
         .expect("the cdpr-wfw binary is built")
         .env("RUST_BACKTRACE", "0")
+        .current_dir(dir)
         .args(args)
         .output()
         .expect("cannot run cdpr-wfw");

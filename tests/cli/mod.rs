@@ -7,5 +7,7 @@ mod determinism;
 mod options;
 mod outputs;
 mod pose;
+mod reference;
 mod robustness;
+mod shards;
 mod validation;
