@@ -230,76 +230,94 @@ pub fn verify_infeasible(
     scale > 0.0 && (yw < low - margin || yw > high + margin)
 }
 
-/// Polishes an interior-point answer into the exact optimum: with the bounds that are
-/// active at `t` (within `1e-6 max(1, |t_max|)`) held, the remaining tensions of least
-/// norm are `t_F = W_F^T mu` with `W_F W_F^T mu = w - W_A t_A`. The polished `t` is
-/// accepted only if it satisfies the KKT conditions (free tensions within bounds,
-/// multipliers of the held bounds of the right sign), which makes it the unique
-/// optimum; otherwise `t` is left as it was. Returns whether it was polished.
+/// Polishes an interior-point answer into the exact optimum by a short active-set
+/// iteration that starts from the bounds active at `t` (within `1e-6 max(1, |t_max|)`):
+/// with those bounds held, the other tensions of least norm are `t_F = W_F^T mu` with
+/// `W_F W_F^T mu = w - W_A t_A`; a held bound whose multiplier has the wrong sign is
+/// released, a free tension outside its bounds is held, and so on. The result is
+/// accepted only when the KKT conditions hold (free tensions within bounds, multipliers
+/// of held bounds of the right sign), which makes it the unique optimum; otherwise `t`
+/// is left as it was. Returns whether it was polished.
 ///
-/// Interior-point solvers stop short of active bounds: here by up to ~1e-6 relative
-/// at tolerances of 1e-10, which two correct solvers must not disagree by.
+/// Interior-point solvers stop short of active bounds and do not resolve bounds that
+/// are nearly active: at tolerances of 1e-10, clarabel's tensions were off by up to
+/// 2e-3 N (3e-5 relative) on random cases, more than two correct solvers may differ.
 pub fn polish(
     w_mat: &DMatrix<f64>,
     w: &Vector6<f64>,
     limits: &TensionLimits,
     t: &mut [f64],
 ) -> bool {
+    const MAX_CABLES: usize = 64;
     let n = t.len();
-    let near = 1e-6 * 1f64.max(limits.max.abs());
-    let mut held = [0i8; 64];
-    if n > held.len() {
+    if n > MAX_CABLES || n != w_mat.ncols() {
         return false;
     }
-    let mut rhs = *w;
-    let mut free = 0;
-    for j in 0..n {
-        let b = if t[j] - limits.min < near {
-            held[j] = -1;
-            limits.min
-        } else if limits.max - t[j] < near {
-            held[j] = 1;
-            limits.max
-        } else {
-            free += 1;
-            continue;
-        };
-        for i in 0..6 {
-            rhs[i] -= w_mat[(i, j)] * b;
+    let scale = 1f64.max(limits.max.abs()).max(limits.min.abs());
+    let near = 1e-6 * scale;
+    // NB: multipliers and bound violations below this are rounding, not a wrong set.
+    let eps = 1e-9 * scale;
+    // held[j]: -1 at t_min, +1 at t_max, 0 free.
+    let mut held = [0i8; MAX_CABLES];
+    for (h, &tj) in held.iter_mut().zip(t.iter()) {
+        if tj - limits.min < near {
+            *h = -1;
+        } else if limits.max - tj < near {
+            *h = 1;
         }
     }
-    if free < 6 {
-        return false;
-    }
-    let mut gram = nalgebra::Matrix6::<f64>::zeros();
-    for j in (0..n).filter(|&j| held[j] == 0) {
-        let c = w_mat.fixed_view::<6, 1>(0, j);
-        gram += c * c.transpose();
-    }
-    let Some(chol) = gram.cholesky() else {
-        return false;
-    };
-    let mu = chol.solve(&rhs);
-    let scale = 1f64.max(limits.max.abs());
-    let mut polished = [0.0f64; 64];
-    for j in 0..n {
-        let wt_mu = w_mat.fixed_view::<6, 1>(0, j).dot(&mu);
-        polished[j] = match held[j] {
-            0 => {
-                if wt_mu < limits.min || wt_mu > limits.max {
-                    return false;
-                }
-                wt_mu
+    let bound = |h: i8| if h < 0 { limits.min } else { limits.max };
+    let mut wt_mu = [0.0f64; MAX_CABLES];
+    for _ in 0..2 * n + 2 {
+        let free = held[..n].iter().filter(|&&h| h == 0).count();
+        if free < 6 {
+            return false;
+        }
+        let mut rhs = *w;
+        let mut gram = nalgebra::Matrix6::<f64>::zeros();
+        for (j, &h) in held[..n].iter().enumerate() {
+            let c = w_mat.fixed_view::<6, 1>(0, j);
+            if h == 0 {
+                gram += c * c.transpose();
+            } else {
+                rhs -= c * bound(h);
             }
-            // NB: stationarity t = W^T mu + lambda_lo - lambda_up with lambda >= 0.
-            -1 if limits.min - wt_mu < -1e-9 * scale => return false,
-            1 if wt_mu - limits.max < -1e-9 * scale => return false,
-            -1 => limits.min,
-            _ => limits.max,
+        }
+        let Some(chol) = gram.cholesky() else {
+            return false;
         };
+        let mu = chol.solve(&rhs);
+        // The worst KKT violation: (size, cable, new state).
+        let mut worst: Option<(f64, usize, i8)> = None;
+        for j in 0..n {
+            let v = w_mat.fixed_view::<6, 1>(0, j).dot(&mu);
+            wt_mu[j] = v;
+            // NB: stationarity t = W^T mu + lambda_lo - lambda_up with lambda >= 0.
+            let (violation, next) = match held[j] {
+                0 if v < limits.min => (limits.min - v, -1),
+                0 if v > limits.max => (v - limits.max, 1),
+                -1 => (v - limits.min, 0),
+                1 => (limits.max - v, 0),
+                _ => (0.0, 0),
+            };
+            if violation > eps && worst.is_none_or(|w| violation > w.0) {
+                worst = Some((violation, j, next));
+            }
+        }
+        match worst {
+            Some((_, j, next)) => held[j] = next,
+            None => {
+                for j in 0..n {
+                    t[j] = match held[j] {
+                        0 => wt_mu[j].clamp(limits.min, limits.max),
+                        h => bound(h),
+                    };
+                }
+                return true;
+            }
+        }
     }
-    t.copy_from_slice(&polished[..n]);
-    true
+    false
 }
 
 /// How far `solve_without_upper_limit` relaxes `t_max` when it proves infeasibility.
