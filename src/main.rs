@@ -36,6 +36,7 @@ fn run(cli: Cli) -> Result<u8> {
                 cable_columns: a.columns.contains(&cli::ColumnGroup::Cable),
                 geometric_stiffness: a.geometric_stiffness,
                 shard: a.shard,
+                progress: !a.quiet,
             };
             let (summary, warnings) = commands::analyze(&opts)?;
             for w in warnings {

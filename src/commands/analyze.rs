@@ -27,6 +27,9 @@ pub struct AnalyzeOptions {
     pub geometric_stiffness: bool,
     /// Compute only this part of the grid (and write a sidecar for `merge`).
     pub shard: Option<Shard>,
+    /// Show a progress bar on standard error (when it is a terminal) for runs longer
+    /// than about a second.
+    pub progress: bool,
 }
 
 /// The hash that identifies a run's rows: the effective config and the options that
@@ -93,11 +96,14 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
     out.write_all(header.as_bytes()).map_err(io_err)?;
     let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
     let mut writer = csv::CsvWriter::new(columns);
+    let progress = Progress::new(opts.progress, indices.end - indices.start);
     let summary = pool.install(|| {
         run_grid(&analysis, &grid, indices.clone(), |records| {
+            progress.advance(records.len());
             writer.write(&mut out, records, &config).map_err(io_err)
         })
     })?;
+    progress.finish();
     out.commit()?;
     if let (Some(shard), Some(mout)) = (opts.shard, meta_out) {
         let meta = RunMeta {
@@ -126,4 +132,53 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
         .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(|e| Error::Internal(format!("cannot start worker threads: {e}")))
+}
+
+/// A progress bar that appears only on a terminal and only once a run has taken about
+/// a second, so short runs and pipelines see nothing but the summary.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    start: std::time::Instant,
+}
+
+impl Progress {
+    fn new(wanted: bool, points: u64) -> Self {
+        use std::io::IsTerminal;
+        let bar = (wanted && std::io::stderr().is_terminal()).then(|| {
+            let bar = indicatif::ProgressBar::with_draw_target(
+                Some(points),
+                indicatif::ProgressDrawTarget::hidden(),
+            );
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{bar:40} {human_pos}/{human_len} points, {rate}, {eta} left",
+            ) {
+                bar.set_style(style.with_key(
+                    "rate",
+                    |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                        let _ = write!(w, "{:.0} points/s", s.per_sec());
+                    },
+                ));
+            }
+            bar
+        });
+        Progress {
+            bar,
+            start: std::time::Instant::now(),
+        }
+    }
+
+    fn advance(&self, n: usize) {
+        if let Some(bar) = &self.bar {
+            if bar.is_hidden() && self.start.elapsed().as_secs_f64() > 1.0 {
+                bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            }
+            bar.inc(n as u64);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
 }
