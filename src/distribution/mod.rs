@@ -28,12 +28,12 @@ pub struct TensionLimits {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolverMethod {
     /// The clarabel interior-point solver, with its recovery chain and the exact
-    /// method as the last resort.
+    /// method as the last resort; answers polished to the exact optimum.
     Clarabel,
     /// The exact null-space method alone: a solve it cannot certify is `solver_error`.
     Nullspace,
     /// The exact null-space method, falling back to clarabel (with its recovery chain)
-    /// where it cannot certify its answer.
+    /// where it cannot certify its answer. The default.
     Auto,
 }
 
@@ -80,7 +80,9 @@ pub struct SolverSettings {
 impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings {
-            method: SolverMethod::Clarabel,
+            // NB: the exact method agrees with clarabel on every reference grid and on
+            // 3x10^6 random cases of three robots (README, "Solver methods").
+            method: SolverMethod::Auto,
             // NB: clarabel's defaults (1e-8) leave tensions off by ~3e-5 relative where a
             // bound is barely active; 1e-10 brings that to ~1e-8 at little cost.
             tol_feas: 1e-10,

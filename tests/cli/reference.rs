@@ -69,11 +69,11 @@ fn every_reference_case_is_reproduced() {
     }
 }
 
-/// The exact method reproduces the references made with clarabel: feasibility
-/// identical, tensions within 1e-6 N (the agreement the default method rests on).
+/// Every solver method reproduces the references (made with the default, `auto`):
+/// feasibility identical, tensions within 1e-6 N (the agreement the default rests on).
 #[test]
-fn every_reference_case_is_reproduced_by_the_exact_method() {
-    for method in ["nullspace", "auto"] {
+fn every_reference_case_is_reproduced_by_every_solver_method() {
+    for method in ["clarabel", "nullspace"] {
         for (name, args) in cases() {
             let c = run_and_compare(&name, &args, &["--solver", method]);
             assert_eq!(c.code, Some(0), "{name} with {method}:\n{}", c.stdout);
