@@ -137,6 +137,10 @@ pub struct AnalyzeArgs {
     /// Include the geometric term in the platform stiffness.
     #[arg(long)]
     pub geometric_stiffness: bool,
+    /// Refine the feasibility boundary: subdivide only cells whose corners disagree,
+    /// LEVELS times (down to step / 2^LEVELS), and write every point evaluated.
+    #[arg(long, value_name = "LEVELS")]
+    pub refine: Option<u32>,
     /// Compute only part K of N of the grid (1 <= K <= N) and write OUT.meta.json for `merge`.
     #[arg(long, value_name = "K/N", value_parser = cdpr_wfw::workspace::Shard::parse)]
     pub shard: Option<cdpr_wfw::workspace::Shard>,

@@ -37,6 +37,7 @@ fn run(cli: Cli) -> Result<u8> {
                 geometric_stiffness: a.geometric_stiffness,
                 shard: a.shard,
                 progress: !a.quiet,
+                refine: a.refine,
             };
             let (summary, warnings) = commands::analyze(&opts)?;
             for w in warnings {

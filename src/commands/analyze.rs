@@ -5,7 +5,7 @@ use crate::cable::TensionModel;
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
 use crate::export::meta::{fnv1a64, sidecar_path, RunMeta};
 use crate::export::{csv, write_json_to, Output};
-use crate::workspace::Shard;
+use crate::workspace::{fine_grid, refine, run_points, Shard, MAX_GRID_POINTS, MAX_REFINE_LEVELS};
 use crate::workspace::{run_grid, Analysis, Summary};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -27,6 +27,8 @@ pub struct AnalyzeOptions {
     pub geometric_stiffness: bool,
     /// Compute only this part of the grid (and write a sidecar for `merge`).
     pub shard: Option<Shard>,
+    /// Refine the boundary by this many levels (`step / 2^levels`).
+    pub refine: Option<u32>,
     /// Show a progress bar on standard error (when it is a terminal) for runs longer
     /// than about a second.
     pub progress: bool,
@@ -77,6 +79,26 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
             "--shard needs -o FILE: the part's sidecar FILE.meta.json is written beside it".into(),
         ));
     }
+    if let Some(levels) = opts.refine {
+        if opts.shard.is_some() {
+            return Err(Error::Usage(
+                "--refine and --shard cannot be combined: a refinement depends on the whole grid"
+                    .into(),
+            ));
+        }
+        if !(1..=MAX_REFINE_LEVELS).contains(&levels) {
+            return Err(Error::Usage(format!(
+                "--refine must be in 1..={MAX_REFINE_LEVELS}, got {levels}"
+            )));
+        }
+        let fine = fine_grid(&grid, levels);
+        if fine.len() > MAX_GRID_POINTS.saturating_mul(1000) {
+            return Err(Error::Usage(format!(
+                "--refine {levels}: the finest lattice would have {} points",
+                fine.len()
+            )));
+        }
+    }
     let indices = opts.shard.map_or(0..grid.len(), |s| s.range(grid.len()));
     let mut out = Output::create(&opts.output)?;
     let meta_out = match opts.shard {
@@ -97,12 +119,35 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
     let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
     let mut writer = csv::CsvWriter::new(columns);
     let progress = Progress::new(opts.progress, indices.end - indices.start);
-    let summary = pool.install(|| {
-        run_grid(&analysis, &grid, indices.clone(), |records| {
-            progress.advance(records.len());
-            writer.write(&mut out, records, &config).map_err(io_err)
-        })
-    })?;
+    let summary = match opts.refine {
+        Some(levels) => {
+            let start = std::time::Instant::now();
+            let (fine, keys, stats) = pool.install(|| refine(&analysis, &grid, levels));
+            let progress = Progress::new(opts.progress, keys.len() as u64);
+            let mut s = pool.install(|| {
+                run_points(
+                    &analysis,
+                    keys.len() as u64,
+                    |i| fine.point(keys[i as usize]),
+                    |records| {
+                        progress.advance(records.len());
+                        writer.write(&mut out, records, &config).map_err(io_err)
+                    },
+                )
+            })?;
+            progress.finish();
+            s.wall_seconds = start.elapsed().as_secs_f64();
+            s.points_per_second = s.points as f64 / s.wall_seconds.max(1e-9);
+            s.refine = Some(stats);
+            s
+        }
+        None => pool.install(|| {
+            run_grid(&analysis, &grid, indices.clone(), |records| {
+                progress.advance(records.len());
+                writer.write(&mut out, records, &config).map_err(io_err)
+            })
+        })?,
+    };
     progress.finish();
     out.commit()?;
     if let (Some(shard), Some(mout)) = (opts.shard, meta_out) {

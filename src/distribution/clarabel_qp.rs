@@ -269,39 +269,4 @@ impl ClarabelQp {
         }
         (None, status)
     }
-
-    /// Solves with only the lower bound rows; `Feasible` only when the solution is
-    /// verified (its largest tension then shows how far `t_max` is exceeded). Anything
-    /// else is `SolverError`: infeasibility is not claimed from this formulation.
-    pub fn solve_lower_only(
-        &mut self,
-        w_mat: &DMatrix<f64>,
-        w: &Vector6<f64>,
-        limits: &TensionLimits,
-        settings: &SolverSettings,
-        t: &mut [f64],
-    ) -> Solve {
-        let n = self.n;
-        let rows = Rows {
-            upper: vec![false; n],
-            lower: vec![true; n],
-        };
-        let a = self.run(w_mat, w, limits, &rows, Self::settings(settings, false));
-        let mut outcome = Outcome::SolverError(format!("{:?}", a.status));
-        if a.status == SolverStatus::Solved {
-            t.copy_from_slice(&a.x);
-            let t_inf = t.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            let open = TensionLimits {
-                min: limits.min,
-                max: t_inf.max(limits.max),
-            };
-            if verify_feasible(w_mat, w, &open, t, settings.verify_tol) {
-                outcome = Outcome::Feasible;
-            }
-        }
-        Solve {
-            outcome,
-            recovered_by: None,
-        }
-    }
 }

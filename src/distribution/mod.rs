@@ -410,14 +410,28 @@ impl TensionDistributor {
         w: &Vector6<f64>,
         t: &mut [f64],
     ) -> std::result::Result<Outcome, &'static str> {
+        let limits = self.limits;
+        self.exact_within(w_mat, w, &limits, t)
+    }
+
+    /// [`Self::exact`] within other limits.
+    fn exact_within(
+        &mut self,
+        w_mat: &DMatrix<f64>,
+        w: &Vector6<f64>,
+        limits: &TensionLimits,
+        t: &mut [f64],
+    ) -> std::result::Result<Outcome, &'static str> {
         let w6: [f64; 6] = [w[0], w[1], w[2], w[3], w[4], w[5]];
+        self.t_min.fill(limits.min);
+        self.t_max.fill(limits.max);
         match self
             .exact
             .solve(w_mat.as_slice(), &w6, &self.t_min, &self.t_max)
         {
             NullspaceOutcome::Feasible => {
                 t.copy_from_slice(self.exact.tensions());
-                if verify_feasible(w_mat, w, &self.limits, t, self.settings.verify_tol) {
+                if verify_feasible(w_mat, w, limits, t, self.settings.verify_tol) {
                     Ok(Outcome::Feasible)
                 } else {
                     Err("solution failed the independent check")
@@ -425,7 +439,7 @@ impl TensionDistributor {
             }
             NullspaceOutcome::Infeasible => {
                 let (y, _, _) = self.exact.farkas_certificate();
-                if verify_infeasible(w_mat, w, &self.limits, y) {
+                if verify_infeasible(w_mat, w, limits, y) {
                     Ok(Outcome::Infeasible)
                 } else {
                     Err("certificate failed the independent check")
@@ -435,30 +449,29 @@ impl TensionDistributor {
         }
     }
 
-    /// Solves with the upper tension limit relaxed, to explain an infeasible point:
-    /// `Feasible` if a verified solution exists with no upper limit at all (only
-    /// `tension_max` stands in the way); `Infeasible` if it is proved that no tensions
-    /// in `[t_min, RELAXED_LIMIT_FACTOR * t_max]` balance the wrench (no cable could
-    /// hold the platform there).
+    /// Solves with the upper tension limit relaxed to `RELAXED_LIMIT_FACTOR * t_max`,
+    /// to explain an infeasible point: `Feasible` means only `tension_max` stands in the
+    /// way; `Infeasible` proves that no tensions in `[t_min, RELAXED_LIMIT_FACTOR t_max]`
+    /// balance the wrench (no cable could hold the platform there). One definition for
+    /// every method: `clarabel` asks clarabel, the others the exact method first.
     pub fn solve_without_upper_limit(
         &mut self,
         w_mat: &DMatrix<f64>,
         w: &Vector6<f64>,
         t: &mut [f64],
     ) -> Solve {
-        let lower_only = self
-            .clarabel
-            .solve_lower_only(w_mat, w, &self.limits, &self.settings, t);
-        if lower_only.outcome == Outcome::Feasible {
-            return lower_only;
-        }
-        // NB: a certificate for unbounded tensions needs W^T y >= 0 exactly, which an
-        // interior-point certificate only meets to ~1e-5; a finite, generous limit turns
-        // the same question into one whose certificate can be verified.
         let wide = TensionLimits {
             min: self.limits.min,
             max: RELAXED_LIMIT_FACTOR * self.limits.max,
         };
+        if self.settings.method != SolverMethod::Clarabel {
+            if let Ok(outcome) = self.exact_within(w_mat, w, &wide, t) {
+                return Solve {
+                    outcome,
+                    recovered_by: None,
+                };
+            }
+        }
         self.clarabel.solve(w_mat, w, &wide, &self.settings, t)
     }
 }

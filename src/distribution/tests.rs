@@ -109,21 +109,42 @@ fn centre_of_paper_robot_is_feasible_and_symmetric_enough() {
     assert!((up - 9.81).abs() < 1e-6, "{up}");
 }
 
+/// At the centre, 100 m/s^2 along X needs about 72 N in the most loaded cable.
 #[test]
 fn tension_limit_makes_a_point_infeasible_by_tension_max() {
     let config = paper();
     let w_mat = matrix_at(&config, Vector3::new(0.0, 0.0, 0.4)).unwrap();
     let w = Vector6::new(100.0, 0.0, 9.81, 0.0, 0.0, 0.0);
-    let limits = TensionLimits { min: 0.0, max: 1.0 };
-    let mut d = TensionDistributor::new(8, limits, SolverSettings::default());
-    let mut t = vec![0.0; 8];
-    assert_eq!(d.solve(&w_mat, &w, &mut t).outcome, Outcome::Infeasible);
-    // Without the upper limit it is feasible: the limit is the cause.
-    assert_eq!(
-        d.solve_without_upper_limit(&w_mat, &w, &mut t).outcome,
-        Outcome::Feasible
-    );
-    assert!(t.iter().cloned().fold(0.0, f64::max) > 1.0);
+    for method in [SolverMethod::Clarabel, SolverMethod::Auto] {
+        let settings = SolverSettings {
+            method,
+            ..SolverSettings::default()
+        };
+        // t_max = 40 N: infeasible, but within 10 t_max it is feasible: the limit is the cause.
+        let mut d = TensionDistributor::new(
+            8,
+            TensionLimits {
+                min: 0.0,
+                max: 40.0,
+            },
+            settings.clone(),
+        );
+        let mut t = vec![0.0; 8];
+        assert_eq!(d.solve(&w_mat, &w, &mut t).outcome, Outcome::Infeasible);
+        assert_eq!(
+            d.solve_without_upper_limit(&w_mat, &w, &mut t).outcome,
+            Outcome::Feasible
+        );
+        let most = t.iter().cloned().fold(0.0, f64::max);
+        assert!(most > 40.0 && most <= 400.0, "{method:?}: {most}");
+        // t_max = 1 N: even 10 N per cable cannot do it.
+        let mut d = TensionDistributor::new(8, TensionLimits { min: 0.0, max: 1.0 }, settings);
+        assert_eq!(d.solve(&w_mat, &w, &mut t).outcome, Outcome::Infeasible);
+        assert_eq!(
+            d.solve_without_upper_limit(&w_mat, &w, &mut t).outcome,
+            Outcome::Infeasible
+        );
+    }
 }
 
 #[test]

@@ -5,9 +5,11 @@
 //! grid and output does not depend on the thread count.
 
 mod grid;
+mod refine;
 mod shard;
 
 pub use grid::{Grid, COORDINATE_RESOLUTION, MAX_GRID_POINTS};
+pub use refine::{fine_grid, refine, RefineStats, MAX_REFINE_LEVELS};
 pub use shard::Shard;
 
 use crate::cable::response::CableResponse;
@@ -51,9 +53,10 @@ impl PointStatus {
 /// Why an infeasible point is infeasible.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum InfeasibleCause {
-    /// Tensions `>= t_min` exist that balance the wrench, but some must pass `t_max`.
+    /// Tensions in `[t_min, 10 t_max]` balance the wrench, but some must pass `t_max`:
+    /// a stronger cable (or a lighter load) would do.
     TensionMax,
-    /// No tensions in `[t_min, 1000 t_max]` balance the wrench: the cable directions
+    /// No tensions in `[t_min, 10 t_max]` balance the wrench: the cable directions
     /// cannot hold the platform there at all.
     TensionMin,
 }
@@ -506,6 +509,8 @@ pub struct Summary {
     pub solver: String,
     /// Cable-model figures; `None` for a rigid cable.
     pub cable: Option<CableSummary>,
+    /// What a boundary refinement evaluated (`analyze --refine`).
+    pub refine: Option<RefineStats>,
     #[serde(skip)]
     sum_max_tension: f64,
 }
@@ -622,6 +627,17 @@ impl Summary {
                 .collect();
             s += &format!("; recovered: {}", parts.join(", "));
         }
+        if let Some(r) = &self.refine {
+            let evaluated: u64 = r.points_per_level.iter().sum();
+            s += &format!(
+                "; refined {} level{}: {} points evaluated, {:.3} % of the {} of the full grid at the finest step",
+                r.points_per_level.len() - 1,
+                if r.points_per_level.len() == 2 { "" } else { "s" },
+                evaluated,
+                100.0 * evaluated as f64 / r.full_fine_points as f64,
+                r.full_fine_points
+            );
+        }
         s += &format!(
             "; {:.3} s, {:.0} points/s, {} thread{}",
             self.wall_seconds,
@@ -672,6 +688,19 @@ impl CableSummary {
     }
 }
 
+fn new_summary(config: &Config) -> Summary {
+    Summary {
+        threads: rayon::current_num_threads(),
+        load_cases: config.load_cases.len(),
+        solver: config.solver.method.name().to_string(),
+        cable: (config.cable.model != TensionModel::Rigid).then(|| CableSummary {
+            model: config.cable.model.name().to_string(),
+            ..CableSummary::default()
+        }),
+        ..Summary::default()
+    }
+}
+
 /// Points per chunk: evaluated in parallel, then handed on in order.
 pub const CHUNK: usize = 4096;
 
@@ -682,23 +711,35 @@ pub fn run_grid<F>(
     analysis: &Analysis<'_>,
     grid: &Grid,
     indices: std::ops::Range<u64>,
-    mut sink: F,
+    sink: F,
 ) -> Result<Summary>
 where
     F: FnMut(&[PointRecord]) -> Result<()> + Send,
 {
+    let start = indices.start;
+    run_points(
+        analysis,
+        indices.end - start,
+        |i| grid.point(start + i),
+        sink,
+    )
+}
+
+/// Evaluates the points `point_of(0..count)` in parallel and hands the records to
+/// `sink` in that order, chunk by chunk (see [`run_grid`]).
+pub fn run_points<P, F>(
+    analysis: &Analysis<'_>,
+    count: u64,
+    point_of: P,
+    mut sink: F,
+) -> Result<Summary>
+where
+    P: Fn(u64) -> [f64; 3] + Sync,
+    F: FnMut(&[PointRecord]) -> Result<()> + Send,
+{
     let start = Instant::now();
     let config = analysis.config;
-    let mut summary = Summary {
-        threads: rayon::current_num_threads(),
-        load_cases: config.load_cases.len(),
-        solver: config.solver.method.name().to_string(),
-        cable: (config.cable.model != TensionModel::Rigid).then(|| CableSummary {
-            model: config.cable.model.name().to_string(),
-            ..CableSummary::default()
-        }),
-        ..Summary::default()
-    };
+    let mut summary = new_summary(config);
     std::thread::scope(|scope| -> Result<()> {
         let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<PointRecord>>(2);
         let summary = &mut summary;
@@ -711,12 +752,12 @@ where
             }
             Ok(())
         });
-        let mut first = indices.start;
-        while first < indices.end {
-            let last = (first + CHUNK as u64).min(indices.end);
+        let mut first = 0;
+        while first < count {
+            let last = (first + CHUNK as u64).min(count);
             let records: Vec<PointRecord> = (first..last)
                 .into_par_iter()
-                .map_init(|| analysis.evaluator(), |ev, i| ev.evaluate(grid.point(i)))
+                .map_init(|| analysis.evaluator(), |ev, i| ev.evaluate(point_of(i)))
                 .collect();
             if tx.send(records).is_err() {
                 break; // the writer failed; its error is returned below

@@ -1,0 +1,243 @@
+//! Boundary refinement: from the config's grid, subdivide only the cells whose corners
+//! disagree (feasible or not), level by level, down to `step / 2^levels`. Every point
+//! lies on the finest lattice, so a coarse point's coordinates are exactly those of
+//! the unrefined grid; output is in the finest lattice's order (x fastest, then y, z).
+//!
+//! The search keeps only one feasibility flag per point; the records are produced
+//! afterwards by evaluating the sorted points again through the streaming writer, so
+//! memory stays near 16 bytes per evaluated point whatever the records hold.
+
+use super::{Analysis, Grid, PointEvaluator, PointStatus};
+use rayon::prelude::*;
+use std::collections::HashMap;
+
+/// Most refinement levels accepted: a 2^20 subdivision is below any useful resolution.
+pub const MAX_REFINE_LEVELS: u32 = 20;
+
+/// The finest lattice of a refinement: the grid's step divided by `2^levels` on every
+/// axis with more than one point.
+pub fn fine_grid(grid: &Grid, levels: u32) -> Grid {
+    let f = 1u64 << levels;
+    let mut g = grid.clone();
+    for a in 0..3 {
+        if grid.counts[a] > 1 {
+            // NB: division by a power of two is exact, so lo + (k 2^L)(step/2^L) is
+            // bit-for-bit lo + k step.
+            g.step[a] = grid.step[a] / f as f64;
+            g.counts[a] = (grid.counts[a] - 1) * f + 1;
+        }
+    }
+    g
+}
+
+/// What a refinement evaluated.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct RefineStats {
+    /// Points evaluated per level (level 0: the config's grid).
+    pub points_per_level: Vec<u64>,
+    /// Boundary cells found per level.
+    pub boundary_cells_per_level: Vec<u64>,
+    /// Points of the full grid at the finest step, for comparison.
+    pub full_fine_points: u64,
+}
+
+/// Refines `grid` by `levels`: returns the finest lattice, the linear indices (in it)
+/// of every point evaluated, sorted, and statistics. Runs in the current rayon pool.
+pub fn refine(analysis: &Analysis<'_>, grid: &Grid, levels: u32) -> (Grid, Vec<u64>, RefineStats) {
+    let fine = fine_grid(grid, levels);
+    let [nx, ny, _] = fine.counts;
+    let index = |p: [u64; 3]| p[0] + nx * (p[1] + ny * p[2]);
+    let f = 1u64 << levels;
+    let size0: [u64; 3] = std::array::from_fn(|a| if grid.counts[a] > 1 { f } else { 0 });
+    let mut known: HashMap<u64, bool> = HashMap::new();
+    let mut stats = RefineStats {
+        full_fine_points: fine.len(),
+        ..RefineStats::default()
+    };
+
+    let evaluate = |points: &[[u64; 3]]| -> Vec<bool> {
+        points
+            .par_iter()
+            .map_init(
+                || analysis.evaluator(),
+                |ev: &mut PointEvaluator<'_>, p| {
+                    let rec = ev.evaluate([
+                        fine.coordinate(0, p[0]),
+                        fine.coordinate(1, p[1]),
+                        fine.coordinate(2, p[2]),
+                    ]);
+                    rec.status == PointStatus::Feasible
+                },
+            )
+            .collect()
+    };
+
+    // Level 0: the config's grid.
+    let coarse: Vec<[u64; 3]> = (0..grid.len())
+        .map(|i| {
+            let (x, r) = (i % grid.counts[0], i / grid.counts[0]);
+            let (y, z) = (r % grid.counts[1], r / grid.counts[1]);
+            [x * f, y * f, z * f]
+        })
+        .collect();
+    for (p, rec) in coarse.iter().zip(evaluate(&coarse)) {
+        known.insert(index(*p), rec);
+    }
+    stats.points_per_level.push(coarse.len() as u64);
+
+    // Cells by their lowest corner and size per axis.
+    let feasible = |known: &HashMap<u64, bool>, p: [u64; 3]| known.get(&index(p)).copied();
+    let corners = |c: [u64; 3], s: [u64; 3]| {
+        (0..8).map(move |m| {
+            [
+                c[0] + (m & 1) * s[0],
+                c[1] + ((m >> 1) & 1) * s[1],
+                c[2] + ((m >> 2) & 1) * s[2],
+            ]
+        })
+    };
+    let is_boundary = |known: &HashMap<u64, bool>, c: [u64; 3], s: [u64; 3]| {
+        let mut seen = corners(c, s).map(|p| feasible(known, p));
+        let first = seen.next().flatten();
+        seen.any(|v| v != first)
+    };
+    let cell_counts: [u64; 3] = std::array::from_fn(|a| grid.counts[a].saturating_sub(1).max(1));
+    let mut cells: Vec<[u64; 3]> = Vec::new();
+    for z in 0..cell_counts[2] {
+        for y in 0..cell_counts[1] {
+            for x in 0..cell_counts[0] {
+                let c = [x * size0[0], y * size0[1], z * size0[2]];
+                if is_boundary(&known, c, size0) {
+                    cells.push(c);
+                }
+            }
+        }
+    }
+    stats.boundary_cells_per_level.push(cells.len() as u64);
+
+    let mut size = size0;
+    for _ in 1..=levels {
+        if cells.is_empty() {
+            break;
+        }
+        let half: [u64; 3] = std::array::from_fn(|a| size[a] / 2);
+        let mut new_points: Vec<[u64; 3]> = Vec::new();
+        for c in &cells {
+            for dz in 0..=2u64 {
+                for dy in 0..=2u64 {
+                    for dx in 0..=2u64 {
+                        let p = [
+                            c[0] + dx * half[0],
+                            c[1] + dy * half[1],
+                            c[2] + dz * half[2],
+                        ];
+                        if !known.contains_key(&index(p)) {
+                            new_points.push(p);
+                        }
+                    }
+                }
+            }
+        }
+        new_points.sort_by_key(|&p| index(p));
+        new_points.dedup();
+        for (p, rec) in new_points.iter().zip(evaluate(&new_points)) {
+            known.insert(index(*p), rec);
+        }
+        stats.points_per_level.push(new_points.len() as u64);
+        let mut children = Vec::with_capacity(cells.len() * 8);
+        for c in &cells {
+            for m in 0..8u64 {
+                let child = [
+                    c[0] + (m & 1) * half[0],
+                    c[1] + ((m >> 1) & 1) * half[1],
+                    c[2] + ((m >> 2) & 1) * half[2],
+                ];
+                if is_boundary(&known, child, half) {
+                    children.push(child);
+                }
+            }
+        }
+        children.sort_by_key(|&c| index(c));
+        children.dedup();
+        cells = children;
+        stats.boundary_cells_per_level.push(cells.len() as u64);
+        size = half;
+    }
+
+    let mut keys: Vec<u64> = known.into_keys().collect();
+    keys.sort_unstable();
+    (fine, keys, stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::workspace::PointRecord;
+
+    #[test]
+    fn fine_grid_keeps_coarse_coordinates_bit_for_bit() {
+        let (g, _) = Grid::new([[-0.3, 0.3], [-0.3, 0.3], [0.1, 0.7]], [0.1; 3]).unwrap();
+        let f = fine_grid(&g, 3);
+        assert_eq!(f.counts, [49, 49, 49]);
+        for k in 0..7 {
+            assert_eq!(
+                f.coordinate(0, 8 * k).to_bits(),
+                g.coordinate(0, k).to_bits()
+            );
+        }
+        let slice = Grid::new([[-0.3, 0.3], [-0.3, 0.3], [0.4, 0.4]], [0.1; 3])
+            .unwrap()
+            .0;
+        assert_eq!(fine_grid(&slice, 2).counts, [25, 25, 1]);
+    }
+
+    /// Every point the refinement evaluates has exactly the record the full fine grid
+    /// gives it, the output is in the fine grid's order, and fewer points are evaluated.
+    #[test]
+    fn refinement_agrees_with_the_full_fine_grid() {
+        let sets = [
+            "cable.model=rigid".to_string(),
+            "grid.z=[0.1,0.5]".to_string(),
+            "grid.step=0.1".to_string(),
+            "cable.tension_max=1500".to_string(),
+        ];
+        let mut config = Config::load("configs/paper.toml".as_ref(), &sets).unwrap();
+        config.set_single_acceleration([100.0, 0.0, 0.0].into());
+        let analysis = Analysis::new(&config);
+        let grid = config.grid.clone().unwrap();
+        let (fine, keys, stats) = refine(&analysis, &grid, 2);
+        let mut ev = analysis.evaluator();
+        let records: Vec<PointRecord> = keys.iter().map(|&k| ev.evaluate(fine.point(k))).collect();
+        assert!(
+            stats.boundary_cells_per_level[0] > 0,
+            "the test needs a boundary: {stats:?}"
+        );
+        assert_eq!(fine.step, [0.025; 3]);
+        let full: Vec<PointRecord> = (0..fine.len())
+            .map(|i| ev.evaluate(fine.point(i)))
+            .collect();
+        let by_pos: HashMap<[u64; 3], &PointRecord> = full
+            .iter()
+            .map(|r| (r.position.map(f64::to_bits), r))
+            .collect();
+        for r in &records {
+            let f = by_pos[&r.position.map(f64::to_bits)];
+            assert_eq!(
+                r, f,
+                "refined record equals the full grid's at {:?}",
+                r.position
+            );
+        }
+        // Order: the finest lattice's (x fastest).
+        let order: Vec<usize> = records
+            .iter()
+            .map(|r| full.iter().position(|f| f.position == r.position).unwrap())
+            .collect();
+        assert!(order.windows(2).all(|w| w[0] < w[1]));
+        assert!(
+            (records.len() as u64) < fine.len(),
+            "refinement must evaluate fewer points"
+        );
+    }
+}
