@@ -1,0 +1,53 @@
+//! Whole grids, serial and parallel: the paper's 343 points with each method, and a
+//! 10^6-point grid with the exact method (rigid cable, one load case, 100 m/s^2 along
+//! X, output discarded: BENCHMARKS.md times the CSV separately).
+
+use cdpr_wfw::workspace::{run_grid, Analysis};
+use cdpr_wfw::Config;
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Vector3;
+
+fn paper(method: &str, step: f64) -> Config {
+    let sets = [
+        "cable.model=rigid".to_string(),
+        format!("solver.method=\"{method}\""),
+        format!("grid.step={step}"),
+    ];
+    let mut c = Config::load("configs/paper.toml".as_ref(), &sets).expect("configs/paper.toml");
+    c.set_single_acceleration(Vector3::new(100.0, 0.0, 0.0));
+    c
+}
+
+fn run(config: &Config, threads: usize) -> u64 {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let analysis = Analysis::new(config);
+    let grid = config.grid.clone().unwrap();
+    pool.install(|| run_grid(&analysis, &grid, 0..grid.len(), |_| Ok(())))
+        .unwrap()
+        .feasible
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("grid343");
+    g.sample_size(20);
+    for method in ["auto", "clarabel"] {
+        let config = paper(method, 0.1);
+        for threads in [1, 2] {
+            g.bench_function(format!("{method}/threads{threads}"), |b| b.iter(|| run(&config, threads)));
+        }
+    }
+    g.finish();
+
+    // 101^3 = 1,030,301 points.
+    let mut g = c.benchmark_group("grid1e6");
+    g.sample_size(10);
+    let config = paper("auto", 0.006);
+    assert_eq!(config.grid.as_ref().unwrap().len(), 1_030_301);
+    for threads in [1, 2] {
+        g.bench_function(format!("auto/threads{threads}"), |b| b.iter(|| run(&config, threads)));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

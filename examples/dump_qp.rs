@@ -1,0 +1,60 @@
+//! Writes the tension-distribution problem of every point of a config's grid (first
+//! load case) as CSV, for solving the same QPs with other tools (benches/peers.py):
+//! `x,y,z,t_min,t_max,w1..w6,W11..W6n` (W column by column).
+//!
+//!     cargo run --release --example dump_qp -- CONFIG [--set KEY=VALUE]... [--accel AX,AY,AZ] > qp.csv
+
+use cdpr_wfw::kinematics::{structure_matrix, Pose};
+use cdpr_wfw::workspace::Analysis;
+use cdpr_wfw::Config;
+use nalgebra::{DMatrix, Vector3};
+use std::io::Write;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some(path) = args.first() else {
+        eprintln!("usage: dump_qp CONFIG [--set KEY=VALUE]... [--accel AX,AY,AZ]");
+        std::process::exit(2);
+    };
+    let sets: Vec<String> = args[1..]
+        .chunks(2)
+        .filter(|c| c[0] == "--set" && c.len() == 2)
+        .map(|c| c[1].clone())
+        .collect();
+    let mut config = Config::load(path.as_ref(), &sets).unwrap_or_else(|e| {
+        eprintln!("error: {e}");
+        std::process::exit(2);
+    });
+    if let Some(a) = args[1..].chunks(2).find(|c| c[0] == "--accel" && c.len() == 2) {
+        match cdpr_wfw::commands::parse_triple(&a[1]) {
+            Ok(v) => config.set_single_acceleration(v.into()),
+            Err(e) => {
+                eprintln!("error: --accel: {e}");
+                std::process::exit(2);
+            }
+        }
+    }
+    let grid = config.grid.clone().expect("the config needs a [grid]");
+    let analysis = Analysis::new(&config);
+    let n = config.cable_count();
+    let (mut w_mat, mut geometry) = (DMatrix::zeros(6, n), Vec::new());
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    let w = analysis.wrenches[0];
+    for i in 0..grid.len() {
+        let p = grid.point(i);
+        let pose = Pose {
+            position: Vector3::from(p),
+            rotation: config.orientation,
+        };
+        if structure_matrix(&config.routes, &pose, &mut w_mat, &mut geometry).is_err() {
+            continue;
+        }
+        let mut row = format!("{},{},{},{},{}", p[0], p[1], p[2], config.limits.min, config.limits.max);
+        for v in w.iter().chain(w_mat.iter()) {
+            row.push_str(&format!(",{v}"));
+        }
+        if writeln!(out, "{row}").is_err() {
+            return; // a closed pipe (e.g. `| head`) ends the dump
+        }
+    }
+}
