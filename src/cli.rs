@@ -21,6 +21,51 @@ pub enum Command {
     Pose(PoseArgs),
     /// Compare two voxel maps by position: exit 0 within tolerance, 1 regression, 2 unusable input.
     Compare(CompareArgs),
+    /// Draw a voxel map: a 3D view, a quarter section or a slice, as PNG or SVG.
+    Plot(PlotArgs),
+    /// Write a voxel map as a VTK file (.vti or .vtu) for ParaView.
+    Export(ExportArgs),
+}
+
+/// `plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The voxel map (CSV written by analyze).
+    pub input: PathBuf,
+    /// The picture: .png or .svg.
+    #[arg(short, long, value_name = "FILE.png")]
+    pub output: PathBuf,
+    /// Draw one grid plane as a heat map, e.g. z=0.4 or x=0.1 (m).
+    #[arg(long, value_name = "AXIS=VALUE", allow_hyphen_values = true)]
+    pub slice: Option<String>,
+    /// 3D view: iso, front-x, back-x, front-y or back-y (default iso).
+    #[arg(long)]
+    pub view: Option<String>,
+    /// Cut a 3D view: `quarter` removes the quarter nearest the viewer.
+    #[arg(long)]
+    pub section: Option<String>,
+    /// What colours the voxels: max_tension (default), feasible, or a numeric column.
+    #[arg(long, value_name = "COLUMN")]
+    pub color: Option<String>,
+    /// The robot config: draws its frame and pulleys and states its tension limits.
+    #[arg(long, value_name = "CONFIG")]
+    pub frame: Option<PathBuf>,
+    /// Picture size in pixels (default 1000x800).
+    #[arg(long, value_name = "WxH")]
+    pub size: Option<String>,
+    /// Ends of the colour scale (default: the drawn data's smallest and largest value).
+    #[arg(long, value_name = "MIN,MAX", allow_hyphen_values = true)]
+    pub range: Option<String>,
+}
+
+/// `export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// The voxel map (CSV written by analyze).
+    pub input: PathBuf,
+    /// The VTK file: .vti (image data) or .vtu (unstructured grid).
+    #[arg(long, value_name = "FILE.vti")]
+    pub vtk: PathBuf,
 }
 
 /// `compare`.
@@ -86,6 +131,10 @@ pub struct AnalyzeArgs {
     /// Include the geometric term in the platform stiffness.
     #[arg(long)]
     pub geometric_stiffness: bool,
+    /// Also draw the standard pictures (front and back along X and Y, quarter
+    /// sections, slices at z = 0.2 and 0.4 m) into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
 }
 
 /// Optional CSV column groups.

@@ -18,6 +18,8 @@ use std::path::Path;
 use serde_json::{json, Value};
 use thiserror::Error;
 
+pub(crate) mod read;
+
 /// Default absolute tension tolerance in newtons.
 ///
 /// Tensions of a cable robot are typically 1 N to 10^4 N; 1 µN is far below

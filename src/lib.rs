@@ -16,6 +16,7 @@
 //! - [`cable`]: tension models (6);
 //! - [`workspace`]: the grid and its parallel, ordered evaluation (8);
 //! - [`compare`]: regression checks between two voxel maps;
+//! - [`plot`]: pictures of a voxel map (3D views, sections, slices);
 //! - [`config`], [`export`], [`commands`]: input, output and the subcommands.
 
 pub mod cable;
@@ -26,6 +27,7 @@ pub mod distribution;
 pub mod error;
 pub mod export;
 pub mod kinematics;
+pub mod plot;
 pub mod workspace;
 pub mod wrench;
 

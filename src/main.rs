@@ -3,7 +3,9 @@
 
 mod cli;
 
-use cdpr_wfw::commands::{self, AnalyzeOptions, ConfigSource, PoseOptions};
+use cdpr_wfw::commands::{
+    self, AnalyzeOptions, ConfigSource, ExportOptions, PlotOptions, PoseOptions,
+};
 use cdpr_wfw::compare;
 use cdpr_wfw::export::write_json;
 use cdpr_wfw::{Error, Result};
@@ -24,6 +26,11 @@ fn source(c: ConfigArgs) -> ConfigSource {
 fn run(cli: Cli) -> Result<u8> {
     match cli.command {
         Command::Analyze(a) => {
+            if a.plot.is_some() && a.output == Path::new("-") {
+                return Err(Error::Usage(
+                    "--plot needs the voxel map in a file: give -o FILE.csv".into(),
+                ));
+            }
             let opts = AnalyzeOptions {
                 source: source(a.config),
                 output: a.output,
@@ -39,6 +46,40 @@ fn run(cli: Cli) -> Result<u8> {
             if !a.quiet {
                 eprintln!("{}", summary.line());
             }
+            if let Some(dir) = &a.plot {
+                let (written, warnings) =
+                    commands::plot_standard_set(&opts.output, dir, Some(&opts.source))?;
+                for w in warnings {
+                    eprintln!("warning: {w}");
+                }
+                if !a.quiet {
+                    eprintln!("wrote {} pictures to {}", written.len(), dir.display());
+                }
+            }
+        }
+        Command::Plot(p) => {
+            let opts = PlotOptions {
+                input: p.input,
+                output: p.output,
+                slice: p.slice,
+                view: p.view,
+                section: p.section,
+                color: p.color,
+                frame: p.frame.map(|path| ConfigSource {
+                    path,
+                    ..ConfigSource::default()
+                }),
+                size: p.size,
+                range: p.range,
+            };
+            commands::plot(&opts)?;
+        }
+        Command::Export(e) => {
+            let opts = ExportOptions {
+                input: e.input,
+                vtk: e.vtk,
+            };
+            commands::export(&opts)?;
         }
         Command::Pose(p) => {
             let opts = PoseOptions {

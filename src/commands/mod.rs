@@ -2,9 +2,11 @@
 //! into these option structs and reports what they return.
 
 mod analyze;
+mod plot;
 mod pose;
 
 pub use analyze::{analyze, AnalyzeOptions};
+pub use plot::{export, plot, plot_standard_set, standard_set, ExportOptions, PlotOptions};
 pub use pose::{pose, PoseOptions};
 
 use crate::config::Config;

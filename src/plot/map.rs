@@ -1,0 +1,298 @@
+//! A voxel map read back from its CSV, placed on the regular lattice its positions
+//! lie on (origin, step and point count per axis, inferred from the positions).
+
+use crate::compare::read::read_map;
+use crate::compare::{CompareError, PointStatus};
+use crate::error::{Error, Result};
+use std::collections::HashMap;
+use std::fs::File;
+use std::io::Read;
+use std::path::Path;
+
+/// Voxel size used on an axis along which the map has a single point and no other
+/// axis gives a step (a map of one point): 0.1 m.
+pub const FALLBACK_STEP: f64 = 0.1;
+
+/// Positions may lie this fraction of a step off the lattice (printing round-off).
+const LATTICE_TOL: f64 = 1e-6;
+
+/// One numeric column of the map.
+#[derive(Debug, Clone)]
+pub struct Column {
+    /// The header name, for example `max_tension` or `t3`.
+    pub name: String,
+    /// One value per row; NaN where the field is empty.
+    pub values: Vec<f64>,
+}
+
+/// The regular lattice the map's positions lie on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lattice {
+    /// Smallest coordinate per axis (m).
+    pub origin: [f64; 3],
+    /// Grid step per axis (m): the smallest gap between two coordinates on that axis.
+    pub step: [f64; 3],
+    /// Points per axis, from the smallest to the largest coordinate.
+    pub counts: [usize; 3],
+}
+
+impl Lattice {
+    /// The coordinate of index `i` on `axis`.
+    pub fn coordinate(&self, axis: usize, i: usize) -> f64 {
+        self.origin[axis] + i as f64 * self.step[axis]
+    }
+
+    /// The largest coordinate per axis (m).
+    pub fn upper(&self) -> [f64; 3] {
+        [0, 1, 2].map(|a| self.coordinate(a, self.counts[a].saturating_sub(1)))
+    }
+
+    /// The centre of the lattice's bounding box (m).
+    pub fn centre(&self) -> [f64; 3] {
+        let hi = self.upper();
+        [0, 1, 2].map(|a| 0.5 * (self.origin[a] + hi[a]))
+    }
+
+    /// The index of the plane nearest `value` on `axis`, if one lies within half a step.
+    pub fn plane(&self, axis: usize, value: f64) -> Option<usize> {
+        let k = ((value - self.origin[axis]) / self.step[axis]).round();
+        if !(k >= 0.0 && k < self.counts[axis] as f64) {
+            return None;
+        }
+        let off = (self.coordinate(axis, k as usize) - value).abs();
+        (off <= 0.5 * self.step[axis] * (1.0 - LATTICE_TOL)).then_some(k as usize)
+    }
+}
+
+/// A voxel map: every row of the CSV with its lattice index, its status and its
+/// numeric columns.
+#[derive(Debug, Clone)]
+pub struct VoxelMap {
+    /// The file the map came from, for messages and legends.
+    pub source: String,
+    /// The number of cables (`t1..tN`).
+    pub cables: usize,
+    /// Position per row (m).
+    pub positions: Vec<[f64; 3]>,
+    /// Lattice index per row.
+    pub index: Vec<[usize; 3]>,
+    /// Status per row.
+    pub status: Vec<PointStatus>,
+    /// Worst load case per row (feasible rows), as an index into `load_cases`.
+    pub worst_case: Vec<Option<usize>>,
+    /// The load-case names of the `worst_case` column, in order of first appearance.
+    pub load_cases: Vec<String>,
+    /// The numeric columns: `max_tension`, `t1..tN`, then every further column whose
+    /// non-empty fields are all numbers and that has at least one.
+    pub columns: Vec<Column>,
+    /// The lattice.
+    pub lattice: Lattice,
+    lookup: HashMap<[usize; 3], usize>,
+}
+
+fn read_error(e: CompareError) -> Error {
+    match e {
+        CompareError::Io { file, source } => Error::Io {
+            action: "cannot read",
+            path: file,
+            source,
+        },
+        other => Error::Usage(other.to_string()),
+    }
+}
+
+impl VoxelMap {
+    /// Reads the voxel-map CSV at `path`.
+    pub fn read_file(path: &Path) -> Result<VoxelMap> {
+        let file = File::open(path).map_err(|e| Error::io("cannot read", path, e))?;
+        VoxelMap::read(&path.display().to_string(), file)
+    }
+
+    /// Reads a voxel-map CSV from `input`; `name` is used in messages.
+    pub fn read(name: &str, input: impl Read) -> Result<VoxelMap> {
+        let parsed = read_map(name, input).map_err(read_error)?;
+        let rows = parsed.positions.len();
+        if rows == 0 {
+            return Err(Error::Usage(format!(
+                "{name}: the voxel map has a header but no rows: expected one row per grid point"
+            )));
+        }
+        let stride = parsed.value_names.len();
+        let mut columns = Vec::new();
+        for (k, col_name) in parsed.value_names.iter().enumerate() {
+            if !parsed.numeric[k] {
+                continue;
+            }
+            let values: Vec<f64> = (0..rows).map(|r| parsed.values[r * stride + k]).collect();
+            // The tension columns always; a further column when it holds a number.
+            if k <= parsed.cables || values.iter().any(|v| !v.is_nan()) {
+                columns.push(Column {
+                    name: col_name.clone(),
+                    values,
+                });
+            }
+        }
+        let mut load_cases = Vec::new();
+        let mut case_of_id = Vec::new();
+        for n in &parsed.worst_case_names {
+            if n.is_empty() {
+                case_of_id.push(None);
+            } else {
+                case_of_id.push(Some(load_cases.len()));
+                load_cases.push(n.clone());
+            }
+        }
+        let worst_case = parsed
+            .worst_case
+            .iter()
+            .map(|&id| case_of_id.get(id as usize).copied().flatten())
+            .collect();
+        let lattice = infer_lattice(name, &parsed.positions)?;
+        let mut index = Vec::with_capacity(rows);
+        let mut lookup = HashMap::with_capacity(rows);
+        for (row, p) in parsed.positions.iter().enumerate() {
+            let mut ijk = [0usize; 3];
+            for a in 0..3 {
+                ijk[a] = ((p[a] - lattice.origin[a]) / lattice.step[a]).round() as usize;
+            }
+            if lookup.insert(ijk, row).is_some() {
+                return Err(Error::Usage(format!(
+                    "{name}: two rows fall on the lattice point near ({}, {}, {}): expected one row per grid point",
+                    p[0], p[1], p[2]
+                )));
+            }
+            index.push(ijk);
+        }
+        Ok(VoxelMap {
+            source: name.to_string(),
+            cables: parsed.cables,
+            positions: parsed.positions,
+            index,
+            status: parsed.status,
+            worst_case,
+            load_cases,
+            columns,
+            lattice,
+            lookup,
+        })
+    }
+
+    /// The number of rows (grid points).
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether the map has no rows (never true for a map that was read).
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Whether row `row` is feasible.
+    pub fn feasible(&self, row: usize) -> bool {
+        self.status[row] == PointStatus::Feasible
+    }
+
+    /// The number of feasible rows.
+    pub fn feasible_count(&self) -> usize {
+        (0..self.len()).filter(|&r| self.feasible(r)).count()
+    }
+
+    /// The row at lattice index `ijk`, if the map has one.
+    pub fn row_at(&self, ijk: [usize; 3]) -> Option<usize> {
+        self.lookup.get(&ijk).copied()
+    }
+
+    /// The numeric column called `name`, or a usage error listing the columns there are.
+    pub fn column(&self, name: &str) -> Result<&Column> {
+        self.columns.iter().find(|c| c.name == name).ok_or_else(|| {
+            let names: Vec<&str> = self.columns.iter().map(|c| c.name.as_str()).collect();
+            Error::Usage(format!(
+                "{}: no numeric column `{name}`: expected `feasible` or one of {}",
+                self.source,
+                names.join(", ")
+            ))
+        })
+    }
+
+    /// The smallest and largest finite value of `column` over the feasible rows, if any.
+    pub fn feasible_range(&self, column: &Column) -> Option<(f64, f64)> {
+        let mut range: Option<(f64, f64)> = None;
+        for (r, &v) in column.values.iter().enumerate() {
+            if self.feasible(r) && v.is_finite() {
+                range = Some(match range {
+                    None => (v, v),
+                    Some((lo, hi)) => (lo.min(v), hi.max(v)),
+                });
+            }
+        }
+        range
+    }
+}
+
+/// The lattice of `positions`: per axis the smallest coordinate, the smallest gap
+/// between distinct coordinates, and the count; every position must lie on it.
+fn infer_lattice(name: &str, positions: &[[f64; 3]]) -> Result<Lattice> {
+    let mut origin = [0.0; 3];
+    let mut hi = [0.0; 3];
+    let mut step = [f64::INFINITY; 3];
+    for a in 0..3 {
+        let mut c: Vec<f64> = positions.iter().map(|p| p[a]).collect();
+        c.sort_by(f64::total_cmp);
+        origin[a] = c[0];
+        hi[a] = c[c.len() - 1];
+        let span = (hi[a] - origin[a]).abs().max(1.0);
+        for w in c.windows(2) {
+            let d = w[1] - w[0];
+            if d > 1e-9 * span {
+                step[a] = step[a].min(d);
+            }
+        }
+    }
+    let known: Vec<f64> = step.iter().copied().filter(|s| s.is_finite()).collect();
+    let fallback = known.iter().copied().fold(f64::INFINITY, f64::min);
+    let fallback = if fallback.is_finite() {
+        fallback
+    } else {
+        FALLBACK_STEP
+    };
+    let mut counts = [1usize; 3];
+    for a in 0..3 {
+        if !step[a].is_finite() {
+            step[a] = fallback;
+        }
+        let n = ((hi[a] - origin[a]) / step[a]).round();
+        if !(n.is_finite() && n < 1e7) {
+            return Err(Error::Usage(format!(
+                "{name}: the positions along {} span {} m in steps of {} m: too many grid planes to draw",
+                axis_name(a),
+                hi[a] - origin[a],
+                step[a]
+            )));
+        }
+        counts[a] = n as usize + 1;
+    }
+    for p in positions {
+        for a in 0..3 {
+            let q = (p[a] - origin[a]) / step[a];
+            if (q - q.round()).abs() > LATTICE_TOL {
+                return Err(Error::Usage(format!(
+                    "{name}: {} = {} is not on the grid of the other points (from {} in steps of {} m): expected a regular grid",
+                    axis_name(a),
+                    p[a],
+                    origin[a],
+                    step[a]
+                )));
+            }
+        }
+    }
+    Ok(Lattice {
+        origin,
+        step,
+        counts,
+    })
+}
+
+/// `x`, `y` or `z`.
+pub fn axis_name(axis: usize) -> &'static str {
+    ["x", "y", "z"][axis.min(2)]
+}

@@ -1,0 +1,747 @@
+//! Pictures of a voxel map, the way the paper shows the workspace: 3D views of the
+//! feasible voxels coloured by the largest cable tension (infeasible voxels absent,
+//! faces hidden by other voxels not drawn), quarter sections, and slices as heat maps,
+//! each with a colour bar in newtons and a legend. PNG or SVG, chosen by extension.
+//!
+//! Text uses the embedded DejaVu Sans font, so pictures render alike on any machine.
+
+pub mod color;
+pub mod map;
+mod slice;
+mod view3d;
+
+pub use map::{Column, Lattice, VoxelMap};
+
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::export::Output;
+use color::{colormap, BACKGROUND, FEASIBLE, INK};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::io::Write;
+use std::path::Path;
+
+/// Default picture size in pixels (width, height).
+pub const DEFAULT_SIZE: (u32, u32) = (1000, 800);
+
+/// Smallest and largest picture side in pixels.
+pub const SIZE_LIMITS: (u32, u32) = (300, 8000);
+
+/// Height of the title band (px).
+const TITLE_H: i32 = 44;
+/// Width of the colour-bar band on the right (px).
+const BAR_BAND_W: i32 = 170;
+/// Height of one legend line (px).
+const LINE_H: i32 = 22;
+/// Font size of the title, the legend and labels (px).
+const TITLE_FONT: f64 = 22.0;
+const TEXT_FONT: f64 = 16.0;
+
+/// Where the 3D views look from. Each names the face of the workspace it shows
+/// straight on: `front-x` looks at the +X face from the +X side (turned 30 degrees
+/// towards -Y and 25 degrees from above), `back-x` at the -X face, `front-y` at the
+/// +Y face, `back-y` at the -Y face; `iso` looks from (+X, -Y, +Z) at 35 degrees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum View {
+    /// From (+X, -Y, +Z), the isometric direction.
+    Iso,
+    /// At the +X face.
+    FrontX,
+    /// At the -X face.
+    BackX,
+    /// At the +Y face.
+    FrontY,
+    /// At the -Y face.
+    BackY,
+}
+
+impl View {
+    /// Every view, in the order of their names.
+    pub const ALL: [View; 5] = [
+        View::Iso,
+        View::FrontX,
+        View::BackX,
+        View::FrontY,
+        View::BackY,
+    ];
+
+    /// The name on the command line: `iso`, `front-x`, `back-x`, `front-y`, `back-y`.
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Iso => "iso",
+            View::FrontX => "front-x",
+            View::BackX => "back-x",
+            View::FrontY => "front-y",
+            View::BackY => "back-y",
+        }
+    }
+
+    /// Parses a view name.
+    pub fn parse(s: &str) -> Result<View> {
+        View::ALL
+            .into_iter()
+            .find(|v| v.name() == s.trim())
+            .ok_or_else(|| {
+                Error::Usage(format!(
+                    "--view: unknown view \"{s}\": expected iso, front-x, back-x, front-y or back-y"
+                ))
+            })
+    }
+
+    /// Azimuth and elevation of the direction towards the viewer (degrees).
+    pub fn angles(self) -> (f64, f64) {
+        match self {
+            View::Iso => (-45.0, 35.264),
+            View::FrontX => (-30.0, 25.0),
+            View::BackX => (150.0, 25.0),
+            View::FrontY => (60.0, 25.0),
+            View::BackY => (-120.0, 25.0),
+        }
+    }
+
+    /// What the legend says about the view.
+    pub fn describe(self) -> &'static str {
+        match self {
+            View::Iso => "seen from +X, -Y, +Z",
+            View::FrontX => "front along X: the +X face",
+            View::BackX => "back along X: the -X face",
+            View::FrontY => "front along Y: the +Y face",
+            View::BackY => "back along Y: the -Y face",
+        }
+    }
+}
+
+/// A plane of the grid: `x`, `y` or `z` at a coordinate (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slice {
+    /// 0, 1 or 2 for x, y, z.
+    pub axis: usize,
+    /// The coordinate (m); the grid plane within half a step of it is drawn.
+    pub value: f64,
+}
+
+impl Slice {
+    /// Parses `z=0.4` (also `x=...`, `y=...`).
+    pub fn parse(s: &str) -> Result<Slice> {
+        let bad = |why: &str| {
+            Error::Usage(format!(
+                "--slice \"{s}\": {why}: expected AXIS=VALUE with AXIS x, y or z and VALUE in metres, e.g. z=0.4"
+            ))
+        };
+        let (axis, value) = s.split_once('=').ok_or_else(|| bad("no `=`"))?;
+        let axis = match axis.trim() {
+            "x" | "X" => 0,
+            "y" | "Y" => 1,
+            "z" | "Z" => 2,
+            _ => return Err(bad("unknown axis")),
+        };
+        let value: f64 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .ok_or_else(|| bad("the value is not a finite number"))?;
+        Ok(Slice { axis, value })
+    }
+}
+
+/// A 3D view or a slice.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    /// Shaded voxels seen from a direction.
+    View(View),
+    /// A heat map of one grid plane.
+    Slice(Slice),
+}
+
+/// Which voxels a 3D view leaves out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Section {
+    /// None: the whole map.
+    #[default]
+    Full,
+    /// The quarter nearest the viewer (beyond the centre in X and in Y, full height)
+    /// is cut away, showing the inside.
+    Quarter,
+}
+
+impl Section {
+    /// Parses `full` or `quarter`.
+    pub fn parse(s: &str) -> Result<Section> {
+        match s.trim() {
+            "full" | "none" => Ok(Section::Full),
+            "quarter" => Ok(Section::Quarter),
+            _ => Err(Error::Usage(format!(
+                "--section: unknown section \"{s}\": expected quarter"
+            ))),
+        }
+    }
+}
+
+/// What gives a voxel its colour.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Coloring {
+    /// One colour for every feasible voxel.
+    Feasible,
+    /// A numeric column of the map, `max_tension` by default.
+    Column(String),
+}
+
+impl Coloring {
+    /// `feasible` or a column name.
+    pub fn parse(s: &str) -> Coloring {
+        match s.trim() {
+            "feasible" => Coloring::Feasible,
+            other => Coloring::Column(other.to_string()),
+        }
+    }
+}
+
+/// The robot frame, for drawing its pulleys and stating its tension limits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Pulley name and the point where its cable enters it (m).
+    pub pulleys: Vec<(String, [f64; 3])>,
+    /// Smallest and largest allowed tension (N).
+    pub limits: (f64, f64),
+    /// Where the frame came from, for the legend.
+    pub source: String,
+}
+
+impl Frame {
+    /// The frame of a config; `source` names it in the legend.
+    pub fn from_config(config: &Config, source: &str) -> Frame {
+        Frame {
+            pulleys: config
+                .routes
+                .iter()
+                .map(|r| {
+                    let p = r.pulley.point;
+                    (r.name.clone(), [p.x, p.y, p.z])
+                })
+                .collect(),
+            limits: (config.limits.min, config.limits.max),
+            source: source.to_string(),
+        }
+    }
+}
+
+/// What to draw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotSpec {
+    /// A 3D view or a slice.
+    pub kind: Kind,
+    /// The section of a 3D view.
+    pub section: Section,
+    /// What colours the voxels.
+    pub coloring: Coloring,
+    /// The frame, when known.
+    pub frame: Option<Frame>,
+    /// Picture size in pixels (width, height).
+    pub size: (u32, u32),
+    /// The colour scale's ends; the feasible voxels' smallest and largest value when
+    /// `None`.
+    pub range: Option<(f64, f64)>,
+}
+
+impl Default for PlotSpec {
+    /// The isometric view of the whole map, coloured by `max_tension`.
+    fn default() -> Self {
+        PlotSpec {
+            kind: Kind::View(View::Iso),
+            section: Section::Full,
+            coloring: Coloring::Column("max_tension".into()),
+            frame: None,
+            size: DEFAULT_SIZE,
+            range: None,
+        }
+    }
+}
+
+/// Parses `WIDTHxHEIGHT` in pixels.
+pub fn parse_size(s: &str) -> Result<(u32, u32)> {
+    let bad = || {
+        Error::Usage(format!(
+            "--size \"{s}\": expected WIDTHxHEIGHT in pixels, each {} to {}, e.g. 1000x800",
+            SIZE_LIMITS.0, SIZE_LIMITS.1
+        ))
+    };
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    let ok = |v: u32| (SIZE_LIMITS.0..=SIZE_LIMITS.1).contains(&v);
+    if ok(w) && ok(h) {
+        Ok((w, h))
+    } else {
+        Err(bad())
+    }
+}
+
+/// Parses `MIN,MAX` (N, or the column's unit) for the colour scale.
+pub fn parse_range(s: &str) -> Result<(f64, f64)> {
+    let bad = || {
+        Error::Usage(format!(
+            "--range \"{s}\": expected MIN,MAX, two finite numbers with MIN < MAX"
+        ))
+    };
+    let (a, b) = s.split_once(',').ok_or_else(bad)?;
+    let a: f64 = a.trim().parse().map_err(|_| bad())?;
+    let b: f64 = b.trim().parse().map_err(|_| bad())?;
+    if a.is_finite() && b.is_finite() && a < b {
+        Ok((a, b))
+    } else {
+        Err(bad())
+    }
+}
+
+/// Where things landed in a picture, for checking it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotInfo {
+    /// Picture size in pixels.
+    pub width: u32,
+    /// Picture height in pixels.
+    pub height: u32,
+    /// The colour scale's ends, when voxels are coloured by a column.
+    pub scale: Option<(f64, f64)>,
+    /// The colour bar: the pixel at its low end (bottom row) and at its high end (top row).
+    pub colorbar: Option<((i32, i32), (i32, i32))>,
+    /// Per map row, a pixel that shows it: the cell centre in a slice (rows in the
+    /// plane), the centre of the top face in a 3D view (whether drawn or not).
+    pub pixels: Vec<Option<(i32, i32)>>,
+    /// Per map row, whether it was drawn and with which colour (before shading).
+    pub colors: Vec<Option<RGBColor>>,
+    /// The top face's shading factor in 3D views (1 in slices).
+    pub top_shade: f64,
+    /// Number of voxels drawn.
+    pub drawn: usize,
+}
+
+/// The values and colours of the voxels: which rows are drawn, with what colour.
+struct Paint {
+    label: String,
+    unit: &'static str,
+    scale: Option<(f64, f64)>,
+    colors: Vec<Option<RGBColor>>,
+}
+
+/// The unit of a column, by its name.
+pub fn unit_of(column: &str) -> &'static str {
+    let digits = |p: &str| {
+        column
+            .strip_prefix(p)
+            .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+    };
+    if column == "max_tension" || column == "min_tension" || digits("t") {
+        "N"
+    } else if digits("l") || digits("dl") {
+        "m"
+    } else if digits("k") || column == "k_min" {
+        "N/m"
+    } else {
+        ""
+    }
+}
+
+fn paint(map: &VoxelMap, spec: &PlotSpec) -> Result<Paint> {
+    match &spec.coloring {
+        Coloring::Feasible => Ok(Paint {
+            label: "feasible".into(),
+            unit: "",
+            scale: None,
+            colors: (0..map.len())
+                .map(|r| map.feasible(r).then_some(FEASIBLE))
+                .collect(),
+        }),
+        Coloring::Column(name) => {
+            let col = map.column(name)?;
+            let scale = spec.range.or_else(|| map.feasible_range(col));
+            let colors = (0..map.len())
+                .map(|r| {
+                    let v = col.values[r];
+                    match scale {
+                        Some((lo, hi)) if map.feasible(r) && v.is_finite() => {
+                            Some(colormap(color::normalize(v, lo, hi)))
+                        }
+                        _ => None,
+                    }
+                })
+                .collect();
+            Ok(Paint {
+                label: name.clone(),
+                unit: unit_of(name),
+                scale,
+                colors,
+            })
+        }
+    }
+}
+
+fn draw_err(e: impl std::fmt::Display) -> Error {
+    Error::Internal(format!("cannot draw the picture: {e}"))
+}
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The embedded font parses; if it ever did not, text would be missing, not wrong.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+}
+
+fn font(size: f64) -> TextStyle<'static> {
+    ("sans-serif", size).into_font().color(&INK)
+}
+
+/// A number for labels: up to `digits` significant digits, no trailing zeros.
+pub fn fmt_num(v: f64, digits: usize) -> String {
+    // Grid coordinates such as -0.3 + 3 * 0.1 print as 5.6e-17: that is 0.
+    if v.abs() < 1e-12 || !v.is_finite() {
+        return if v.is_finite() {
+            "0".into()
+        } else {
+            v.to_string()
+        };
+    }
+    let mag = v.abs().log10().floor() as i32;
+    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+fn with_unit(label: &str, unit: &str) -> String {
+    if unit.is_empty() {
+        label.to_string()
+    } else {
+        format!("{label} ({unit})")
+    }
+}
+
+/// Draws the picture on `root` (any plotters backend).
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    map: &VoxelMap,
+    spec: &PlotSpec,
+) -> Result<PlotInfo> {
+    register_font();
+    let (w, h) = spec.size;
+    root.fill(&BACKGROUND).map_err(draw_err)?;
+    let paint = paint(map, spec)?;
+    let legend = legend_lines(map, spec, &paint);
+    let legend_h = LINE_H * legend.len() as i32 + 12;
+    let main = Rect {
+        x0: 10,
+        y0: TITLE_H,
+        x1: w as i32 - BAR_BAND_W,
+        y1: h as i32 - legend_h,
+    };
+    let mut info = PlotInfo {
+        width: w,
+        height: h,
+        scale: paint.scale,
+        colorbar: None,
+        pixels: vec![None; map.len()],
+        colors: paint.colors.clone(),
+        top_shade: 1.0,
+        drawn: 0,
+    };
+    let title = match spec.kind {
+        Kind::View(v) => {
+            let mut t = format!("{}, {}", with_unit(&paint.label, paint.unit), v.describe());
+            if spec.section == Section::Quarter {
+                t.push_str(", quarter section");
+            }
+            view3d::draw(root, &main, map, spec, v, &paint.colors, &mut info)?;
+            t
+        }
+        Kind::Slice(s) => {
+            slice::draw(root, &main, map, s, &paint.colors, &mut info)?;
+            format!(
+                "{}, slice {} = {} m",
+                with_unit(&paint.label, paint.unit),
+                map::axis_name(s.axis),
+                fmt_num(slice::plane_value(map, s)?, 6)
+            )
+        }
+    };
+    root.draw_text(&title, &font(TITLE_FONT), (14, 12))
+        .map_err(draw_err)?;
+    for (k, line) in legend.iter().enumerate() {
+        let y = h as i32 - legend_h + 6 + k as i32 * LINE_H;
+        root.draw_text(line, &font(TEXT_FONT), (14, y))
+            .map_err(draw_err)?;
+    }
+    if let Some((lo, hi)) = paint.scale {
+        let bar = Rect {
+            x0: w as i32 - BAR_BAND_W + 30,
+            y0: TITLE_H + 40,
+            x1: w as i32 - BAR_BAND_W + 58,
+            y1: h as i32 - legend_h - 30,
+        };
+        info.colorbar = Some(draw_colorbar(root, &bar, lo, hi, &paint)?);
+    } else if spec.coloring == Coloring::Feasible {
+        let x = w as i32 - BAR_BAND_W + 30;
+        let y = TITLE_H + 40;
+        root.draw(&Rectangle::new(
+            [(x, y), (x + 28, y + 28)],
+            FEASIBLE.filled(),
+        ))
+        .map_err(draw_err)?;
+        root.draw_text("feasible", &font(TEXT_FONT), (x + 36, y + 6))
+            .map_err(draw_err)?;
+    }
+    root.present().map_err(draw_err)?;
+    Ok(info)
+}
+
+/// A pixel rectangle, `x0 <= x < x1`, `y0 <= y < y1`.
+#[derive(Debug, Clone, Copy)]
+struct Rect {
+    x0: i32,
+    y0: i32,
+    x1: i32,
+    y1: i32,
+}
+
+impl Rect {
+    fn width(&self) -> i32 {
+        self.x1 - self.x0
+    }
+    fn height(&self) -> i32 {
+        self.y1 - self.y0
+    }
+}
+
+fn draw_colorbar<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    bar: &Rect,
+    lo: f64,
+    hi: f64,
+    paint: &Paint,
+) -> Result<((i32, i32), (i32, i32))> {
+    let rows = (bar.height() - 1).max(1);
+    for k in 0..=rows {
+        let t = k as f64 / rows as f64;
+        let y = bar.y1 - 1 - k;
+        root.draw(&PathElement::new(
+            vec![(bar.x0, y), (bar.x1 - 1, y)],
+            colormap(t).stroke_width(1),
+        ))
+        .map_err(draw_err)?;
+    }
+    root.draw(&Rectangle::new(
+        [(bar.x0 - 1, bar.y1 - 1 - rows - 1), (bar.x1, bar.y1)],
+        INK.stroke_width(1),
+    ))
+    .map_err(draw_err)?;
+    let ticks = 5;
+    for k in 0..ticks {
+        let t = k as f64 / (ticks - 1) as f64;
+        let y = bar.y1 - 1 - (t * rows as f64).round() as i32;
+        let v = lo + t * (hi - lo);
+        root.draw(&PathElement::new(
+            vec![(bar.x1, y), (bar.x1 + 6, y)],
+            INK.stroke_width(1),
+        ))
+        .map_err(draw_err)?;
+        root.draw_text(&fmt_num(v, 4), &font(TEXT_FONT), (bar.x1 + 10, y - 8))
+            .map_err(draw_err)?;
+    }
+    let title = with_unit(&paint.label, paint.unit);
+    root.draw_text(&title, &font(TEXT_FONT), (bar.x0 - 20, bar.y0 - 30))
+        .map_err(draw_err)?;
+    let mid = (bar.x0 + bar.x1) / 2;
+    Ok(((mid, bar.y1 - 1), (mid, bar.y1 - 1 - rows)))
+}
+
+fn legend_lines(map: &VoxelMap, spec: &PlotSpec, paint: &Paint) -> Vec<String> {
+    let l = &map.lattice;
+    let hi = l.upper();
+    let mut lines = Vec::new();
+    let shown = match &spec.coloring {
+        Coloring::Feasible => "feasible voxels".to_string(),
+        Coloring::Column(c) => format!("feasible voxels coloured by {c}"),
+    };
+    let range = match paint.scale {
+        Some((lo, hi)) => format!(
+            " from {} to {}{}",
+            fmt_num(lo, 4),
+            fmt_num(hi, 4),
+            if paint.unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {}", paint.unit)
+            }
+        ),
+        None => String::new(),
+    };
+    lines.push(format!(
+        "{shown}{range}; {} of {} points feasible; infeasible voxels are left empty",
+        map.feasible_count(),
+        map.len()
+    ));
+    let step = if l.step[0] == l.step[1] && l.step[1] == l.step[2] {
+        format!("{} m", fmt_num(l.step[0], 6))
+    } else {
+        format!(
+            "{} x {} x {} m",
+            fmt_num(l.step[0], 6),
+            fmt_num(l.step[1], 6),
+            fmt_num(l.step[2], 6)
+        )
+    };
+    lines.push(format!(
+        "grid step {step}: x {}..{}, y {}..{}, z {}..{} m",
+        fmt_num(l.origin[0], 6),
+        fmt_num(hi[0], 6),
+        fmt_num(l.origin[1], 6),
+        fmt_num(hi[1], 6),
+        fmt_num(l.origin[2], 6),
+        fmt_num(hi[2], 6)
+    ));
+    let mut counts = vec![0usize; map.load_cases.len()];
+    for c in map.worst_case.iter().flatten() {
+        if let Some(n) = counts.get_mut(*c) {
+            *n += 1;
+        }
+    }
+    if !map.load_cases.is_empty() {
+        let cases: Vec<String> = map
+            .load_cases
+            .iter()
+            .zip(&counts)
+            .map(|(name, n)| format!("{name} ({n})"))
+            .collect();
+        let mut line = format!("worst load case (points): {}", cases.join(", "));
+        if line.chars().count() > 110 {
+            line = line.chars().take(107).collect::<String>() + "...";
+        }
+        lines.push(line);
+    }
+    match &spec.frame {
+        Some(f) => lines.push(format!(
+            "tension limits {} to {} N; pulleys of {}",
+            fmt_num(f.limits.0, 6),
+            fmt_num(f.limits.1, 6),
+            f.source
+        )),
+        None => lines.push("tension limits: not given (plot with --frame CONFIG)".into()),
+    }
+    let file = Path::new(&map.source)
+        .file_name()
+        .map_or_else(|| map.source.clone(), |f| f.to_string_lossy().into_owned());
+    lines.push(format!("voxel map {file}"));
+    lines
+}
+
+/// The picture as an RGB buffer (3 bytes a pixel, row by row) and where things landed.
+pub fn render_rgb(map: &VoxelMap, spec: &PlotSpec) -> Result<(Vec<u8>, PlotInfo)> {
+    check_size(spec.size)?;
+    let (w, h) = spec.size;
+    let mut buf = vec![0u8; w as usize * h as usize * 3];
+    let info = {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        draw(&root, map, spec)?
+    };
+    Ok((buf, info))
+}
+
+/// The picture as PNG bytes.
+pub fn render_png(map: &VoxelMap, spec: &PlotSpec) -> Result<(Vec<u8>, PlotInfo)> {
+    let (rgb, info) = render_rgb(map, spec)?;
+    let mut out = Vec::new();
+    encode_png(&mut out, &rgb, spec.size)?;
+    Ok((out, info))
+}
+
+/// The picture as SVG text.
+pub fn render_svg(map: &VoxelMap, spec: &PlotSpec) -> Result<(String, PlotInfo)> {
+    check_size(spec.size)?;
+    let mut text = String::new();
+    let info = {
+        let root = SVGBackend::with_string(&mut text, spec.size).into_drawing_area();
+        draw(&root, map, spec)?
+    };
+    Ok((text, info))
+}
+
+fn check_size((w, h): (u32, u32)) -> Result<()> {
+    let ok = |v: u32| (SIZE_LIMITS.0..=SIZE_LIMITS.1).contains(&v);
+    if ok(w) && ok(h) {
+        Ok(())
+    } else {
+        Err(Error::Usage(format!(
+            "picture size {w}x{h}: expected each side {} to {} pixels",
+            SIZE_LIMITS.0, SIZE_LIMITS.1
+        )))
+    }
+}
+
+fn encode_png(out: &mut impl Write, rgb: &[u8], (w, h): (u32, u32)) -> Result<()> {
+    let err = |e: png::EncodingError| Error::Internal(format!("cannot encode the PNG: {e}"));
+    let mut enc = png::Encoder::new(out, w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::High);
+    let mut writer = enc.write_header().map_err(err)?;
+    writer.write_image_data(rgb).map_err(err)?;
+    writer.finish().map_err(err)
+}
+
+/// The picture formats, chosen by the output's extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// `.png`
+    Png,
+    /// `.svg`
+    Svg,
+}
+
+impl Format {
+    /// The format of `path` by its extension, or a usage error.
+    pub fn of(path: &Path) -> Result<Format> {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("png") => Ok(Format::Png),
+            Some("svg") => Ok(Format::Svg),
+            _ => Err(Error::Usage(format!(
+                "{}: unknown picture format: expected a .png or .svg file name",
+                path.display()
+            ))),
+        }
+    }
+}
+
+/// Draws `map` as `spec` says and writes it to `path` (PNG or SVG by extension; the
+/// file appears only when complete).
+pub fn write_plot(map: &VoxelMap, spec: &PlotSpec, path: &Path) -> Result<PlotInfo> {
+    let format = Format::of(path)?;
+    let (bytes, info) = match format {
+        Format::Png => render_png(map, spec)?,
+        Format::Svg => {
+            let (s, info) = render_svg(map, spec)?;
+            (s.into_bytes(), info)
+        }
+    };
+    let mut out = Output::create(path)?;
+    out.write_all(&bytes)
+        .map_err(|e| Error::io("cannot write", path, e))?;
+    out.commit()?;
+    Ok(info)
+}

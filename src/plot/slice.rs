@@ -1,0 +1,124 @@
+//! A slice: one grid plane as a heat map, axes in metres, cells of infeasible points
+//! left as background with a light outline.
+
+use super::color::GRID;
+use super::map::axis_name;
+use super::{draw_err, fmt_num, font, PlotInfo, Rect, Slice, VoxelMap, TEXT_FONT};
+use crate::error::{Error, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// The two in-plane axes of a slice across `axis`: (horizontal, vertical).
+pub(super) fn plane_axes(axis: usize) -> (usize, usize) {
+    match axis {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    }
+}
+
+/// The lattice index of the slice's plane, or a usage error naming the planes there are.
+pub(super) fn plane_index(map: &VoxelMap, s: Slice) -> Result<usize> {
+    let l = &map.lattice;
+    l.plane(s.axis, s.value).ok_or_else(|| {
+        Error::Usage(format!(
+            "--slice {}={}: no grid plane there: {} = {}..{} m in steps of {} m",
+            axis_name(s.axis),
+            s.value,
+            axis_name(s.axis),
+            fmt_num(l.origin[s.axis], 6),
+            fmt_num(l.upper()[s.axis], 6),
+            fmt_num(l.step[s.axis], 6)
+        ))
+    })
+}
+
+/// The coordinate of the slice's grid plane (m).
+pub(super) fn plane_value(map: &VoxelMap, s: Slice) -> Result<f64> {
+    Ok(map.lattice.coordinate(s.axis, plane_index(map, s)?))
+}
+
+pub(super) fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    main: &Rect,
+    map: &VoxelMap,
+    s: Slice,
+    colors: &[Option<RGBColor>],
+    info: &mut PlotInfo,
+) -> Result<()> {
+    let k = plane_index(map, s)?;
+    let (ua, va) = plane_axes(s.axis);
+    let l = &map.lattice;
+    let hi = l.upper();
+    let (hu, hv) = (0.5 * l.step[ua], 0.5 * l.step[va]);
+    let (u0, u1) = (l.origin[ua] - hu, hi[ua] + hu);
+    let (v0, v1) = (l.origin[va] - hv, hi[va] + hv);
+
+    // Equal metres per pixel on both axes: fit the plotting area, then pad the margins.
+    let (label_x, label_y) = (50, 70);
+    let avail_w = (main.width() - label_y - 30).max(50) as f64;
+    let avail_h = (main.height() - label_x - 20).max(50) as f64;
+    let scale = (avail_w / (u1 - u0)).min(avail_h / (v1 - v0));
+    let pw = ((u1 - u0) * scale).round() as i32;
+    let ph = ((v1 - v0) * scale).round() as i32;
+    let extra_w = (main.width() - label_y - pw).max(0);
+    let extra_h = (main.height() - label_x - ph).max(0);
+    let area = root.clone().shrink(
+        (main.x0, main.y0),
+        (main.width() as u32, main.height() as u32),
+    );
+    let mut chart = ChartBuilder::on(&area)
+        .margin_left(extra_w / 2)
+        .margin_right(extra_w - extra_w / 2)
+        .margin_top(extra_h / 2)
+        .margin_bottom(extra_h - extra_h / 2)
+        .x_label_area_size(label_x)
+        .y_label_area_size(label_y)
+        .build_cartesian_2d(u0..u1, v0..v1)
+        .map_err(draw_err)?;
+    let ticks = |n: usize| n.clamp(2, 11);
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_labels(ticks(l.counts[ua]))
+        .y_labels(ticks(l.counts[va]))
+        .x_label_formatter(&|v| fmt_num(*v, 3))
+        .y_label_formatter(&|v| fmt_num(*v, 3))
+        .x_desc(format!("{} (m)", axis_name(ua)))
+        .y_desc(format!("{} (m)", axis_name(va)))
+        .label_style(font(TEXT_FONT))
+        .axis_desc_style(font(TEXT_FONT))
+        .draw()
+        .map_err(draw_err)?;
+
+    let mut cells = Vec::new();
+    for i in 0..l.counts[ua] {
+        for j in 0..l.counts[va] {
+            let mut ijk = [0usize; 3];
+            ijk[s.axis] = k;
+            ijk[ua] = i;
+            ijk[va] = j;
+            let u = l.coordinate(ua, i);
+            let v = l.coordinate(va, j);
+            let row = map.row_at(ijk);
+            cells.push((u, v, row.and_then(|r| colors[r])));
+            if let Some(r) = row {
+                let (px, py) = chart.backend_coord(&(u, v));
+                info.pixels[r] = Some((px, py));
+            }
+        }
+    }
+    // Outlines first, so every grid cell is visible; filled cells over them.
+    chart
+        .draw_series(cells.iter().map(|&(u, v, _)| {
+            Rectangle::new([(u - hu, v - hv), (u + hu, v + hv)], GRID.stroke_width(1))
+        }))
+        .map_err(draw_err)?;
+    chart
+        .draw_series(cells.iter().filter_map(|&(u, v, c)| {
+            c.map(|c| Rectangle::new([(u - hu, v - hv), (u + hu, v + hv)], c.filled()))
+        }))
+        .map_err(draw_err)?;
+    info.drawn = cells.iter().filter(|c| c.2.is_some()).count();
+    Ok(())
+}
