@@ -237,6 +237,31 @@ fn enclosed_voxels_do_not_show_in_any_view() {
 }
 
 #[test]
+fn only_outer_faces_towards_the_viewer_are_painted() {
+    // A full 3 x 3 x 3 block shows 3 faces of 9 voxel faces each, whatever the view.
+    let csv = map_csv()
+        .lines()
+        .map(|l| {
+            if l.contains("infeasible") {
+                let f: Vec<&str> = l.split(',').collect();
+                format!(
+                    "{},{},{},true,feasible,50,x10,50,25,25,,,\n",
+                    f[0], f[1], f[2]
+                )
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect::<String>();
+    let m = VoxelMap::read("full.csv", csv.as_bytes()).unwrap();
+    assert_eq!(m.feasible_count(), 27);
+    for view in View::ALL {
+        let info = render_rgb(&m, &spec(Kind::View(view))).unwrap().1;
+        assert_eq!((info.drawn, info.faces), (27, 27), "{view:?}");
+    }
+}
+
+#[test]
 fn quarter_section_removes_the_quarter_facing_the_viewer() {
     let m = map();
     let full = render_rgb(&m, &spec(Kind::View(View::FrontX))).unwrap().1;

@@ -314,6 +314,9 @@ pub struct PlotInfo {
     pub top_shade: f64,
     /// Number of voxels drawn.
     pub drawn: usize,
+    /// Number of voxel faces painted (3D views): those facing the viewer and not
+    /// shared with another drawn voxel.
+    pub faces: usize,
 }
 
 /// The values and colours of the voxels: which rows are drawn, with what colour.
@@ -456,6 +459,7 @@ fn draw<DB: DrawingBackend>(
         colors: paint.colors.clone(),
         top_shade: 1.0,
         drawn: 0,
+        faces: 0,
     };
     let title = match spec.kind {
         Kind::View(v) => {

@@ -200,6 +200,7 @@ pub(super) fn draw<DB: DrawingBackend>(
                 let quad = face(c, h, axis, side);
                 let pts: Vec<(i32, i32)> = quad.iter().map(|&q| cam.pixel(q)).collect();
                 let fill = shade(base, face_shade(axis, side));
+                info.faces += 1;
                 root.draw(&Polygon::new(pts.clone(), fill.filled()))
                     .map_err(draw_err)?;
                 if outline {
