@@ -64,7 +64,8 @@ fn row_of(map: &VoxelMap, ijk: [usize; 3]) -> usize {
 
 /// Decodes a PNG into (width, height, RGB bytes).
 fn decode(png_bytes: &[u8]) -> (u32, u32, Vec<u8>) {
-    let decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
+    decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size().unwrap()];
     let frame = reader.next_frame(&mut buf).unwrap();
@@ -281,6 +282,31 @@ fn quarter_section_removes_the_quarter_facing_the_viewer() {
         cut.top_shade,
     );
     assert_ne!(pixel(&img, cut.pixels[gone].unwrap()), rgb(own));
+}
+
+#[test]
+fn few_colour_pictures_are_written_with_a_palette_and_the_same_pixels() {
+    let m = map();
+    let s = PlotSpec {
+        coloring: Coloring::Feasible,
+        ..spec(Kind::Slice(Slice {
+            axis: 2,
+            value: 0.2,
+        }))
+    };
+    let (bytes, _) = render_png(&m, &s).unwrap();
+    let info = png::Decoder::new(std::io::Cursor::new(&bytes[..]))
+        .read_info()
+        .unwrap()
+        .info()
+        .color_type;
+    assert_eq!(info, png::ColorType::Indexed);
+    let (rgb_buf, _) = render_rgb(&m, &s).unwrap();
+    assert_eq!(decode(&bytes).2, rgb_buf);
+    // Many colours: RGB, the same pixels.
+    let s = spec(Kind::View(View::Iso));
+    let (bytes, _) = render_png(&m, &s).unwrap();
+    assert_eq!(decode(&bytes).2, render_rgb(&m, &s).unwrap().0);
 }
 
 #[test]

@@ -576,11 +576,11 @@ fn legend_lines(map: &VoxelMap, spec: &PlotSpec, paint: &Paint) -> Vec<String> {
     let mut lines = Vec::new();
     let shown = match &spec.coloring {
         Coloring::Feasible => "feasible voxels".to_string(),
-        Coloring::Column(c) => format!("feasible voxels coloured by {c}"),
+        Coloring::Column(c) => format!("coloured by {c}"),
     };
     let range = match paint.scale {
         Some((lo, hi)) => format!(
-            " from {} to {}{}",
+            ", {} to {}{}",
             fmt_num(lo, 4),
             fmt_num(hi, 4),
             if paint.unit.is_empty() {
@@ -591,12 +591,9 @@ fn legend_lines(map: &VoxelMap, spec: &PlotSpec, paint: &Paint) -> Vec<String> {
         ),
         None => String::new(),
     };
-    lines.push(format!(
-        "{shown}{range}; {} of {} points feasible; infeasible voxels are left empty",
-        map.feasible_count(),
-        map.len()
-    ));
-    let step = if l.step[0] == l.step[1] && l.step[1] == l.step[2] {
+    lines.push(format!("{shown}{range}; infeasible voxels left empty"));
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+    let step = if same(l.step[0], l.step[1]) && same(l.step[1], l.step[2]) {
         format!("{} m", fmt_num(l.step[0], 6))
     } else {
         format!(
@@ -607,7 +604,9 @@ fn legend_lines(map: &VoxelMap, spec: &PlotSpec, paint: &Paint) -> Vec<String> {
         )
     };
     lines.push(format!(
-        "grid step {step}: x {}..{}, y {}..{}, z {}..{} m",
+        "{} of {} points feasible; step {step}; x {}..{}, y {}..{}, z {}..{} m",
+        map.feasible_count(),
+        map.len(),
         fmt_num(l.origin[0], 6),
         fmt_num(hi[0], 6),
         fmt_num(l.origin[1], 6),
@@ -628,11 +627,7 @@ fn legend_lines(map: &VoxelMap, spec: &PlotSpec, paint: &Paint) -> Vec<String> {
             .zip(&counts)
             .map(|(name, n)| format!("{name} ({n})"))
             .collect();
-        let mut line = format!("worst load case (points): {}", cases.join(", "));
-        if line.chars().count() > 110 {
-            line = line.chars().take(107).collect::<String>() + "...";
-        }
-        lines.push(line);
+        lines.push(format!("worst load case (points): {}", cases.join(", ")));
     }
     match &spec.frame {
         Some(f) => lines.push(format!(
@@ -647,7 +642,18 @@ fn legend_lines(map: &VoxelMap, spec: &PlotSpec, paint: &Paint) -> Vec<String> {
         .file_name()
         .map_or_else(|| map.source.clone(), |f| f.to_string_lossy().into_owned());
     lines.push(format!("voxel map {file}"));
+    // About 7.5 px a character at the legend's font size.
+    let max_chars = ((spec.size.0 as f64 - 28.0) / (0.47 * TEXT_FONT)).max(20.0) as usize;
     lines
+        .into_iter()
+        .map(|line| {
+            if line.chars().count() > max_chars {
+                line.chars().take(max_chars - 3).collect::<String>() + "..."
+            } else {
+                line
+            }
+        })
+        .collect()
 }
 
 /// The picture as an RGB buffer (3 bytes a pixel, row by row) and where things landed.
@@ -693,14 +699,43 @@ fn check_size((w, h): (u32, u32)) -> Result<()> {
     }
 }
 
+/// Encodes RGB pixels as PNG: with a palette when the picture has at most 256
+/// colours (smaller files, the same pixels), else as 8-bit RGB.
 fn encode_png(out: &mut impl Write, rgb: &[u8], (w, h): (u32, u32)) -> Result<()> {
     let err = |e: png::EncodingError| Error::Internal(format!("cannot encode the PNG: {e}"));
+    let mut palette: Vec<[u8; 3]> = Vec::new();
+    let mut index_of: std::collections::HashMap<[u8; 3], u8> = std::collections::HashMap::new();
+    let mut indices = Vec::with_capacity(rgb.len() / 3);
+    for p in rgb.chunks_exact(3) {
+        let c = [p[0], p[1], p[2]];
+        let i = match index_of.get(&c) {
+            Some(&i) => i,
+            None if palette.len() < 256 => {
+                let i = palette.len() as u8;
+                palette.push(c);
+                index_of.insert(c, i);
+                i
+            }
+            None => {
+                indices.clear();
+                break;
+            }
+        };
+        indices.push(i);
+    }
     let mut enc = png::Encoder::new(out, w, h);
-    enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
     enc.set_compression(png::Compression::High);
+    let data = if indices.len() * 3 == rgb.len() {
+        enc.set_color(png::ColorType::Indexed);
+        enc.set_palette(palette.concat());
+        &indices[..]
+    } else {
+        enc.set_color(png::ColorType::Rgb);
+        rgb
+    };
     let mut writer = enc.write_header().map_err(err)?;
-    writer.write_image_data(rgb).map_err(err)?;
+    writer.write_image_data(data).map_err(err)?;
     writer.finish().map_err(err)
 }
 
