@@ -327,7 +327,7 @@ struct Paint {
     colors: Vec<Option<RGBColor>>,
 }
 
-/// The unit of a column, by its name.
+/// The unit of a column, by its name ("" when none applies).
 pub fn unit_of(column: &str) -> &'static str {
     let digits = |p: &str| {
         column
@@ -338,7 +338,8 @@ pub fn unit_of(column: &str) -> &'static str {
         "N"
     } else if digits("l") || digits("dl") {
         "m"
-    } else if digits("k") || column == "k_min" {
+    } else if digits("k") {
+        // k_min, an eigenvalue of the 6 x 6 platform stiffness, has no single unit.
         "N/m"
     } else {
         ""

@@ -76,12 +76,13 @@ pub(super) fn draw<DB: DrawingBackend>(
         .y_label_area_size(label_y)
         .build_cartesian_2d(u0..u1, v0..v1)
         .map_err(draw_err)?;
-    let ticks = |n: usize| n.clamp(2, 11);
+    // One label per grid plane, at most one every 45 px (horizontal) or 25 px.
+    let ticks = |n: usize, px: i32, gap: i32| n.min((px / gap).max(2) as usize).clamp(2, 11);
     chart
         .configure_mesh()
         .disable_mesh()
-        .x_labels(ticks(l.counts[ua]))
-        .y_labels(ticks(l.counts[va]))
+        .x_labels(ticks(l.counts[ua], pw, 45))
+        .y_labels(ticks(l.counts[va], ph, 25))
         .x_label_formatter(&|v| fmt_num(*v, 3))
         .y_label_formatter(&|v| fmt_num(*v, 3))
         .x_desc(format!("{} (m)", axis_name(ua)))

@@ -160,6 +160,11 @@ pub(super) fn draw<DB: DrawingBackend>(
     }
     info.drawn = drawn.len();
     info.top_shade = face_shade(2, 1);
+    if drawn.is_empty() {
+        let at = (main.x0 + main.width() / 2 - 90, main.y0 + main.height() / 2);
+        root.draw_text("no voxel to draw", &font(TEXT_FONT), at)
+            .map_err(draw_err)?;
+    }
 
     // The frame: edges behind everything, pulleys behind or in front of the voxels.
     let scene_depth = cam.depth(centre);
