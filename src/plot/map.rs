@@ -296,3 +296,84 @@ fn infer_lattice(name: &str, positions: &[[f64; 3]]) -> Result<Lattice> {
 pub fn axis_name(axis: usize) -> &'static str {
     ["x", "y", "z"][axis.min(2)]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEADER: &str = "x,y,z,feasible,status,max_tension,worst_case,t1";
+
+    fn read(rows: &[&str]) -> Result<VoxelMap> {
+        let text = format!("{HEADER}\n{}\n", rows.join("\n"));
+        VoxelMap::read("m.csv", text.as_bytes())
+    }
+
+    #[test]
+    fn lattice_is_inferred_from_the_positions() {
+        let m = read(&[
+            "-0.3,0,0.1,true,feasible,5,a,5",
+            "0.3,0,0.1,true,feasible,6,b,6",
+            "0,0,0.1,false,infeasible,,,",
+            "0,0.05,0.1,true,feasible,7,a,7",
+        ])
+        .unwrap();
+        assert_eq!(m.lattice.origin, [-0.3, 0.0, 0.1]);
+        assert!((m.lattice.step[0] - 0.3).abs() < 1e-12);
+        assert!((m.lattice.step[1] - 0.05).abs() < 1e-12);
+        // z has one value: it takes the smallest step of the others.
+        assert!((m.lattice.step[2] - 0.05).abs() < 1e-12);
+        assert_eq!(m.lattice.counts, [3, 2, 1]);
+        assert_eq!(m.index[1], [2, 0, 0]);
+        assert_eq!(m.row_at([1, 1, 0]), Some(3));
+        assert_eq!(m.load_cases, ["a", "b"]);
+        assert_eq!(m.worst_case, [Some(0), Some(1), None, Some(0)]);
+        assert_eq!(m.feasible_count(), 3);
+        let col = m.column("max_tension").unwrap();
+        assert_eq!(m.feasible_range(col), Some((5.0, 7.0)));
+        assert!(col.values[2].is_nan());
+        assert_eq!(m.lattice.plane(0, 0.1), Some(1));
+        assert_eq!(m.lattice.plane(0, 0.16), Some(2));
+        assert_eq!(m.lattice.plane(0, 0.46), None);
+        assert_eq!(m.lattice.plane(0, 0.5), None);
+    }
+
+    #[test]
+    fn one_point_gets_the_fallback_step() {
+        let m = read(&["1,2,3,true,feasible,5,a,5"]).unwrap();
+        assert_eq!(m.lattice.step, [FALLBACK_STEP; 3]);
+        assert_eq!(m.lattice.counts, [1, 1, 1]);
+    }
+
+    #[test]
+    fn irregular_positions_empty_maps_and_unknown_columns_are_usage_errors() {
+        let e = read(&[
+            "0,0,0,true,feasible,5,a,5",
+            "0.1,0,0,true,feasible,5,a,5",
+            "0.25,0,0,true,feasible,5,a,5",
+        ])
+        .unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("x = 0.25 is not on the grid"), "{e}");
+        let e = VoxelMap::read("m.csv", format!("{HEADER}\n").as_bytes()).unwrap_err();
+        assert!(e.to_string().contains("no rows"), "{e}");
+        let e = VoxelMap::read("m.csv", &b""[..]).unwrap_err();
+        assert!(e.to_string().contains("no header line"), "{e}");
+        let m = read(&["0,0,0,true,feasible,5,a,5"]).unwrap();
+        let e = m.column("t9").unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("no numeric column `t9`: expected `feasible` or one of max_tension, t1"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn text_and_empty_columns_are_not_numeric_columns() {
+        let text = "x,y,z,feasible,status,max_tension,worst_case,t1,cause,detail,l1\n\
+                    0,0,0,true,feasible,5,a,5,,,1.5\n\
+                    0.1,0,0,false,infeasible,,,,tension_max,why,\n";
+        let m = VoxelMap::read("m.csv", text.as_bytes()).unwrap();
+        let names: Vec<&str> = m.columns.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["max_tension", "t1", "l1"]);
+    }
+}

@@ -785,3 +785,59 @@ pub fn write_plot(map: &VoxelMap, spec: &PlotSpec, path: &Path) -> Result<PlotIn
     out.commit()?;
     Ok(info)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn options_parse_or_say_what_is_expected() {
+        assert_eq!(
+            Slice::parse("z=0.4").unwrap(),
+            Slice {
+                axis: 2,
+                value: 0.4
+            }
+        );
+        assert_eq!(Slice::parse(" X = -0.1 ").unwrap().axis, 0);
+        for bad in ["z", "q=1", "z=", "z=inf", "z=1=2"] {
+            let e = Slice::parse(bad).unwrap_err();
+            assert_eq!(e.exit_code(), 2);
+            assert!(e.to_string().contains("expected AXIS=VALUE"), "{e}");
+        }
+        for v in View::ALL {
+            assert_eq!(View::parse(v.name()).unwrap(), v);
+        }
+        assert!(View::parse("top").is_err());
+        assert_eq!(Section::parse("quarter").unwrap(), Section::Quarter);
+        assert!(Section::parse("half").is_err());
+        assert_eq!(Coloring::parse("feasible"), Coloring::Feasible);
+        assert_eq!(Coloring::parse("t2"), Coloring::Column("t2".into()));
+        assert_eq!(parse_size("640x480").unwrap(), (640, 480));
+        for bad in ["640", "0x480", "640x99999", "axb"] {
+            assert!(parse_size(bad).is_err(), "{bad}");
+        }
+        assert_eq!(parse_range("0,4000").unwrap(), (0.0, 4000.0));
+        for bad in ["4000,0", "1,1", "a,1", "1"] {
+            assert!(parse_range(bad).is_err(), "{bad}");
+        }
+        assert_eq!(Format::of(Path::new("a.PNG")).unwrap(), Format::Png);
+        assert_eq!(Format::of(Path::new("a.svg")).unwrap(), Format::Svg);
+        assert!(Format::of(Path::new("a.jpg")).is_err());
+    }
+
+    #[test]
+    fn numbers_and_units_for_labels() {
+        assert_eq!(fmt_num(5.551115123125783e-17, 3), "0");
+        assert_eq!(fmt_num(-0.30000000000000004, 3), "-0.3");
+        assert_eq!(fmt_num(3954.98974, 4), "3955");
+        assert_eq!(fmt_num(36.0612, 4), "36.06");
+        assert_eq!(fmt_num(0.01, 6), "0.01");
+        assert_eq!(unit_of("max_tension"), "N");
+        assert_eq!(unit_of("t12"), "N");
+        assert_eq!(unit_of("dl3"), "m");
+        assert_eq!(unit_of("k3"), "N/m");
+        assert_eq!(unit_of("k_min"), "");
+        assert_eq!(unit_of("tension"), "");
+    }
+}
