@@ -651,6 +651,27 @@ fn bad_input_is_exit_2_with_a_clear_message_and_no_file() {
         .unwrap();
     assert_eq!(result.status.code(), Some(2));
     assert!(stderr_of(&result).contains("no header line"));
+    let sparse = write(
+        dir.path(),
+        "sparse.csv",
+        &format!("{HEADER}\n0,0,0,true,feasible,1,a,1,1,1,,,\n0.001,0,0,true,feasible,1,a,1,1,1,,,\n9,0,0,true,feasible,1,a,1,1,1,,,\n"),
+    );
+    let result = bin()
+        .args(["export", sparse.to_str().unwrap(), "--vtk"])
+        .arg(dir.path().join("s.vti"))
+        .output()
+        .unwrap();
+    assert_eq!(result.status.code(), Some(2));
+    assert!(
+        stderr_of(&result).contains("write a .vtu"),
+        "{}",
+        stderr_of(&result)
+    );
+    bin()
+        .args(["export", sparse.to_str().unwrap(), "--vtk"])
+        .arg(dir.path().join("s.vtu"))
+        .assert()
+        .success();
     let result = bin()
         .args(["export", csv.to_str().unwrap(), "--vtk", "out.vtk"])
         .output()

@@ -23,8 +23,15 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
-/// Largest lattice a `.vti` is written for; sparser maps need a `.vtu`.
+/// Largest lattice a `.vti` is written for; larger maps need a `.vtu`.
 pub const MAX_IMAGE_POINTS: usize = 50_000_000;
+
+/// A `.vti` has every lattice point: it is written only when the lattice has at most
+/// this many points per CSV row (plus [`SPARSE_SLACK`]); sparser maps need a `.vtu`.
+pub const MAX_POINTS_PER_ROW: usize = 4;
+
+/// Lattice points a `.vti` may have beyond [`MAX_POINTS_PER_ROW`] per row.
+pub const SPARSE_SLACK: usize = 1000;
 
 /// The two VTK dataset kinds written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -109,11 +116,18 @@ pub fn vtk_text(map: &VoxelMap, format: VtkFormat) -> Result<String> {
             let total = l.counts[0]
                 .checked_mul(l.counts[1])
                 .and_then(|n| n.checked_mul(l.counts[2]))
-                .filter(|&n| n <= MAX_IMAGE_POINTS)
+                .filter(|&n| {
+                    n <= MAX_IMAGE_POINTS
+                        && n <= MAX_POINTS_PER_ROW.saturating_mul(map.len()) + SPARSE_SLACK
+                })
                 .ok_or_else(|| {
                     Error::Usage(format!(
-                        "{}: the lattice has {} x {} x {} points, too many for a .vti: write a .vtu",
-                        map.source, l.counts[0], l.counts[1], l.counts[2]
+                        "{}: the positions span a lattice of {} x {} x {} points for {} rows, too many for a .vti: write a .vtu",
+                        map.source,
+                        l.counts[0],
+                        l.counts[1],
+                        l.counts[2],
+                        map.len()
                     ))
                 })?;
             let mut slots = Vec::with_capacity(total);

@@ -92,22 +92,13 @@ pub(super) fn draw<DB: DrawingBackend>(
         .draw()
         .map_err(draw_err)?;
 
+    // The rows in the plane (a lattice point without a row has no cell).
     let mut cells = Vec::new();
-    for i in 0..l.counts[ua] {
-        for j in 0..l.counts[va] {
-            let mut ijk = [0usize; 3];
-            ijk[s.axis] = k;
-            ijk[ua] = i;
-            ijk[va] = j;
-            let u = l.coordinate(ua, i);
-            let v = l.coordinate(va, j);
-            let row = map.row_at(ijk);
-            cells.push((u, v, row.and_then(|r| colors[r])));
-            if let Some(r) = row {
-                let (px, py) = chart.backend_coord(&(u, v));
-                info.pixels[r] = Some((px, py));
-            }
-        }
+    for r in (0..map.len()).filter(|&r| map.index[r][s.axis] == k) {
+        let [i, j] = [map.index[r][ua], map.index[r][va]];
+        let (u, v) = (l.coordinate(ua, i), l.coordinate(va, j));
+        cells.push((u, v, colors[r]));
+        info.pixels[r] = Some(chart.backend_coord(&(u, v)));
     }
     // Outlines first, so every grid cell is visible; filled cells over them.
     chart
