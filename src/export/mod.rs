@@ -1,4 +1,4 @@
-//! Writing results: the voxel-map CSV, VTK files, JSON summaries, and output files that appear
+//! Writing results: the voxel-map CSV, JSON summaries, and output files that appear
 //! only when complete (written to a temporary file beside the target, then renamed).
 
 pub mod csv;
