@@ -19,7 +19,10 @@ fn paper(method: &str, step: f64) -> Config {
 }
 
 fn run(config: &Config, threads: usize) -> u64 {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     let analysis = Analysis::new(config);
     let grid = config.grid.clone().unwrap();
     pool.install(|| run_grid(&analysis, &grid, 0..grid.len(), |_| Ok(())))
@@ -33,7 +36,9 @@ fn bench(c: &mut Criterion) {
     for method in ["auto", "clarabel"] {
         let config = paper(method, 0.1);
         for threads in [1, 2] {
-            g.bench_function(format!("{method}/threads{threads}"), |b| b.iter(|| run(&config, threads)));
+            g.bench_function(format!("{method}/threads{threads}"), |b| {
+                b.iter(|| run(&config, threads))
+            });
         }
     }
     g.finish();
@@ -44,7 +49,9 @@ fn bench(c: &mut Criterion) {
     let config = paper("auto", 0.006);
     assert_eq!(config.grid.as_ref().unwrap().len(), 1_030_301);
     for threads in [1, 2] {
-        g.bench_function(format!("auto/threads{threads}"), |b| b.iter(|| run(&config, threads)));
+        g.bench_function(format!("auto/threads{threads}"), |b| {
+            b.iter(|| run(&config, threads))
+        });
     }
     g.finish();
 }

@@ -11,14 +11,22 @@ use nalgebra::{DMatrix, Vector3};
 use std::hint::black_box;
 
 fn paper(method: &str) -> Config {
-    let sets = ["cable.model=rigid".to_string(), format!("solver.method=\"{method}\"")];
+    let sets = [
+        "cable.model=rigid".to_string(),
+        format!("solver.method=\"{method}\""),
+    ];
     let mut c = Config::load("configs/paper.toml".as_ref(), &sets).expect("configs/paper.toml");
     c.set_single_acceleration(Vector3::new(100.0, 0.0, 0.0));
     c
 }
 
 /// A few positions spread over the paper grid, so no branch predictor learns one.
-const POSITIONS: [[f64; 3]; 4] = [[0.1, -0.05, 0.35], [-0.2, 0.15, 0.55], [0.25, 0.2, 0.15], [0.0, 0.0, 0.4]];
+const POSITIONS: [[f64; 3]; 4] = [
+    [0.1, -0.05, 0.35],
+    [-0.2, 0.15, 0.55],
+    [0.25, 0.2, 0.15],
+    [0.0, 0.0, 0.4],
+];
 
 fn bench(c: &mut Criterion) {
     let config = paper("auto");
@@ -52,7 +60,11 @@ fn bench(c: &mut Criterion) {
         })
         .collect();
     let w = analysis.wrenches[0];
-    for method in [SolverMethod::Nullspace, SolverMethod::Auto, SolverMethod::Clarabel] {
+    for method in [
+        SolverMethod::Nullspace,
+        SolverMethod::Auto,
+        SolverMethod::Clarabel,
+    ] {
         let settings = SolverSettings {
             method,
             ..config.solver.clone()

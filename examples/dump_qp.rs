@@ -25,7 +25,10 @@ fn main() {
         eprintln!("error: {e}");
         std::process::exit(2);
     });
-    if let Some(a) = args[1..].chunks(2).find(|c| c[0] == "--accel" && c.len() == 2) {
+    if let Some(a) = args[1..]
+        .chunks(2)
+        .find(|c| c[0] == "--accel" && c.len() == 2)
+    {
         match cdpr_wfw::commands::parse_triple(&a[1]) {
             Ok(v) => config.set_single_acceleration(v.into()),
             Err(e) => {
@@ -49,7 +52,10 @@ fn main() {
         if structure_matrix(&config.routes, &pose, &mut w_mat, &mut geometry).is_err() {
             continue;
         }
-        let mut row = format!("{},{},{},{},{}", p[0], p[1], p[2], config.limits.min, config.limits.max);
+        let mut row = format!(
+            "{},{},{},{},{}",
+            p[0], p[1], p[2], config.limits.min, config.limits.max
+        );
         for v in w.iter().chain(w_mat.iter()) {
             row.push_str(&format!(",{v}"));
         }

@@ -15,13 +15,25 @@ fn main() {
         for radius in [0.03, 0.0] {
             let mut sets = vec![format!("pulley.radius={radius}")];
             if extended {
-                sets.extend(["grid.x=[-0.4,0.4]".into(), "grid.y=[-0.4,0.4]".into(), "grid.z=[0.1,0.8]".into()]);
+                sets.extend([
+                    "grid.x=[-0.4,0.4]".into(),
+                    "grid.y=[-0.4,0.4]".into(),
+                    "grid.z=[0.1,0.8]".into(),
+                ]);
             }
             let cases: [(&str, &str, Option<[f64; 3]>); 5] = [
                 ("10 m/s^2 +X", "configs/paper.toml", Some([10.0, 0.0, 0.0])),
-                ("100 m/s^2 +X", "configs/paper.toml", Some([100.0, 0.0, 0.0])),
+                (
+                    "100 m/s^2 +X",
+                    "configs/paper.toml",
+                    Some([100.0, 0.0, 0.0]),
+                ),
                 ("10 m/s^2 +Y", "configs/paper.toml", Some([0.0, 10.0, 0.0])),
-                ("100 m/s^2 +Y", "configs/paper.toml", Some([0.0, 100.0, 0.0])),
+                (
+                    "100 m/s^2 +Y",
+                    "configs/paper.toml",
+                    Some([0.0, 100.0, 0.0]),
+                ),
                 ("box +-10 m/s^2", "configs/paper-box.toml", None),
             ];
             for (name, path, accel) in cases {
@@ -38,7 +50,10 @@ fn main() {
                 let (max, at) = match &s.max_tension {
                     Some(m) => (
                         format!("{:.1}", m.value),
-                        format!("({}, {}, {}), {}", m.position[0], m.position[1], m.position[2], m.cable),
+                        format!(
+                            "({}, {}, {}), {}",
+                            m.position[0], m.position[1], m.position[2], m.cable
+                        ),
                     ),
                     None => ("-".into(), "-".into()),
                 };

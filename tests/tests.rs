@@ -2,3 +2,4 @@
 //! on the configs in `configs/` and the fixtures in `tests/fixtures/`.
 
 mod cli;
+mod plot;

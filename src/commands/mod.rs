@@ -3,11 +3,13 @@
 
 mod analyze;
 mod merge;
+mod plot;
 mod pose;
 mod sweep;
 
 pub use analyze::{analyze, run_hash, AnalyzeOptions};
 pub use merge::{merge, MergeOptions};
+pub use plot::{export, plot, plot_standard_set, standard_set, ExportOptions, PlotOptions};
 pub use pose::{pose, PoseOptions};
 pub use sweep::{sweep, SweepOptions, SWEEP_HEADER};
 

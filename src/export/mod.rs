@@ -3,6 +3,7 @@
 
 pub mod csv;
 pub mod meta;
+pub mod vtk;
 
 use crate::error::{Error, Result};
 use std::io::{BufWriter, Write};
