@@ -301,6 +301,14 @@ impl PointEvaluator<'_> {
                     .solve(&self.w_mat, &self.analysis.wrenches[c], &mut self.t);
             if let Some(r) = solve.recovered_by {
                 rec.recoveries[r.index()] += 1;
+                // NB: say which solves needed a recovery; a failure's reason replaces it.
+                if rec.detail.is_empty() {
+                    rec.detail = format!(
+                        "{}: recovered by {}",
+                        self.analysis.config.load_cases[c].name,
+                        r.name()
+                    );
+                }
             }
             match solve.outcome {
                 Outcome::Feasible => {

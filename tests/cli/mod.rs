@@ -7,6 +7,7 @@ mod determinism;
 mod options;
 mod outputs;
 mod pose;
+mod recovery;
 mod reference;
 mod robustness;
 mod shards;
