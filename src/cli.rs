@@ -21,6 +21,92 @@ pub enum Command {
     Pose(PoseArgs),
     /// Compare two voxel maps by position: exit 0 within tolerance, 1 regression, 2 unusable input.
     Compare(CompareArgs),
+    /// Fit the config to measured cable lengths; find the effects it lacks.
+    Fit(FitArgs),
+    /// Fit a DMA series: dynamic modulus and the effects a sinusoid lacks.
+    Dma(DmaArgs),
+    /// Write simulated measurements from a truth config (with an [effects] table).
+    Simulate(SimulateArgs),
+    /// Write a simulated DMA series from a truth TOML.
+    SimulateDma(SimulateDmaArgs),
+}
+
+/// `fit`.
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// The declared robot config (TOML).
+    pub config: PathBuf,
+    /// Measurements: x,y,z[,roll,pitch,yaw][,time],l1..lN[,f1..fN].
+    pub measurements: PathBuf,
+    /// Write the fitted config here.
+    #[arg(short, long, value_name = "FITTED.toml")]
+    pub output: Option<PathBuf>,
+    /// Write the JSON report here.
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
+}
+
+/// `dma`.
+#[derive(Debug, Args)]
+pub struct DmaArgs {
+    /// The series: time,force,elongation (s, N, m).
+    pub series: PathBuf,
+    /// Test frequency (Hz).
+    #[arg(long)]
+    pub frequency: f64,
+    /// Sample length (m).
+    #[arg(long)]
+    pub sample_length: f64,
+    /// Cable diameter (m).
+    #[arg(long)]
+    pub diameter: f64,
+    /// Write the JSON report here.
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
+}
+
+/// `simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The truth: a config with an optional [effects] table.
+    pub truth: PathBuf,
+    /// Number of poses.
+    #[arg(long, default_value_t = 200)]
+    pub poses: usize,
+    /// Seed of the generator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Length noise, standard deviation (m).
+    #[arg(long, default_value_t = 0.0)]
+    pub noise_length: f64,
+    /// Tension noise, standard deviation (N).
+    #[arg(long, default_value_t = 0.0)]
+    pub noise_tension: f64,
+    /// Leave out the tension columns f1..fN.
+    #[arg(long)]
+    pub no_tensions: bool,
+    /// Output CSV.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+/// `simulate-dma`.
+#[derive(Debug, Args)]
+pub struct SimulateDmaArgs {
+    /// The truth TOML (frequency, sample_length, diameter, complex_modulus, ...).
+    pub truth: PathBuf,
+    /// Seed of the generator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Force noise, standard deviation (N).
+    #[arg(long, default_value_t = 0.0)]
+    pub noise_force: f64,
+    /// Elongation noise, standard deviation (m).
+    #[arg(long, default_value_t = 0.0)]
+    pub noise_elongation: f64,
+    /// Output CSV.
+    #[arg(short, long)]
+    pub output: PathBuf,
 }
 
 /// `compare`.

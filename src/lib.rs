@@ -16,6 +16,7 @@
 //! - [`cable`]: tension models (6);
 //! - [`workspace`]: the grid and its parallel, ordered evaluation (8);
 //! - [`compare`]: regression checks between two voxel maps;
+//! - [`fit`], [`simulate`]: the model checked against measurement, and measurements of a known truth;
 //! - [`config`], [`export`], [`commands`]: input, output and the subcommands.
 
 pub mod cable;
@@ -25,7 +26,9 @@ pub mod config;
 pub mod distribution;
 pub mod error;
 pub mod export;
+pub mod fit;
 pub mod kinematics;
+pub mod simulate;
 pub mod workspace;
 pub mod wrench;
 

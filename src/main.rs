@@ -77,6 +77,46 @@ fn run(cli: Cli) -> Result<u8> {
             }
             return Ok(report.exit_code() as u8);
         }
+        Command::Fit(f) => {
+            let out = commands::fit(&commands::FitOptions {
+                config: f.config,
+                measurements: f.measurements,
+                output: f.output,
+                report: f.report,
+            })?;
+            eprint!("{}", out.table);
+        }
+        Command::Dma(d) => {
+            let out = commands::dma(&commands::DmaOptions {
+                series: d.series,
+                settings: cdpr_wfw::fit::dma::DmaSettings {
+                    frequency: d.frequency,
+                    sample_length: d.sample_length,
+                    diameter: d.diameter,
+                },
+                report: d.report,
+            })?;
+            eprint!("{}", out.table);
+        }
+        Command::Simulate(s) => {
+            let opts = cdpr_wfw::simulate::SimulateOptions {
+                poses: s.poses,
+                seed: s.seed,
+                noise_length: s.noise_length,
+                noise_tension: s.noise_tension,
+                tensions: !s.no_tensions,
+            };
+            commands::simulate(&s.truth, &opts, &s.output)?;
+        }
+        Command::SimulateDma(s) => {
+            commands::simulate_dma(
+                &s.truth,
+                s.seed,
+                s.noise_force,
+                s.noise_elongation,
+                &s.output,
+            )?;
+        }
     }
     Ok(0)
 }

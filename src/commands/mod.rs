@@ -2,9 +2,11 @@
 //! into these option structs and reports what they return.
 
 mod analyze;
+mod fit;
 mod pose;
 
 pub use analyze::{analyze, AnalyzeOptions};
+pub use fit::{dma, fit, simulate, simulate_dma, DmaOptions, FitOptions};
 pub use pose::{pose, PoseOptions};
 
 use crate::config::Config;

@@ -1,0 +1,268 @@
+//! Reading measurement CSVs: robot samples (`x,y,z`, optional `roll,pitch,yaw`,
+//! optional `time`, `l1..lN`, optional `f1..fN`) and DMA series (`time,force,elongation`).
+//! Every problem names the file, the line and the column.
+
+use crate::error::{Error, Result};
+use nalgebra::Vector3;
+use std::path::Path;
+
+/// One robot measurement.
+#[derive(Debug, Clone)]
+pub struct Sample {
+    /// Measured platform centre (m).
+    pub position: Vector3<f64>,
+    /// Measured roll, pitch, yaw (rad), `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+    pub rpy: [f64; 3],
+    /// Time (s), if the file has it.
+    pub time: Option<f64>,
+    /// Measured cable lengths (m), config order.
+    pub lengths: Vec<f64>,
+    /// Measured tensions (N), if the file has them.
+    pub tensions: Option<Vec<f64>>,
+}
+
+/// A robot measurement file.
+#[derive(Debug, Clone)]
+pub struct Measurements {
+    /// The file, for messages.
+    pub file: String,
+    /// The samples in file order.
+    pub samples: Vec<Sample>,
+    /// Whether a `time` column was present.
+    pub has_time: bool,
+    /// Whether `f1..fN` were present.
+    pub has_tensions: bool,
+}
+
+fn bad(file: &str, line: u64, column: &str, msg: impl std::fmt::Display) -> Error {
+    if column.is_empty() {
+        Error::Usage(format!("{file}:{line}: {msg}"))
+    } else {
+        Error::Usage(format!("{file}:{line}: column `{column}`: {msg}"))
+    }
+}
+
+struct Table {
+    file: String,
+    header: Vec<String>,
+    rows: Vec<(u64, csv::StringRecord)>,
+}
+
+fn read_table(path: &Path) -> Result<Table> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io("cannot read", path, e))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| bad(&file, 1, "", e))?
+        .iter()
+        .map(|h| h.to_string())
+        .collect();
+    let mut rows = Vec::new();
+    for rec in reader.records() {
+        let rec = rec.map_err(|e| {
+            let line = e.position().map(|p| p.line()).unwrap_or(0);
+            bad(&file, line, "", e)
+        })?;
+        let line = rec.position().map(|p| p.line()).unwrap_or(0);
+        rows.push((line, rec));
+    }
+    if rows.is_empty() {
+        return Err(bad(&file, 1, "", "no data rows"));
+    }
+    Ok(Table { file, header, rows })
+}
+
+impl Table {
+    fn col(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+
+    fn need(&self, name: &str, why: &str) -> Result<usize> {
+        self.col(name).ok_or_else(|| {
+            bad(
+                &self.file,
+                1,
+                name,
+                format!("missing ({why}; the header has: {})", self.header.join(",")),
+            )
+        })
+    }
+
+    fn value(&self, line: u64, rec: &csv::StringRecord, col: usize) -> Result<f64> {
+        let name = &self.header[col];
+        let s = rec.get(col).unwrap_or("");
+        let v: f64 = s
+            .parse()
+            .map_err(|_| bad(&self.file, line, name, format!("\"{s}\" is not a number")))?;
+        if !v.is_finite() {
+            return Err(bad(&self.file, line, name, format!("{s} is not finite")));
+        }
+        Ok(v)
+    }
+}
+
+/// Reads a robot measurement CSV for a robot of `n_cables` cables.
+pub fn read_measurements(path: &Path, n_cables: usize) -> Result<Measurements> {
+    let t = read_table(path)?;
+    let cx = [
+        t.need("x", "the measured platform centre")?,
+        t.need("y", "the measured platform centre")?,
+        t.need("z", "the measured platform centre")?,
+    ];
+    let rpy = [t.col("roll"), t.col("pitch"), t.col("yaw")];
+    let time = t.col("time");
+    let count = |prefix: char| {
+        t.header
+            .iter()
+            .filter(|h| {
+                h.len() > 1 && h.starts_with(prefix) && h[1..].chars().all(|c| c.is_ascii_digit())
+            })
+            .count()
+    };
+    let nl = count('l');
+    if nl != n_cables {
+        return Err(bad(
+            &t.file,
+            1,
+            &format!("l{}", n_cables.min(nl) + 1),
+            format!("the config has {n_cables} cables but the file has {nl} length columns l1..lN"),
+        ));
+    }
+    let lc: Vec<usize> = (1..=n_cables)
+        .map(|i| t.need(&format!("l{i}"), "a measured cable length"))
+        .collect::<Result<_>>()?;
+    let nf = count('f');
+    let fc: Option<Vec<usize>> = if nf == 0 {
+        None
+    } else if nf != n_cables {
+        return Err(bad(
+            &t.file,
+            1,
+            &format!("f{}", n_cables.min(nf) + 1),
+            format!(
+                "the config has {n_cables} cables but the file has {nf} tension columns f1..fN"
+            ),
+        ));
+    } else {
+        Some(
+            (1..=n_cables)
+                .map(|i| t.need(&format!("f{i}"), "a measured tension"))
+                .collect::<Result<_>>()?,
+        )
+    };
+    let mut samples = Vec::with_capacity(t.rows.len());
+    for (line, rec) in &t.rows {
+        let line = *line;
+        if rec.len() != t.header.len() {
+            return Err(bad(
+                &t.file,
+                line,
+                "",
+                format!("{} fields, the header has {}", rec.len(), t.header.len()),
+            ));
+        }
+        let position = Vector3::new(
+            t.value(line, rec, cx[0])?,
+            t.value(line, rec, cx[1])?,
+            t.value(line, rec, cx[2])?,
+        );
+        let mut angles = [0.0; 3];
+        for (k, c) in rpy.iter().enumerate() {
+            if let Some(c) = c {
+                angles[k] = t.value(line, rec, *c)?;
+            }
+        }
+        let time = time.map(|c| t.value(line, rec, c)).transpose()?;
+        let lengths = lc
+            .iter()
+            .map(|&c| t.value(line, rec, c))
+            .collect::<Result<Vec<_>>>()?;
+        for (i, &l) in lengths.iter().enumerate() {
+            if l <= 0.0 {
+                return Err(bad(
+                    &t.file,
+                    line,
+                    &t.header[lc[i]],
+                    format!("length {l} must be > 0"),
+                ));
+            }
+        }
+        let tensions = fc
+            .as_ref()
+            .map(|fc| {
+                fc.iter()
+                    .map(|&c| t.value(line, rec, c))
+                    .collect::<Result<Vec<_>>>()
+            })
+            .transpose()?;
+        samples.push(Sample {
+            position,
+            rpy: angles,
+            time,
+            lengths,
+            tensions,
+        });
+    }
+    Ok(Measurements {
+        file: t.file,
+        samples,
+        has_time: time.is_some(),
+        has_tensions: fc.is_some(),
+    })
+}
+
+/// A DMA series.
+#[derive(Debug, Clone)]
+pub struct DmaSeries {
+    /// The file, for messages.
+    pub file: String,
+    /// Time (s).
+    pub time: Vec<f64>,
+    /// Force (N).
+    pub force: Vec<f64>,
+    /// Elongation (m).
+    pub elongation: Vec<f64>,
+}
+
+/// Reads a DMA series CSV (`time,force,elongation`).
+pub fn read_dma_series(path: &Path) -> Result<DmaSeries> {
+    let t = read_table(path)?;
+    let c = [
+        t.need("time", "time in s")?,
+        t.need("force", "force in N")?,
+        t.need("elongation", "elongation in m")?,
+    ];
+    let mut s = DmaSeries {
+        file: t.file.clone(),
+        time: vec![],
+        force: vec![],
+        elongation: vec![],
+    };
+    for (line, rec) in &t.rows {
+        if rec.len() != t.header.len() {
+            return Err(bad(
+                &t.file,
+                *line,
+                "",
+                format!("{} fields, the header has {}", rec.len(), t.header.len()),
+            ));
+        }
+        s.time.push(t.value(*line, rec, c[0])?);
+        s.force.push(t.value(*line, rec, c[1])?);
+        s.elongation.push(t.value(*line, rec, c[2])?);
+    }
+    if s.time.len() < 16 {
+        return Err(bad(
+            &t.file,
+            1,
+            "",
+            format!("{} samples: at least 16 are needed", s.time.len()),
+        ));
+    }
+    Ok(s)
+}

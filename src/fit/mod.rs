@@ -1,0 +1,218 @@
+//! Checking the model against measurement and finding what it lacks: predict the
+//! measured cable lengths with the declared config (MODEL.md 2 geometry, MODEL.md 6
+//! elongation), then add effects from a library one at a time while the data supports
+//! them ([`selection`]), and test what remains for structure ([`structure`]). The DMA
+//! counterpart (MODEL.md 7) is in [`dma`].
+//!
+//! Held-out samples: every fifth sample (index 4, 9, 14, ... counted from 0 in file
+//! order) is held out of every fit and used only to judge it.
+
+pub mod dma;
+pub mod lm;
+pub mod measurements;
+pub mod report;
+pub mod robot;
+pub mod sag;
+pub mod selection;
+pub mod structure;
+
+#[cfg(test)]
+mod tests;
+
+use serde::Serialize;
+
+/// Every `HOLDOUT_EVERY`-th sample (the last of each group) is held out.
+pub const HOLDOUT_EVERY: usize = 5;
+
+/// Twice the log-likelihood ratio above which two alternative forms of an effect (with
+/// the same number of parameters) count as distinguishable: chi-squared, 1 degree of
+/// freedom, p = 0.001.
+pub const DISTINGUISH_CHI2: f64 = 10.83;
+
+/// Whether sample `k` is used for fitting (`false`: held out).
+pub fn is_training(k: usize) -> bool {
+    k % HOLDOUT_EVERY != HOLDOUT_EVERY - 1
+}
+
+/// A fitted parameter with its standard error.
+#[derive(Debug, Clone, Serialize)]
+pub struct Param {
+    /// Name as in the report (`radius`, `EA`, `P1.x`, `rho`, ...).
+    pub name: String,
+    /// Value (SI units).
+    pub value: f64,
+    /// Standard error (infinite, written as null, where the data cannot see it).
+    pub stderr: f64,
+}
+
+impl Param {
+    /// A parameter.
+    pub fn new(name: impl Into<String>, value: f64, stderr: f64) -> Self {
+        Param {
+            name: name.into(),
+            value,
+            stderr,
+        }
+    }
+}
+
+/// An alternative form of a chosen effect and how it compares.
+#[derive(Debug, Clone, Serialize)]
+pub struct Alternative {
+    /// Its variant (`linear`, `log`, ...).
+    pub variant: String,
+    /// Training RMS with the alternative in place of the chosen form.
+    pub rms: f64,
+    /// Held-out RMS with it.
+    pub holdout_rms: f64,
+    /// Log-likelihood of the chosen form minus that of the alternative.
+    pub log_likelihood_ratio: f64,
+    /// Whether the data tells the two apart (`2 ln LR > DISTINGUISH_CHI2`).
+    pub distinguishable: bool,
+}
+
+/// One step of the selection.
+#[derive(Debug, Clone)]
+pub struct Step {
+    /// Effect name.
+    pub effect: String,
+    /// Variant of the effect, where it has alternatives.
+    pub variant: Option<String>,
+    /// Its parameters in the final joint fit.
+    pub parameters: Vec<Param>,
+    /// Training RMS before the step.
+    pub rms_before: f64,
+    /// Training RMS after.
+    pub rms_after: f64,
+    /// Held-out RMS before.
+    pub holdout_rms_before: f64,
+    /// Held-out RMS after.
+    pub holdout_rms_after: f64,
+    /// Change of the BIC (negative: better).
+    pub delta_bic: f64,
+    /// Parameter directions the data could not see (dropped by the SVD truncation).
+    pub unobservable_directions: usize,
+    /// The other forms of the same effect.
+    pub alternatives: Vec<Alternative>,
+    /// Why the effect was removed again by the backward pass (`None`: kept).
+    pub removed: Option<String>,
+}
+
+impl Step {
+    /// The step as a JSON object with the report's keys.
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut params = serde_json::Map::new();
+        for p in &self.parameters {
+            params.insert(
+                p.name.clone(),
+                serde_json::json!({"value": num(p.value), "stderr": num(p.stderr)}),
+            );
+        }
+        let mut v = serde_json::json!({
+            "effect": self.effect,
+            "parameters": params,
+            "rms_before": num(self.rms_before),
+            "rms_after": num(self.rms_after),
+            "holdout_rms_before": num(self.holdout_rms_before),
+            "holdout_rms_after": num(self.holdout_rms_after),
+            "delta_bic": num(self.delta_bic),
+            "unobservable_directions": self.unobservable_directions,
+        });
+        v["kept"] = serde_json::json!(self.removed.is_none());
+        if let Some(why) = &self.removed {
+            v["removed"] = serde_json::json!(why);
+        }
+        if let Some(var) = &self.variant {
+            v["variant"] = serde_json::json!(var);
+        }
+        if !self.alternatives.is_empty() {
+            v["alternatives"] = serde_json::to_value(
+                self.alternatives
+                    .iter()
+                    .map(|a| {
+                        serde_json::json!({"variant": a.variant, "rms": num(a.rms),
+                            "holdout_rms": num(a.holdout_rms),
+                            "log_likelihood_ratio": num(a.log_likelihood_ratio),
+                            "distinguishable": a.distinguishable})
+                    })
+                    .collect::<Vec<_>>(),
+            )
+            .unwrap_or_default();
+        }
+        v
+    }
+}
+
+/// A finite number as JSON, anything else as null.
+pub fn num(x: f64) -> serde_json::Value {
+    if x.is_finite() {
+        serde_json::json!(x)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
+/// Formats a length in mm for tables.
+pub fn mm(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.4}", x * 1e3)
+    } else {
+        "-".into()
+    }
+}
+
+/// The human-readable table of a selection (for standard error).
+pub fn steps_table(declared: (f64, f64), steps: &[Step], unit: &str, scale: f64) -> String {
+    let mut s = String::new();
+    let f = |x: f64| {
+        if x.is_finite() {
+            format!("{:.4}", x * scale)
+        } else {
+            "-".into()
+        }
+    };
+    s.push_str(&format!(
+        "{:<18} {:>12} {:>12} {:>10}  parameters\n",
+        "step",
+        format!("rms {unit}"),
+        format!("held-out {unit}"),
+        "dBIC"
+    ));
+    s.push_str(&format!(
+        "{:<18} {:>12} {:>12} {:>10}\n",
+        "declared",
+        f(declared.0),
+        f(declared.1),
+        ""
+    ));
+    for st in steps {
+        let mut name = match &st.variant {
+            Some(v) => format!("+{} ({v})", st.effect),
+            None => format!("+{}", st.effect),
+        };
+        if st.removed.is_some() {
+            name.push_str(" [removed]");
+        }
+        let params: Vec<String> = st
+            .parameters
+            .iter()
+            .map(|p| format!("{} = {:.6e} ± {:.1e}", p.name, p.value, p.stderr))
+            .collect();
+        s.push_str(&format!(
+            "{:<18} {:>12} {:>12} {:>10.1}  {}\n",
+            name,
+            f(st.rms_after),
+            f(st.holdout_rms_after),
+            st.delta_bic,
+            params.join(", ")
+        ));
+    }
+    for st in steps.iter().filter(|st| st.removed.is_some()) {
+        s.push_str(&format!(
+            "  {}: {}\n",
+            st.effect,
+            st.removed.as_deref().unwrap_or("")
+        ));
+    }
+    s
+}

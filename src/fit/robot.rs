@@ -1,0 +1,652 @@
+//! The robot model of `fit`: predicted encoder lengths from measured poses, and the
+//! effect library that can be added to it.
+//!
+//! Predicted length of cable i at sample k (all effects present; absent ones drop out):
+//!
+//! ```text
+//! G, R  = R_f G_m + t_f, R_f R_m                    (frame_offset: R_f = exp([w]x))
+//! L     = MODEL.md 2 length with pulley O_i + dO_i (pulley_position) and radius r
+//!         (pulley_radius, else the config's)
+//! S     = L + w^2 h^2 L_c / (24 T^2)                 (cable_sag, w = rho |g|, see [`super::sag`])
+//! l     = S exp(-(T - T_0) / EA)  or  S / (1 + (T - T_0) / EA)   (MODEL.md 6; elasticity)
+//! l_enc = (1 + s_i) l + b_i + d_i time               (length_scale, length_offset, drift)
+//! ```
+//!
+//! `T` is the measured tension, or where the file has none the statics of the declared
+//! model at the measured pose (fewer than 7 cables: the least-squares tensions that
+//! best balance the weight; otherwise the config's tension distribution).
+
+use super::measurements::Measurements;
+use super::selection::{Layout, Model};
+use super::structure::{findings, Finding};
+use super::{is_training, Param};
+use crate::cable::TensionModel;
+use crate::config::Config;
+use crate::distribution::{Outcome, TensionDistributor};
+use crate::kinematics::{cable_geometry, structure_matrix, CableRoute, Pose, Pulley};
+use crate::wrench::{required_wrench, LoadCase};
+use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
+
+/// The cable law of the `elasticity` effect.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Law {
+    /// `t = T_0 + EA ln(L / l)` (paper Eq. 18).
+    Log,
+    /// Hooke: `t = T_0 + EA (L - l) / l`.
+    Linear,
+}
+
+impl Law {
+    /// The config's `cable.model` value.
+    pub fn name(self) -> &'static str {
+        match self {
+            Law::Log => "log",
+            Law::Linear => "linear",
+        }
+    }
+}
+
+/// An effect of the library.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Effect {
+    /// A common pulley radius (MODEL.md 2).
+    PulleyRadius,
+    /// Cable stretch with axial rigidity EA under the given law (MODEL.md 6).
+    Elasticity(Law),
+    /// Offsets of the pulley points (3 per cable).
+    PulleyPosition,
+    /// A constant encoder offset per cable.
+    LengthOffset,
+    /// Sag of a cable of mass per length rho (first order in rho^2).
+    CableSag,
+    /// A scale error per cable (drum radius).
+    LengthScale,
+    /// A rigid transform from the measurement frame to the robot frame.
+    FrameOffset,
+    /// A length change growing linearly with time, per cable.
+    Drift,
+}
+
+impl Effect {
+    /// Every effect of the library, in the order they are tried.
+    pub const ALL: [Effect; 9] = [
+        Effect::PulleyRadius,
+        Effect::Elasticity(Law::Log),
+        Effect::Elasticity(Law::Linear),
+        Effect::PulleyPosition,
+        Effect::LengthOffset,
+        Effect::CableSag,
+        Effect::LengthScale,
+        Effect::FrameOffset,
+        Effect::Drift,
+    ];
+
+    /// The name in the report.
+    pub fn name(self) -> &'static str {
+        match self {
+            Effect::PulleyRadius => "pulley_radius",
+            Effect::Elasticity(_) => "elasticity",
+            Effect::PulleyPosition => "pulley_position",
+            Effect::LengthOffset => "length_offset",
+            Effect::CableSag => "cable_sag",
+            Effect::LengthScale => "length_scale",
+            Effect::FrameOffset => "frame_offset",
+            Effect::Drift => "drift",
+        }
+    }
+}
+
+/// Where the tensions used by elasticity and sag come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TensionSource {
+    /// The file's `f1..fN`.
+    Measured,
+    /// Least-squares tensions balancing the platform's weight (fewer than 7 cables).
+    LeastSquaresStatics,
+    /// The config's tension distribution at zero acceleration; `fallbacks` samples where
+    /// it failed used least squares instead.
+    Distribution {
+        /// Samples where the distribution failed.
+        fallbacks: usize,
+    },
+}
+
+impl TensionSource {
+    /// A sentence for the report.
+    pub fn describe(&self) -> String {
+        match self {
+            TensionSource::Measured => "measured tensions f1..fN".into(),
+            TensionSource::LeastSquaresStatics => "no tensions measured: elasticity and sag use the least-squares tensions that best balance the platform's weight at each measured pose under the declared model (fewer than 7 cables)".into(),
+            TensionSource::Distribution { fallbacks } => format!("no tensions measured: elasticity and sag use the declared model's tension distribution at zero acceleration at each measured pose ({fallbacks} samples fell back to least squares)"),
+        }
+    }
+}
+
+/// The robot, its measurements and the tensions at each sample.
+pub struct RobotModel<'a> {
+    config: &'a Config,
+    meas: &'a Measurements,
+    rotations: Vec<Rotation3<f64>>,
+    /// Tensions, sample-major (`k * n + i`).
+    pub tensions: Vec<f64>,
+    /// Where they came from.
+    pub tension_source: TensionSource,
+    train: Vec<bool>,
+    g: f64,
+    gdir: Vector3<f64>,
+}
+
+/// Statics of the declared model at a pose: least-squares or distributed tensions.
+/// Returns `None` where the pose is invalid.
+pub fn statics(
+    config: &Config,
+    routes: &[CableRoute],
+    pose: &Pose,
+    distributor: Option<&mut TensionDistributor>,
+) -> Option<(Vec<f64>, bool)> {
+    let n = routes.len();
+    let mut w = DMatrix::zeros(6, n);
+    let mut geo = Vec::new();
+    structure_matrix(routes, pose, &mut w, &mut geo).ok()?;
+    let case = LoadCase::acceleration("static", Vector3::zeros());
+    let wreq = required_wrench(&config.platform, &pose.rotation, &config.gravity, &case);
+    if let Some(d) = distributor {
+        let mut t = vec![0.0; n];
+        if d.solve(&w, &wreq, &mut t).outcome == Outcome::Feasible {
+            return Some((t, true));
+        }
+    }
+    let svd = w.clone().svd(true, true);
+    let t: DVector<f64> = svd
+        .solve(&DVector::from_column_slice(wreq.as_slice()), 1e-12)
+        .ok()?;
+    Some((t.iter().copied().collect(), false))
+}
+
+impl<'a> RobotModel<'a> {
+    /// The model of `config` for `meas`; computes statics where no tensions were measured.
+    pub fn new(config: &'a Config, meas: &'a Measurements) -> crate::Result<Self> {
+        let n = config.cable_count();
+        let rotations: Vec<Rotation3<f64>> = meas
+            .samples
+            .iter()
+            .map(|s| Rotation3::from_euler_angles(s.rpy[0], s.rpy[1], s.rpy[2]))
+            .collect();
+        let mut tensions = Vec::with_capacity(meas.samples.len() * n);
+        let tension_source = if meas.has_tensions {
+            for s in &meas.samples {
+                tensions.extend(s.tensions.as_ref().expect("has tensions"));
+            }
+            TensionSource::Measured
+        } else {
+            let mut dist =
+                (n >= 7).then(|| TensionDistributor::new(n, config.limits, config.solver.clone()));
+            let mut fallbacks = 0;
+            for (k, s) in meas.samples.iter().enumerate() {
+                let pose = Pose {
+                    position: s.position,
+                    rotation: rotations[k],
+                };
+                let (t, distributed) = statics(config, &config.routes, &pose, dist.as_mut())
+                    .ok_or_else(|| {
+                        crate::Error::Usage(format!(
+                            "{}: sample {} (data row {}): the pose is invalid for the declared geometry",
+                            meas.file,
+                            k + 1,
+                            k + 1
+                        ))
+                    })?;
+                if dist.is_some() && !distributed {
+                    fallbacks += 1;
+                }
+                tensions.extend(t);
+            }
+            if n >= 7 {
+                TensionSource::Distribution { fallbacks }
+            } else {
+                TensionSource::LeastSquaresStatics
+            }
+        };
+        let train = (0..meas.samples.len() * n)
+            .map(|j| is_training(j / n))
+            .collect();
+        let g = config.gravity.norm();
+        let gdir = if g > 0.0 {
+            config.gravity / g
+        } else {
+            -Vector3::z()
+        };
+        Ok(RobotModel {
+            config,
+            meas,
+            rotations,
+            tensions,
+            tension_source,
+            train,
+            g,
+            gdir,
+        })
+    }
+
+    fn n(&self) -> usize {
+        self.config.cable_count()
+    }
+
+    /// Predicted encoder lengths (sample-major) with `effects`; `None` where the model
+    /// cannot be evaluated.
+    pub fn predict(&self, effects: &[(Effect, &[f64])], out: &mut [f64]) -> bool {
+        let n = self.n();
+        let mut radius = None;
+        let mut law = None;
+        let (mut dpos, mut offset, mut scale, mut drift, mut frame) =
+            (None, None, None, None, None);
+        let mut q = 0.0;
+        for (e, p) in effects {
+            match e {
+                Effect::PulleyRadius => radius = Some(p[0].max(0.0)),
+                Effect::Elasticity(l) => law = Some((*l, p[0])),
+                Effect::PulleyPosition => dpos = Some(*p),
+                Effect::LengthOffset => offset = Some(*p),
+                Effect::CableSag => q = p[0],
+                Effect::LengthScale => scale = Some(*p),
+                Effect::FrameOffset => frame = Some(*p),
+                Effect::Drift => drift = Some(*p),
+            }
+        }
+        let declared = self.config.cable_law;
+        let t0 = self.config.cable.reference_tension;
+        let routes: Vec<Pulley> = self
+            .config
+            .routes
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let mut p = r.pulley.clone();
+                if let Some(d) = dpos {
+                    p.point += Vector3::new(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+                }
+                if let Some(rad) = radius {
+                    p.radius = rad;
+                }
+                p
+            })
+            .collect();
+        let (rf, tf) = match frame {
+            Some(f) => (
+                Rotation3::new(Vector3::new(f[0], f[1], f[2])),
+                Vector3::new(f[3], f[4], f[5]),
+            ),
+            None => (Rotation3::identity(), Vector3::zeros()),
+        };
+        let w2 = q * self.g * self.g;
+        for (k, s) in self.meas.samples.iter().enumerate() {
+            let position = rf * s.position + tf;
+            let rotation = rf * self.rotations[k];
+            for (i, route) in self.config.routes.iter().enumerate() {
+                let anchor = position + rotation * route.anchor;
+                let Ok(geo) = cable_geometry(&routes[i], &anchor) else {
+                    return false;
+                };
+                let t = self.tensions[k * n + i];
+                let mut len = geo.length;
+                if w2 != 0.0 {
+                    let chord = geo.tangent_point - anchor;
+                    let v = chord.dot(&self.gdir);
+                    let h = (chord - v * self.gdir).norm();
+                    len += super::sag::sag_lengthening(1.0, t, h, geo.free_length) * w2;
+                }
+                let l = match law {
+                    Some((Law::Log, c)) => len * (-(t - t0) * c).exp(),
+                    Some((Law::Linear, c)) => {
+                        let x = 1.0 + (t - t0) * c;
+                        if x <= 0.0 {
+                            return false;
+                        }
+                        len / x
+                    }
+                    None => match declared.unstretched_length(len, t) {
+                        Ok(Some(l)) => l,
+                        Ok(None) => len,
+                        Err(_) => return false,
+                    },
+                };
+                let mut l = l;
+                if let Some(sc) = scale {
+                    l *= 1.0 + sc[i];
+                }
+                if let Some(b) = offset {
+                    l += b[i];
+                }
+                if let Some(d) = drift {
+                    l += d[i] * s.time.unwrap_or(0.0);
+                }
+                if !l.is_finite() {
+                    return false;
+                }
+                out[k * n + i] = l;
+            }
+        }
+        true
+    }
+
+    /// The structure of a residual: correlations with pose, time, length and their
+    /// squares, and periodicity in time (or in sample order without a time column).
+    pub fn structure(&self, residual: &[f64]) -> Vec<Finding> {
+        let n = self.n();
+        let m = self.meas.samples.len();
+        let col = |f: &dyn Fn(&super::measurements::Sample) -> f64| -> Vec<f64> {
+            self.meas.samples.iter().map(f).collect()
+        };
+        let centred_sq = |v: Vec<f64>| {
+            let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
+            v.iter().map(|x| (x - mean).powi(2)).collect::<Vec<_>>()
+        };
+        let x = col(&|s| s.position.x);
+        let y = col(&|s| s.position.y);
+        let z = col(&|s| s.position.z);
+        let time: Vec<f64> = self
+            .meas
+            .samples
+            .iter()
+            .enumerate()
+            .map(|(k, s)| s.time.unwrap_or(k as f64))
+            .collect();
+        let (x2, y2, z2) = (
+            centred_sq(x.clone()),
+            centred_sq(y.clone()),
+            centred_sq(z.clone()),
+        );
+        let mut out = Vec::new();
+        for (i, route) in self.config.routes.iter().enumerate() {
+            let r: Vec<f64> = (0..m).map(|k| residual[k * n + i]).collect();
+            let l: Vec<f64> = self.meas.samples.iter().map(|s| s.lengths[i]).collect();
+            let tname = if self.meas.has_time {
+                "time"
+            } else {
+                "sample index"
+            };
+            let feats: Vec<(&str, &[f64])> = vec![
+                ("x", &x),
+                ("y", &y),
+                ("z", &z),
+                (tname, &time),
+                ("measured length", &l),
+                ("(x - mean)^2", &x2),
+                ("(y - mean)^2", &y2),
+                ("(z - mean)^2", &z2),
+            ];
+            out.extend(findings(
+                &format!("cable {}", route.name),
+                &r,
+                &feats,
+                Some(&time),
+            ));
+        }
+        out
+    }
+}
+
+impl Model for RobotModel<'_> {
+    type Effect = Effect;
+
+    fn base(&self) -> Vec<Effect> {
+        vec![]
+    }
+
+    fn candidates(&self) -> Vec<Effect> {
+        Effect::ALL
+            .iter()
+            .copied()
+            .filter(|e| *e != Effect::Drift || self.meas.has_time)
+            .collect()
+    }
+
+    fn name(&self, e: Effect) -> &'static str {
+        e.name()
+    }
+
+    fn variant(&self, e: Effect) -> Option<&'static str> {
+        match e {
+            Effect::Elasticity(l) => Some(l.name()),
+            _ => None,
+        }
+    }
+
+    fn layout(&self, e: Effect) -> Layout {
+        let names: Vec<String> = self.config.routes.iter().map(|r| r.name.clone()).collect();
+        let n = names.len();
+        let per = |suffix: &str| {
+            names
+                .iter()
+                .map(|c| format!("{c}{suffix}"))
+                .collect::<Vec<_>>()
+        };
+        match e {
+            Effect::PulleyRadius => {
+                let r0 = self
+                    .config
+                    .routes
+                    .iter()
+                    .map(|r| r.pulley.radius)
+                    .sum::<f64>()
+                    / n as f64;
+                Layout {
+                    names: vec!["radius".into()],
+                    initial: vec![r0],
+                    steps: vec![1e-6],
+                }
+            }
+            Effect::Elasticity(_) => {
+                let c0 = self
+                    .config
+                    .cable_law
+                    .axial_rigidity()
+                    .map(|ea| 1.0 / ea)
+                    .unwrap_or(0.0);
+                Layout {
+                    names: vec!["1/EA".into()],
+                    initial: vec![c0],
+                    steps: vec![1e-10],
+                }
+            }
+            Effect::PulleyPosition => {
+                let names = names
+                    .iter()
+                    .flat_map(|c| ["x", "y", "z"].map(|a| format!("{c}.{a}")))
+                    .collect();
+                Layout {
+                    names,
+                    initial: vec![0.0; 3 * n],
+                    steps: vec![1e-6; 3 * n],
+                }
+            }
+            Effect::LengthOffset => Layout {
+                names: per(""),
+                initial: vec![0.0; n],
+                steps: vec![1e-6; n],
+            },
+            Effect::CableSag => Layout {
+                names: vec!["rho^2".into()],
+                initial: vec![0.0],
+                steps: vec![1e-6],
+            },
+            Effect::LengthScale => Layout {
+                names: per(""),
+                initial: vec![0.0; n],
+                steps: vec![1e-7; n],
+            },
+            Effect::FrameOffset => Layout {
+                names: ["rx", "ry", "rz", "tx", "ty", "tz"]
+                    .map(String::from)
+                    .to_vec(),
+                initial: vec![0.0; 6],
+                steps: vec![1e-7; 6],
+            },
+            Effect::Drift => Layout {
+                names: per(""),
+                initial: vec![0.0; n],
+                steps: vec![1e-9; n],
+            },
+        }
+    }
+
+    fn n_residuals(&self) -> usize {
+        self.meas.samples.len() * self.n()
+    }
+
+    fn train(&self) -> &[bool] {
+        &self.train
+    }
+
+    fn residuals(&self, effects: &[(Effect, &[f64])], out: &mut [f64]) -> bool {
+        if !self.predict(effects, out) {
+            return false;
+        }
+        let n = self.n();
+        for (k, s) in self.meas.samples.iter().enumerate() {
+            for i in 0..n {
+                out[k * n + i] = s.lengths[i] - out[k * n + i];
+            }
+        }
+        true
+    }
+
+    fn report_params(&self, e: Effect, v: &[f64], se: &[f64]) -> Vec<Param> {
+        let names: Vec<&str> = self.config.routes.iter().map(|r| r.name.as_str()).collect();
+        match e {
+            Effect::PulleyRadius => vec![Param::new("radius", v[0], se[0])],
+            Effect::Elasticity(_) => {
+                let ea = 1.0 / v[0];
+                vec![Param::new("EA", ea, se[0] / (v[0] * v[0]))]
+            }
+            Effect::PulleyPosition => names
+                .iter()
+                .enumerate()
+                .flat_map(|(i, c)| {
+                    ["x", "y", "z"]
+                        .iter()
+                        .enumerate()
+                        .map(move |(a, ax)| (i * 3 + a, format!("{c}.{ax}")))
+                })
+                .map(|(j, name)| Param::new(name, v[j], se[j]))
+                .collect(),
+            Effect::LengthOffset | Effect::LengthScale | Effect::Drift => names
+                .iter()
+                .enumerate()
+                .map(|(i, c)| Param::new(*c, v[i], se[i]))
+                .collect(),
+            Effect::CableSag => {
+                let q = v[0];
+                let (rho, srho) = if q > 0.0 {
+                    (q.sqrt(), se[0] / (2.0 * q.sqrt()))
+                } else {
+                    (0.0, se[0].sqrt())
+                };
+                vec![
+                    Param::new("rho", rho, srho),
+                    Param::new("rho^2", q, se[0]),
+                    Param::new("weight_per_length", rho * self.g, srho * self.g),
+                ]
+            }
+            Effect::FrameOffset => ["rx", "ry", "rz", "tx", "ty", "tz"]
+                .iter()
+                .enumerate()
+                .map(|(j, name)| Param::new(*name, v[j], se[j]))
+                .collect(),
+        }
+    }
+}
+
+/// The config text with the fitted effects written in: a radius, moved pulley points,
+/// a modulus; effects the config cannot express are written as comments at the top.
+pub fn fitted_config(
+    src: &str,
+    config: &Config,
+    blocks: &[(Effect, &[f64], &[f64])],
+    params: &[(Effect, Vec<Param>)],
+) -> Result<String, String> {
+    let mut table: toml::Table = toml::from_str(src).map_err(|e| e.to_string())?;
+    let mut comments = vec![
+        "# Fitted by `cdpr-wfw fit`: the input config with the effects the data supports"
+            .to_string(),
+        "# written in. Effects the config cannot express are listed here and not used by"
+            .to_string(),
+        "# `analyze`.".to_string(),
+    ];
+    for (e, p, _) in blocks {
+        match e {
+            Effect::PulleyRadius => {
+                let r = p[0].max(0.0);
+                let pulley = table
+                    .entry("pulley")
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                if let Some(t) = pulley.as_table_mut() {
+                    t.insert("radius".into(), toml::Value::Float(r));
+                }
+                if let Some(cables) = table.get_mut("cables").and_then(|c| c.as_array_mut()) {
+                    for c in cables.iter_mut().filter_map(|c| c.as_table_mut()) {
+                        c.remove("radius");
+                    }
+                }
+            }
+            Effect::Elasticity(law) => {
+                let ea = 1.0 / p[0];
+                let area = std::f64::consts::PI * config.cable.diameter.powi(2) / 4.0;
+                if let Some(c) = table.get_mut("cable").and_then(|c| c.as_table_mut()) {
+                    c.insert("model".into(), toml::Value::String(law.name().into()));
+                    c.insert("modulus".into(), toml::Value::Float(ea / area));
+                    for k in ["dma", "frequency", "dma_tolerance"] {
+                        if c.remove(k).is_some() {
+                            comments.push(format!("# elasticity: `cable.{k}` removed: the fitted modulus replaces the DMA table."));
+                        }
+                    }
+                }
+                comments.push(format!(
+                    "# elasticity ({}): EA = {ea:.6e} N, modulus = EA / (pi d^2 / 4) = {:.6e} Pa.",
+                    law.name(),
+                    ea / area
+                ));
+            }
+            Effect::PulleyPosition => {
+                if let Some(cables) = table.get_mut("cables").and_then(|c| c.as_array_mut()) {
+                    for (i, c) in cables.iter_mut().enumerate() {
+                        let pt = config.routes[i].pulley.point;
+                        if let Some(t) = c.as_table_mut() {
+                            t.insert(
+                                "pulley".into(),
+                                toml::Value::Array(
+                                    (0..3)
+                                        .map(|a| toml::Value::Float(pt[a] + p[3 * i + a]))
+                                        .collect(),
+                                ),
+                            );
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    for (e, ps) in params {
+        let what = match e {
+            Effect::LengthOffset => "length_offset (m, added to the encoder length)",
+            Effect::LengthScale => "length_scale (relative, encoder length x (1 + s))",
+            Effect::Drift => "drift (m/s, encoder length + d time)",
+            Effect::CableSag => "cable_sag (the config has no sag model)",
+            Effect::FrameOffset => "frame_offset (measurement frame -> robot frame: rotation vector rad, translation m)",
+            _ => continue,
+        };
+        let list: Vec<String> = ps
+            .iter()
+            .map(|p| format!("{} = {:.6e} ± {:.1e}", p.name, p.value, p.stderr))
+            .collect();
+        comments.push(format!("# {what}: {}", list.join(", ")));
+    }
+    let body = toml::to_string(&table).map_err(|e| e.to_string())?;
+    Ok(format!("{}\n\n{body}", comments.join("\n")))
+}
+
+/// Whether `config`'s law is elastic.
+pub fn is_elastic(config: &Config) -> bool {
+    config.cable.model != TensionModel::Rigid
+}

@@ -1,0 +1,335 @@
+//! Forward stepwise selection of effects: at each step every remaining candidate is fitted
+//! jointly with the effects already chosen; among those that pass the information
+//! criterion the one with the best held-out improvement is kept. Stops when no candidate
+//! passes.
+//!
+//! Criterion: the Bayesian information criterion on the training entries,
+//! `BIC = n ln(SSR / n) + k ln n`; a candidate passes when it lowers the BIC by more
+//! than [`BIC_MARGIN`] and lowers the held-out RMS.
+
+use super::lm::{levenberg_marquardt, LmFit};
+use super::{Param, Step};
+
+/// A candidate must lower the BIC by more than this to be accepted.
+// NB: 10 is "very strong evidence" on the Kass-Raftery scale; with k ln n on top it
+// keeps the rate of effects found in pure noise far below one per cent.
+pub const BIC_MARGIN: f64 = 10.0;
+
+/// Where the parameters of one effect start and how they are differentiated.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// Internal parameter names (for messages).
+    pub names: Vec<String>,
+    /// Starting values.
+    pub initial: Vec<f64>,
+    /// Forward-difference steps.
+    pub steps: Vec<f64>,
+}
+
+/// A model whose residual the selection loop works on.
+pub trait Model {
+    /// One effect (a variant may be an alternative form of the same named effect).
+    type Effect: Copy + PartialEq + std::fmt::Debug;
+    /// Effects that are always part of the model (not selected, not reported as steps).
+    fn base(&self) -> Vec<Self::Effect>;
+    /// The candidates, in a fixed order.
+    fn candidates(&self) -> Vec<Self::Effect>;
+    /// The effect's name in the report; alternatives share it.
+    fn name(&self, e: Self::Effect) -> &'static str;
+    /// The variant, for effects with alternatives (`"log"`, `"linear"`).
+    fn variant(&self, _e: Self::Effect) -> Option<&'static str> {
+        None
+    }
+    /// Parameters of the effect.
+    fn layout(&self, e: Self::Effect) -> Layout;
+    /// Number of residual entries.
+    fn n_residuals(&self) -> usize;
+    /// Which entries are fitted (`true`) and which are held out.
+    fn train(&self) -> &[bool];
+    /// Writes measured minus predicted into `out`; `false` if the model cannot be
+    /// evaluated at these parameters.
+    fn residuals(&self, effects: &[(Self::Effect, &[f64])], out: &mut [f64]) -> bool;
+    /// The parameters as reported (units and transforms of the field).
+    fn report_params(&self, e: Self::Effect, values: &[f64], stderr: &[f64]) -> Vec<Param>;
+}
+
+/// The effects of a fitted model with their parameters.
+#[derive(Debug, Clone)]
+pub struct Fitted<E> {
+    /// Effects in the order they were added (base first).
+    pub effects: Vec<E>,
+    /// Concatenated parameters.
+    pub params: Vec<f64>,
+    /// Their standard errors.
+    pub stderr: Vec<f64>,
+    /// Parameters per effect.
+    pub sizes: Vec<usize>,
+    /// Training RMS.
+    pub rms: f64,
+    /// Held-out RMS.
+    pub holdout_rms: f64,
+    /// Training SSR and count (for the criterion).
+    pub ssr: f64,
+    /// Number of training entries.
+    pub n: usize,
+    /// Directions dropped as unobservable.
+    pub truncated: usize,
+    /// The residual over all entries.
+    pub residual: Vec<f64>,
+}
+
+impl<E: Copy> Fitted<E> {
+    /// Parameter slices per effect.
+    pub fn blocks(&self) -> Vec<(E, &[f64], &[f64])> {
+        let mut at = 0;
+        self.effects
+            .iter()
+            .zip(&self.sizes)
+            .map(|(e, &k)| {
+                let b = (*e, &self.params[at..at + k], &self.stderr[at..at + k]);
+                at += k;
+                b
+            })
+            .collect()
+    }
+
+    /// The BIC of this fit.
+    pub fn bic(&self) -> f64 {
+        let n = self.n.max(1) as f64;
+        n * (self.ssr.max(1e-300) / n).ln() + self.params.len() as f64 * n.ln()
+    }
+}
+
+/// Fits `effects` jointly, each starting from `start` where given (else its layout).
+pub fn fit_effects<M: Model>(
+    model: &M,
+    effects: &[M::Effect],
+    start: &[Option<Vec<f64>>],
+) -> Option<Fitted<M::Effect>> {
+    let layouts: Vec<Layout> = effects.iter().map(|e| model.layout(*e)).collect();
+    let sizes: Vec<usize> = layouts.iter().map(|l| l.initial.len()).collect();
+    let mut p0 = Vec::new();
+    let mut steps = Vec::new();
+    for (k, l) in layouts.iter().enumerate() {
+        match start.get(k).and_then(|s| s.as_ref()) {
+            Some(s) => p0.extend_from_slice(s),
+            None => p0.extend_from_slice(&l.initial),
+        }
+        steps.extend_from_slice(&l.steps);
+    }
+    let f = |p: &[f64], out: &mut [f64]| {
+        let mut blocks = Vec::with_capacity(effects.len());
+        let mut at = 0;
+        for (e, &k) in effects.iter().zip(&sizes) {
+            blocks.push((*e, &p[at..at + k]));
+            at += k;
+        }
+        model.residuals(&blocks, out)
+    };
+    let n_res = model.n_residuals();
+    let LmFit {
+        params,
+        stderr,
+        ssr,
+        n,
+        truncated,
+        ..
+    } = levenberg_marquardt(&f, &p0, &steps, n_res, model.train())?;
+    let mut residual = vec![0.0; n_res];
+    if !f(&params, &mut residual) {
+        return None;
+    }
+    let (rms, holdout_rms) = split_rms(&residual, model.train());
+    Some(Fitted {
+        effects: effects.to_vec(),
+        params,
+        stderr,
+        sizes,
+        rms,
+        holdout_rms,
+        ssr,
+        n,
+        truncated,
+        residual,
+    })
+}
+
+/// RMS over training entries and over held-out entries.
+pub fn split_rms(residual: &[f64], train: &[bool]) -> (f64, f64) {
+    let (mut s0, mut n0, mut s1, mut n1) = (0.0, 0usize, 0.0, 0usize);
+    for (r, &t) in residual.iter().zip(train) {
+        if t {
+            s0 += r * r;
+            n0 += 1;
+        } else {
+            s1 += r * r;
+            n1 += 1;
+        }
+    }
+    (
+        (s0 / n0.max(1) as f64).sqrt(),
+        if n1 == 0 {
+            f64::NAN
+        } else {
+            (s1 / n1 as f64).sqrt()
+        },
+    )
+}
+
+/// Alternatives of a chosen effect: (effect, training SSR, held-out RMS).
+type Alternatives<E> = Vec<(E, f64, f64)>;
+
+/// A passing candidate's fit and its alternatives.
+type Candidate<E> = (Fitted<E>, Alternatives<E>);
+
+/// The outcome of the selection.
+#[derive(Debug, Clone)]
+pub struct Selection<E> {
+    /// The declared model (base effects only).
+    pub declared: Fitted<E>,
+    /// The steps taken.
+    pub steps: Vec<Step>,
+    /// The final joint fit.
+    pub fitted: Fitted<E>,
+}
+
+/// Runs the forward selection from the base effects.
+pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
+    let base = model.base();
+    let declared = fit_effects(model, &base, &[])?;
+    let mut current = declared.clone();
+    let mut remaining = model.candidates();
+    let mut steps = Vec::new();
+    loop {
+        let mut best: Option<Candidate<M::Effect>> = None;
+        let mut tried: Vec<(M::Effect, Fitted<M::Effect>)> = Vec::new();
+        for &c in &remaining {
+            let mut effects = current.effects.clone();
+            effects.push(c);
+            let mut start: Vec<Option<Vec<f64>>> = current
+                .blocks()
+                .iter()
+                .map(|(_, p, _)| Some(p.to_vec()))
+                .collect();
+            start.push(None);
+            if let Some(fit) = fit_effects(model, &effects, &start) {
+                tried.push((c, fit));
+            }
+        }
+        for (c, fit) in &tried {
+            let passes = fit.bic() < current.bic() - BIC_MARGIN
+                && fit.holdout_rms.is_finite()
+                && fit.holdout_rms < current.holdout_rms;
+            let passes =
+                passes || (!fit.holdout_rms.is_finite() && fit.bic() < current.bic() - BIC_MARGIN);
+            if !passes {
+                continue;
+            }
+            let better = match &best {
+                None => true,
+                Some((b, _)) => {
+                    if fit.holdout_rms.is_finite() {
+                        fit.holdout_rms < b.holdout_rms
+                    } else {
+                        fit.ssr < b.ssr
+                    }
+                }
+            };
+            if better {
+                // Alternatives of the same effect, for the report.
+                let alts = tried
+                    .iter()
+                    .filter(|(o, _)| *o != *c && model.name(*o) == model.name(*c))
+                    .map(|(o, f)| (*o, f.ssr, f.holdout_rms))
+                    .collect();
+                best = Some((fit.clone(), alts));
+            }
+        }
+        let Some((fit, alts)) = best else { break };
+        let chosen = *fit.effects.last().expect("a candidate was added");
+        let mut step = Step {
+            effect: model.name(chosen).to_string(),
+            variant: model.variant(chosen).map(str::to_string),
+            parameters: Vec::new(),
+            rms_before: current.rms,
+            rms_after: fit.rms,
+            holdout_rms_before: current.holdout_rms,
+            holdout_rms_after: fit.holdout_rms,
+            delta_bic: fit.bic() - current.bic(),
+            unobservable_directions: fit.truncated,
+            alternatives: Vec::new(),
+            removed: None,
+        };
+        {
+            let blocks = fit.blocks();
+            let (e, p, se) = blocks[blocks.len() - 1];
+            step.parameters = model.report_params(e, p, se);
+        }
+        for (o, ssr, hold) in alts {
+            // Same number of parameters: the likelihood ratio is n ln(SSR_alt / SSR).
+            let lr = fit.n as f64 * (ssr / fit.ssr).ln();
+            step.alternatives.push(super::Alternative {
+                variant: model.variant(o).unwrap_or("").to_string(),
+                rms: (ssr / fit.n.max(1) as f64).sqrt(),
+                holdout_rms: hold,
+                log_likelihood_ratio: lr / 2.0,
+                distinguishable: lr > super::DISTINGUISH_CHI2,
+            });
+        }
+        remaining.retain(|c| model.name(*c) != model.name(chosen));
+        current = fit;
+        steps.push(step);
+    }
+    // Backward pass: an effect that no longer lowers the BIC by BIC_MARGIN given the
+    // effects added after it is removed (it stood in for them).
+    loop {
+        let base_len = base.len();
+        let mut best: Option<(usize, Fitted<M::Effect>)> = None;
+        for j in base_len..current.effects.len() {
+            let mut effects = current.effects.clone();
+            effects.remove(j);
+            let start: Vec<Option<Vec<f64>>> = current
+                .blocks()
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| *k != j)
+                .map(|(_, (_, p, _))| Some(p.to_vec()))
+                .collect();
+            if let Some(fit) = fit_effects(model, &effects, &start) {
+                if fit.bic() < current.bic() + BIC_MARGIN
+                    && best.as_ref().is_none_or(|(_, b)| fit.bic() < b.bic())
+                {
+                    best = Some((j, fit));
+                }
+            }
+        }
+        let Some((j, fit)) = best else { break };
+        let name = model.name(current.effects[j]);
+        let dbic = current.bic() - fit.bic();
+        if let Some(step) = steps
+            .iter_mut()
+            .find(|s| s.effect == name && s.removed.is_none())
+        {
+            step.removed = Some(format!(
+                "removed after the later steps: with them in place it changes the BIC by {dbic:+.1} (an effect must lower it by more than {BIC_MARGIN}); held-out RMS without it {:.6e}",
+                fit.holdout_rms
+            ));
+        }
+        current = fit;
+    }
+    // Parameters of the kept steps as they stand in the final joint fit.
+    let blocks = current.blocks();
+    for (e, p, s) in blocks.iter().skip(base.len()) {
+        if let Some(step) = steps
+            .iter_mut()
+            .find(|st| st.removed.is_none() && st.effect == model.name(*e))
+        {
+            step.parameters = model.report_params(*e, p, s);
+        }
+    }
+    Some(Selection {
+        declared,
+        steps,
+        fitted: current,
+    })
+}

@@ -1,0 +1,404 @@
+//! Recovery tests: data simulated with known effects, fitted from a config without them.
+//! The fit sees only the CSV written by the simulator and the declared config.
+
+use super::dma::{run_dma, DmaSettings};
+use super::measurements::{read_dma_series, read_measurements};
+use super::report::{run_fit, FitOutcome};
+use super::Param;
+use crate::config::Config;
+use crate::simulate::{simulate, simulate_dma, truth_from_str, DmaTruth, SimulateOptions};
+use std::path::PathBuf;
+
+const ROBOT: &str = include_str!("test_robot.toml");
+const NOISE: f64 = 1e-4;
+
+fn temp_file(tag: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cdpr-wfw-fit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(tag);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Simulates `poses` measurements of the test robot with `effects` (TOML) and fits them
+/// from the plain test robot.
+fn run(tag: &str, effects: &str, seed: u64, poses: usize, tensions: bool) -> FitOutcome {
+    let src = format!("{ROBOT}\n[effects]\n{effects}");
+    let (truth, eff) = truth_from_str(&src, "truth.toml").unwrap();
+    let opts = SimulateOptions {
+        poses,
+        seed,
+        noise_length: NOISE,
+        noise_tension: 0.5,
+        tensions,
+    };
+    let csv = simulate(&truth, &eff, &opts).unwrap();
+    let path = temp_file(&format!("{tag}-{seed}.csv"), &csv);
+    let declared = Config::from_str_with_sets(ROBOT, "robot.toml", &[]).unwrap();
+    let meas = read_measurements(&path, declared.cable_count()).unwrap();
+    let out = run_fit(&declared, ROBOT, &meas).unwrap();
+    eprintln!("{tag} seed {seed}:\n{}", out.table);
+    out
+}
+
+fn param<'a>(out: &'a FitOutcome, effect: &str, name: &str) -> &'a Param {
+    let step = out
+        .steps
+        .iter()
+        .find(|s| s.effect == effect && s.removed.is_none())
+        .unwrap_or_else(|| panic!("{effect} not found"));
+    step.parameters
+        .iter()
+        .find(|p| p.name == name)
+        .unwrap_or_else(|| panic!("{effect} has no parameter {name}"))
+}
+
+fn within(out: &FitOutcome, effect: &str, name: &str, truth: f64, sigmas: f64) {
+    let p = param(out, effect, name);
+    assert!(
+        (p.value - truth).abs() <= sigmas * p.stderr,
+        "{effect}.{name} = {} ± {}, truth {truth}",
+        p.value,
+        p.stderr
+    );
+}
+
+/// The effect is found first, and the held-out RMS falls to within 1.5x the noise.
+fn found_first(out: &FitOutcome, effect: &str) {
+    assert_eq!(
+        out.steps.first().map(|s| s.effect.as_str()),
+        Some(effect),
+        "steps: {:?}",
+        out.steps.iter().map(|s| &s.effect).collect::<Vec<_>>()
+    );
+    let hold = out.report["final"]["holdout_rms"].as_f64().unwrap();
+    assert!(hold < 1.5 * NOISE, "held-out rms {hold}");
+}
+
+#[test]
+fn finds_pulley_radius() {
+    let out = run("radius", "pulley_radius = 0.03\n", 1, 300, true);
+    found_first(&out, "pulley_radius");
+    within(&out, "pulley_radius", "radius", 0.03, 3.0);
+}
+
+#[test]
+fn finds_elasticity() {
+    let out = run(
+        "ea",
+        "elasticity = { EA = 2.0e5, model = \"log\" }\n",
+        2,
+        300,
+        true,
+    );
+    found_first(&out, "elasticity");
+    within(&out, "elasticity", "EA", 2.0e5, 3.0);
+}
+
+#[test]
+fn finds_pulley_position() {
+    let out = run(
+        "pos",
+        "pulley_position = { P1 = [0.01, -0.005, 0.008], P6 = [-0.006, 0.004, 0.003] }\n",
+        3,
+        300,
+        true,
+    );
+    found_first(&out, "pulley_position");
+    for (name, v) in [
+        ("P1.x", 0.01),
+        ("P1.y", -0.005),
+        ("P1.z", 0.008),
+        ("P6.x", -0.006),
+        ("P6.y", 0.004),
+        ("P6.z", 0.003),
+        ("P3.x", 0.0),
+        ("P8.z", 0.0),
+    ] {
+        within(&out, "pulley_position", name, v, 3.0);
+    }
+}
+
+#[test]
+fn finds_length_offset() {
+    let out = run(
+        "off",
+        "length_offset = { P2 = 0.004, P7 = -0.003 }\n",
+        4,
+        300,
+        true,
+    );
+    found_first(&out, "length_offset");
+    within(&out, "length_offset", "P2", 0.004, 3.0);
+    within(&out, "length_offset", "P7", -0.003, 3.0);
+    within(&out, "length_offset", "P1", 0.0, 3.0);
+}
+
+#[test]
+fn finds_cable_sag() {
+    let out = run("sag", "cable_sag = { rho = 0.15 }\n", 5, 300, true);
+    found_first(&out, "cable_sag");
+    within(&out, "cable_sag", "rho", 0.15, 3.0);
+}
+
+#[test]
+fn finds_length_scale() {
+    let out = run(
+        "scale",
+        "length_scale = { P3 = 0.003, P5 = -0.002 }\n",
+        6,
+        300,
+        true,
+    );
+    found_first(&out, "length_scale");
+    within(&out, "length_scale", "P3", 0.003, 3.0);
+    within(&out, "length_scale", "P5", -0.002, 3.0);
+}
+
+#[test]
+fn finds_frame_offset() {
+    let out = run(
+        "frame",
+        "frame_offset = { rotation = [0.002, -0.001, 0.003], translation = [0.005, -0.003, 0.002] }\n",
+        7,
+        300,
+        true,
+    );
+    found_first(&out, "frame_offset");
+    for (name, v) in [
+        ("rx", 0.002),
+        ("ry", -0.001),
+        ("rz", 0.003),
+        ("tx", 0.005),
+        ("ty", -0.003),
+        ("tz", 0.002),
+    ] {
+        within(&out, "frame_offset", name, v, 3.0);
+    }
+}
+
+#[test]
+fn finds_drift() {
+    let out = run("drift", "drift = { P4 = 2e-5 }\n", 8, 300, true);
+    found_first(&out, "drift");
+    within(&out, "drift", "P4", 2e-5, 3.0);
+    within(&out, "drift", "P1", 0.0, 3.0);
+}
+
+#[test]
+fn finds_two_effects_at_once() {
+    let out = run(
+        "two",
+        "pulley_radius = 0.02\nlength_offset = { P2 = 0.003 }\n",
+        9,
+        300,
+        true,
+    );
+    let names: Vec<&str> = out
+        .steps
+        .iter()
+        .filter(|s| s.removed.is_none())
+        .map(|s| s.effect.as_str())
+        .collect();
+    assert_eq!(names, ["pulley_radius", "length_offset"], "kept steps");
+    within(&out, "pulley_radius", "radius", 0.02, 3.0);
+    within(&out, "length_offset", "P2", 0.003, 3.0);
+    let hold = out.report["final"]["holdout_rms"].as_f64().unwrap();
+    assert!(hold < 1.5 * NOISE, "held-out rms {hold}");
+}
+
+#[test]
+fn elasticity_from_statics_without_tensions() {
+    let out = run(
+        "ea-statics",
+        "elasticity = { EA = 1.0e5 }\n",
+        10,
+        200,
+        false,
+    );
+    found_first(&out, "elasticity");
+    within(&out, "elasticity", "EA", 1.0e5, 3.0);
+    assert!(out.report["tensions"]
+        .as_str()
+        .unwrap()
+        .contains("no tensions measured"));
+}
+
+#[test]
+fn adds_nothing_to_data_without_effects() {
+    // Over several seeds: the false-positive rate is the share of runs with any step.
+    let seeds = 1..=6u64;
+    let mut false_positives = 0;
+    let runs = seeds.clone().count();
+    for seed in seeds {
+        let out = run("none", "", 100 + seed, 200, true);
+        if !out.steps.is_empty() {
+            false_positives += 1;
+        }
+        assert!(!out.unexplained, "seed {seed}: {}", out.report["evidence"]);
+    }
+    eprintln!("false positives: {false_positives} of {runs} runs");
+    assert_eq!(false_positives, 0);
+}
+
+#[test]
+fn periodic_error_is_unexplained() {
+    let out = run(
+        "periodic",
+        "periodic_length = { amplitude = 0.001, period = 37.0 }\n",
+        11,
+        300,
+        true,
+    );
+    assert!(out.unexplained, "{}", out.report["evidence"]);
+    for s in &out.steps {
+        let gain = 1.0 - s.holdout_rms_after / s.holdout_rms_before;
+        assert!(
+            gain < 0.2,
+            "{} claimed a {:.0} % improvement",
+            s.effect,
+            100.0 * gain
+        );
+    }
+}
+
+#[test]
+fn quadratic_z_error_is_unexplained() {
+    let out = run(
+        "quad",
+        "quadratic_z = { coefficient = 0.01 }\n",
+        12,
+        300,
+        true,
+    );
+    assert!(out.unexplained, "{}", out.report["evidence"]);
+}
+
+#[test]
+fn dma_creep_is_found_and_corrected() {
+    let truth = DmaTruth {
+        frequency: 1.0,
+        sample_length: 0.2,
+        diameter: 0.006,
+        complex_modulus: 100e9,
+        phase_deg: 7.0,
+        force_mean: 1500.0,
+        force_amplitude: 1000.0,
+        duration: 20.0,
+        sample_rate: 50.0,
+        drift_linear: Some(2e-6),
+        drift_log: None,
+        harmonic2: None,
+        harmonic3: None,
+        amplitude_trend: None,
+    };
+    let csv = simulate_dma(&truth, 3, 1.0, 2e-7).unwrap();
+    let path = temp_file("dma-creep.csv", &csv);
+    let series = read_dma_series(&path).unwrap();
+    let settings = DmaSettings {
+        frequency: 1.0,
+        sample_length: 0.2,
+        diameter: 0.006,
+    };
+    let out = run_dma(&series, &settings).unwrap();
+    eprintln!("{}", out.table);
+    assert_eq!(out.steps.first().map(|s| s.effect.as_str()), Some("drift"));
+    assert_eq!(out.steps[0].variant.as_deref(), Some("linear"));
+    let f = out.final_;
+    assert!(
+        (f.complex.0 - 100e9).abs() < 3.0 * f.complex.1,
+        "{:?}",
+        f.complex
+    );
+    assert!(
+        (f.phase_deg.0 - 7.0).abs() < 3.0 * f.phase_deg.1,
+        "{:?}",
+        f.phase_deg
+    );
+    let n = out.naive;
+    assert!(
+        (n.complex.0 - 100e9).abs() > 5.0 * f.complex.1,
+        "naive E* unbiased? {:?}",
+        n.complex
+    );
+    assert!(n.residual_rms > 10.0 * f.residual_rms);
+    assert!(f.residual_rms < 1.5 * 2e-7);
+}
+
+#[test]
+fn dma_without_effects_adds_nothing() {
+    let truth: DmaTruth = toml::from_str(
+        "frequency = 2.0\nsample_length = 0.2\ndiameter = 0.006\ncomplex_modulus = 90e9\nphase_deg = 10.0\nforce_mean = 1500.0\nforce_amplitude = 1000.0\nduration = 10.0\nsample_rate = 100.0\n",
+    )
+    .unwrap();
+    for seed in 1..=3 {
+        let csv = simulate_dma(&truth, seed, 1.0, 2e-7).unwrap();
+        let path = temp_file(&format!("dma-plain-{seed}.csv"), &csv);
+        let series = read_dma_series(&path).unwrap();
+        let settings = DmaSettings {
+            frequency: 2.0,
+            sample_length: 0.2,
+            diameter: 0.006,
+        };
+        let out = run_dma(&series, &settings).unwrap();
+        assert!(out.steps.is_empty(), "seed {seed}: {}", out.table);
+        let f = out.final_;
+        assert!(
+            (f.complex.0 - 90e9).abs() < 3.0 * f.complex.1,
+            "{:?}",
+            f.complex
+        );
+    }
+}
+
+#[test]
+fn dma_harmonics_and_trend_are_found() {
+    let truth: DmaTruth = toml::from_str(
+        "frequency = 1.0\nsample_length = 0.2\ndiameter = 0.006\ncomplex_modulus = 100e9\nphase_deg = 7.0\nforce_mean = 1500.0\nforce_amplitude = 1000.0\nduration = 20.0\nsample_rate = 50.0\nharmonic2 = 5e-6\namplitude_trend = 0.01\n",
+    )
+    .unwrap();
+    let csv = simulate_dma(&truth, 4, 1.0, 2e-7).unwrap();
+    let path = temp_file("dma-harm.csv", &csv);
+    let series = read_dma_series(&path).unwrap();
+    let settings = DmaSettings {
+        frequency: 1.0,
+        sample_length: 0.2,
+        diameter: 0.006,
+    };
+    let out = run_dma(&series, &settings).unwrap();
+    let names: Vec<&str> = out.steps.iter().map(|s| s.effect.as_str()).collect();
+    assert!(
+        names.contains(&"harmonics") && names.contains(&"amplitude_trend"),
+        "{names:?}"
+    );
+}
+
+#[test]
+fn bad_csv_names_file_line_and_column() {
+    let cases = [
+        (
+            "x,y,l1,l2,l3,l4,l5,l6,l7,l8\n0,0,1,1,1,1,1,1,1,1\n",
+            "column `z`",
+        ),
+        (
+            "x,y,z,l1,l2,l3,l4,l5,l6,l7\n0,0,1,1,1,1,1,1,1,1\n",
+            "8 cables",
+        ),
+        (
+            "x,y,z,l1,l2,l3,l4,l5,l6,l7,l8\n0,0,1,1,1,1,1,1,1,1,1\n0,0,1,1,1,NaN,1,1,1,1,1\n",
+            ":3: column `l3`",
+        ),
+        (
+            "x,y,z,l1,l2,l3,l4,l5,l6,l7,l8\n0,0,1,1,1,1,1,1,1,abc,1\n",
+            ":2: column `l7`",
+        ),
+    ];
+    for (k, (text, expect)) in cases.iter().enumerate() {
+        let path = temp_file(&format!("bad-{k}.csv"), text);
+        let err = read_measurements(&path, 8).unwrap_err();
+        let msg = err.to_string();
+        assert_eq!(err.exit_code(), 2);
+        assert!(msg.contains(expect), "{msg}");
+        assert!(msg.contains(&format!("bad-{k}.csv")), "{msg}");
+    }
+}

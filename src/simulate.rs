@@ -1,0 +1,513 @@
+//! Measurements whose truth is known: `simulate` draws poses in a box, computes the
+//! cable lengths and tensions a robot with the declared truth effects would report and
+//! adds noise; `simulate-dma` writes a DMA series (MODEL.md 7) with creep, harmonics
+//! or hardening. The simulator computes the physics its own way (exact catenary for
+//! sag, the poses moved into the measurement frame, the encoder errors on the reading)
+//! and writes only the CSV: a fit never sees the truth.
+//!
+//! A truth file is a config with an optional `[effects]` table (read only here):
+//!
+//! ```toml
+//! [effects]
+//! pulley_radius = 0.02                      # m, every pulley
+//! elasticity = { EA = 1.0e5, model = "log" }  # N; "log" or "linear"
+//! pulley_position = { P1 = [0.01, 0.0, -0.005] }   # m, per cable
+//! length_offset = { P1 = 0.003 }            # m
+//! length_scale = { P2 = 0.002 }             # relative
+//! cable_sag = { rho = 0.3 }                 # kg/m
+//! frame_offset = { rotation = [0.0, 0.0, 0.01], translation = [0.01, 0.0, 0.0] }
+//! drift = { P3 = 2e-5 }                     # m/s
+//! periodic_length = { amplitude = 0.001, period = 30.0 }  # m, s: outside the library
+//! quadratic_z = { coefficient = 0.002 }     # m/m^2: outside the library
+//! box = { x = [-0.5, 0.5], y = [-0.5, 0.5], z = [0.2, 1.0] }   # else [grid]
+//! time_step = 1.0                           # s between samples
+//! ```
+
+use crate::config::Config;
+use crate::distribution::TensionDistributor;
+use crate::error::{Error, Result};
+use crate::export::Output;
+use crate::fit::sag::catenary_length;
+use crate::kinematics::{cable_geometry, CableRoute, Pose};
+use nalgebra::{Rotation3, Vector3};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::Path;
+
+/// SplitMix64 (Steele, Lea, Flood 2014): a small, seeded, deterministic generator.
+#[derive(Debug, Clone)]
+pub struct SplitMix64 {
+    state: u64,
+    spare: Option<f64>,
+}
+
+impl SplitMix64 {
+    /// A generator from a seed.
+    pub fn new(seed: u64) -> Self {
+        SplitMix64 {
+            state: seed,
+            spare: None,
+        }
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[0, 1)` (53 bits).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Standard normal (Box-Muller, the second value kept for the next call).
+    pub fn normal(&mut self) -> f64 {
+        if let Some(z) = self.spare.take() {
+            return z;
+        }
+        let u1 = 1.0 - self.uniform();
+        let u2 = self.uniform();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
+        self.spare = Some(r * s);
+        r * c
+    }
+}
+
+/// `elasticity` truth.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TruthElasticity {
+    /// Axial rigidity (N).
+    #[serde(rename = "EA")]
+    pub ea: f64,
+    /// `log` or `linear`.
+    pub model: Option<String>,
+}
+
+/// `frame_offset` truth.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TruthFrame {
+    /// Rotation vector (rad).
+    pub rotation: [f64; 3],
+    /// Translation (m).
+    pub translation: [f64; 3],
+}
+
+/// A periodic length error, outside the library.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TruthPeriodic {
+    /// Amplitude (m).
+    pub amplitude: f64,
+    /// Period (s).
+    pub period: f64,
+}
+
+/// A length error quadratic in z, outside the library.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TruthQuadratic {
+    /// m per m^2 of (z - z_mid).
+    pub coefficient: f64,
+}
+
+/// A box to draw poses from.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TruthBox {
+    /// x range (m).
+    pub x: [f64; 2],
+    /// y range (m).
+    pub y: [f64; 2],
+    /// z range (m).
+    pub z: [f64; 2],
+}
+
+/// `cable_sag` truth.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TruthSag {
+    /// Mass per length (kg/m).
+    pub rho: f64,
+}
+
+/// The `[effects]` table of a truth file.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TruthEffects {
+    /// Common pulley radius (m).
+    pub pulley_radius: Option<f64>,
+    /// Cable stretch.
+    pub elasticity: Option<TruthElasticity>,
+    /// Pulley offsets per cable name (m).
+    #[serde(default)]
+    pub pulley_position: BTreeMap<String, [f64; 3]>,
+    /// Encoder offsets per cable name (m).
+    #[serde(default)]
+    pub length_offset: BTreeMap<String, f64>,
+    /// Encoder scale errors per cable name.
+    #[serde(default)]
+    pub length_scale: BTreeMap<String, f64>,
+    /// Cable sag.
+    pub cable_sag: Option<TruthSag>,
+    /// Measurement frame.
+    pub frame_offset: Option<TruthFrame>,
+    /// Drift per cable name (m/s).
+    #[serde(default)]
+    pub drift: BTreeMap<String, f64>,
+    /// Periodic length error (not in the library).
+    pub periodic_length: Option<TruthPeriodic>,
+    /// Quadratic-in-z length error (not in the library).
+    pub quadratic_z: Option<TruthQuadratic>,
+    /// Where to draw poses (default: the config's grid box).
+    #[serde(rename = "box")]
+    pub pose_box: Option<TruthBox>,
+    /// Time between samples (s, default 1).
+    pub time_step: Option<f64>,
+}
+
+/// Splits a truth file into the config (validated as usual) and its `[effects]`.
+pub fn load_truth(path: &Path) -> Result<(Config, TruthEffects)> {
+    let src = std::fs::read_to_string(path).map_err(|e| Error::io("cannot read", path, e))?;
+    truth_from_str(&src, &path.display().to_string())
+}
+
+/// [`load_truth`] on text.
+pub fn truth_from_str(src: &str, file: &str) -> Result<(Config, TruthEffects)> {
+    let mut table: toml::Table =
+        toml::from_str(src).map_err(|e| Error::Usage(format!("{file}: {}", e.message().trim())))?;
+    let effects = match table.remove("effects") {
+        Some(v) => v.try_into().map_err(|e: toml::de::Error| {
+            Error::Usage(format!("{file}: [effects]: {}", e.message().trim()))
+        })?,
+        None => TruthEffects::default(),
+    };
+    let rest = toml::to_string(&table).map_err(|e| Error::Internal(e.to_string()))?;
+    let config = Config::from_str_with_sets(&rest, file, &[])?;
+    let names: Vec<&str> = config.routes.iter().map(|r| r.name.as_str()).collect();
+    for (key, map) in [
+        (
+            "pulley_position",
+            effects.pulley_position.keys().collect::<Vec<_>>(),
+        ),
+        ("length_offset", effects.length_offset.keys().collect()),
+        ("length_scale", effects.length_scale.keys().collect()),
+        ("drift", effects.drift.keys().collect()),
+    ] {
+        if let Some(bad) = map.iter().find(|k| !names.contains(&k.as_str())) {
+            return Err(Error::Usage(format!(
+                "{file}: effects.{key}: no cable named \"{bad}\" (cables: {})",
+                names.join(", ")
+            )));
+        }
+    }
+    if let Some(e) = &effects.elasticity {
+        if !(e.ea.is_finite() && e.ea > 0.0) {
+            return Err(Error::Usage(format!(
+                "{file}: effects.elasticity.EA must be > 0"
+            )));
+        }
+        if !matches!(e.model.as_deref(), None | Some("log") | Some("linear")) {
+            return Err(Error::Usage(format!(
+                "{file}: effects.elasticity.model must be \"log\" or \"linear\""
+            )));
+        }
+    }
+    if effects
+        .pulley_radius
+        .is_some_and(|r| !(r.is_finite() && r >= 0.0))
+    {
+        return Err(Error::Usage(format!(
+            "{file}: effects.pulley_radius must be >= 0"
+        )));
+    }
+    Ok((config, effects))
+}
+
+/// Options of `simulate`.
+#[derive(Debug, Clone)]
+pub struct SimulateOptions {
+    /// Number of poses.
+    pub poses: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Length noise (m, standard deviation).
+    pub noise_length: f64,
+    /// Tension noise (N, standard deviation).
+    pub noise_tension: f64,
+    /// Write `f1..fN`.
+    pub tensions: bool,
+}
+
+/// Simulated measurements as CSV text.
+pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions) -> Result<String> {
+    if !(opts.noise_length >= 0.0 && opts.noise_tension >= 0.0) {
+        return Err(Error::Usage("noise levels must be >= 0".into()));
+    }
+    let n = config.cable_count();
+    let (bx, by, bz) = match (&effects.pose_box, &config.grid) {
+        (Some(b), _) => (b.x, b.y, b.z),
+        (None, Some(g)) => {
+            let r = |a: usize| {
+                [
+                    g.lo[a],
+                    g.lo[a] + (g.counts[a].max(1) - 1) as f64 * g.step[a],
+                ]
+            };
+            (r(0), r(1), r(2))
+        }
+        (None, None) => {
+            return Err(Error::Usage(
+                "simulate needs a box to draw poses from: [grid] in the config or effects.box"
+                    .into(),
+            ))
+        }
+    };
+    let dt = effects.time_step.unwrap_or(1.0);
+    // The true robot.
+    let routes: Vec<CableRoute> = config
+        .routes
+        .iter()
+        .map(|r| {
+            let mut r = r.clone();
+            if let Some(d) = effects.pulley_position.get(&r.name) {
+                r.pulley.point += Vector3::from(*d);
+            }
+            if let Some(rad) = effects.pulley_radius {
+                r.pulley.radius = rad;
+            }
+            r
+        })
+        .collect();
+    let law = match &effects.elasticity {
+        Some(e) => {
+            let model = match e.model.as_deref() {
+                Some("linear") => crate::cable::TensionModel::Linear,
+                _ => crate::cable::TensionModel::Log,
+            };
+            let d = config.cable.diameter;
+            let area = std::f64::consts::PI * d * d / 4.0;
+            crate::cable::CableLaw::new(model, e.ea / area, d, config.cable.reference_tension)
+                .map_err(|e| Error::Usage(format!("effects.elasticity: {e}")))?
+        }
+        None => config.cable_law,
+    };
+    let (rf, tf) = match &effects.frame_offset {
+        Some(f) => (
+            Rotation3::new(Vector3::from(f.rotation)),
+            Vector3::from(f.translation),
+        ),
+        None => (Rotation3::identity(), Vector3::zeros()),
+    };
+    let g = config.gravity.norm();
+    let gdir = if g > 0.0 {
+        config.gravity / g
+    } else {
+        -Vector3::z()
+    };
+    let w = effects.cable_sag.as_ref().map(|s| s.rho * g).unwrap_or(0.0);
+    let mut dist =
+        (n >= 7).then(|| TensionDistributor::new(n, config.limits, config.solver.clone()));
+    let mut rng = SplitMix64::new(opts.seed);
+    let zmid = 0.5 * (bz[0] + bz[1]);
+    let mut csv = String::from("x,y,z,roll,pitch,yaw,time");
+    for i in 1..=n {
+        csv.push_str(&format!(",l{i}"));
+    }
+    if opts.tensions {
+        for i in 1..=n {
+            csv.push_str(&format!(",f{i}"));
+        }
+    }
+    csv.push('\n');
+    let mut written = 0;
+    let mut tries = 0;
+    let rpy = config.orientation_rpy;
+    while written < opts.poses {
+        tries += 1;
+        if tries > 100 * opts.poses + 1000 {
+            return Err(Error::Usage(format!(
+                "simulate: only {written} of {} poses with positive tensions found in the box",
+                opts.poses
+            )));
+        }
+        let lerp = |r: [f64; 2], u: f64| r[0] + (r[1] - r[0]) * u;
+        let pos = Vector3::new(
+            lerp(bx, rng.uniform()),
+            lerp(by, rng.uniform()),
+            lerp(bz, rng.uniform()),
+        );
+        let pose = Pose {
+            position: pos,
+            rotation: config.orientation,
+        };
+        let Some((t, distributed)) =
+            crate::fit::robot::statics(config, &routes, &pose, dist.as_mut())
+        else {
+            continue;
+        };
+        if (n >= 7 && !distributed) || t.iter().any(|&x| x <= 1e-3) {
+            continue;
+        }
+        let time = written as f64 * dt;
+        let mut lengths = Vec::with_capacity(n);
+        let mut ok = true;
+        for (i, r) in routes.iter().enumerate() {
+            let anchor = pos + config.orientation * r.anchor;
+            let Ok(geo) = cable_geometry(&r.pulley, &anchor) else {
+                ok = false;
+                break;
+            };
+            let mut s = geo.length;
+            if w > 0.0 {
+                let chord = geo.tangent_point - anchor;
+                let v = chord.dot(&gdir);
+                let h = (chord - v * gdir).norm();
+                let big_h = t[i] * h / geo.free_length;
+                s += catenary_length(w, big_h, h, v) - geo.free_length;
+            }
+            let mut l = match law.unstretched_length(s, t[i]) {
+                Ok(Some(l)) => l,
+                Ok(None) => s,
+                Err(_) => {
+                    ok = false;
+                    break;
+                }
+            };
+            l *= 1.0 + effects.length_scale.get(&r.name).copied().unwrap_or(0.0);
+            l += effects.length_offset.get(&r.name).copied().unwrap_or(0.0);
+            l += effects.drift.get(&r.name).copied().unwrap_or(0.0) * time;
+            if let Some(p) = &effects.periodic_length {
+                let phase = i as f64 * 0.7;
+                l += p.amplitude * (2.0 * std::f64::consts::PI * time / p.period + phase).sin();
+            }
+            if let Some(q) = &effects.quadratic_z {
+                l += q.coefficient * (pos.z - zmid).powi(2);
+            }
+            lengths.push(l);
+        }
+        if !ok {
+            continue;
+        }
+        // The tracker reports the pose in its own frame: G_m = R_f^T (G - t_f).
+        let pm = rf.inverse() * (pos - tf);
+        let rm = rf.inverse() * config.orientation;
+        let (roll, pitch, yaw) = rm.euler_angles();
+        let _ = rpy;
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{}",
+            pm.x, pm.y, pm.z, roll, pitch, yaw, time
+        ));
+        for l in &lengths {
+            csv.push_str(&format!(",{}", l + opts.noise_length * rng.normal()));
+        }
+        if opts.tensions {
+            for x in &t {
+                csv.push_str(&format!(",{}", x + opts.noise_tension * rng.normal()));
+            }
+        }
+        csv.push('\n');
+        written += 1;
+    }
+    Ok(csv)
+}
+
+/// The truth of a DMA series (a TOML file for `simulate-dma`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DmaTruth {
+    /// Test frequency (Hz).
+    pub frequency: f64,
+    /// Sample length (m).
+    pub sample_length: f64,
+    /// Cable diameter (m).
+    pub diameter: f64,
+    /// `E*` (Pa).
+    pub complex_modulus: f64,
+    /// `delta` (degrees).
+    pub phase_deg: f64,
+    /// Mean force (N).
+    pub force_mean: f64,
+    /// Force amplitude (N).
+    pub force_amplitude: f64,
+    /// Duration (s).
+    pub duration: f64,
+    /// Samples per second.
+    pub sample_rate: f64,
+    /// Creep `k t` (m/s).
+    pub drift_linear: Option<f64>,
+    /// Creep `k ln(1 + t f)` (m).
+    pub drift_log: Option<f64>,
+    /// 2nd harmonic amplitude of the elongation (m).
+    pub harmonic2: Option<f64>,
+    /// 3rd harmonic amplitude (m).
+    pub harmonic3: Option<f64>,
+    /// Relative change of the elongation amplitude per second.
+    pub amplitude_trend: Option<f64>,
+}
+
+/// A simulated DMA series as CSV text (`time,force,elongation`).
+pub fn simulate_dma(
+    truth: &DmaTruth,
+    seed: u64,
+    noise_force: f64,
+    noise_elongation: f64,
+) -> Result<String> {
+    for (k, v) in [
+        ("frequency", truth.frequency),
+        ("sample_length", truth.sample_length),
+        ("diameter", truth.diameter),
+        ("complex_modulus", truth.complex_modulus),
+        ("duration", truth.duration),
+        ("sample_rate", truth.sample_rate),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(Error::Usage(format!("{k} must be finite and > 0, got {v}")));
+        }
+    }
+    let area = std::f64::consts::PI * truth.diameter.powi(2) / 4.0;
+    let compliance = truth.sample_length / (area * truth.complex_modulus);
+    let delta = truth.phase_deg.to_radians();
+    let omega = 2.0 * std::f64::consts::PI * truth.frequency;
+    let count = (truth.duration * truth.sample_rate).round() as usize;
+    if count > 10_000_000 {
+        return Err(Error::Usage("more than 1e7 samples".into()));
+    }
+    let mut rng = SplitMix64::new(seed);
+    let mut csv = String::from("time,force,elongation\n");
+    let t_mid = 0.5 * truth.duration;
+    for k in 0..count {
+        let t = k as f64 / truth.sample_rate;
+        let wt = omega * t;
+        let force = truth.force_mean + truth.force_amplitude * wt.cos();
+        let amp = compliance
+            * truth.force_amplitude
+            * (1.0 + truth.amplitude_trend.unwrap_or(0.0) * (t - t_mid));
+        let mut e = compliance * truth.force_mean + amp * (wt - delta).cos();
+        e += truth.drift_linear.unwrap_or(0.0) * t;
+        e += truth.drift_log.unwrap_or(0.0) * (1.0 + t * truth.frequency).ln();
+        e += truth.harmonic2.unwrap_or(0.0) * (2.0 * wt - 2.0 * delta).cos();
+        e += truth.harmonic3.unwrap_or(0.0) * (3.0 * wt - 3.0 * delta).cos();
+        csv.push_str(&format!(
+            "{t},{},{}\n",
+            force + noise_force * rng.normal(),
+            e + noise_elongation * rng.normal()
+        ));
+    }
+    Ok(csv)
+}
+
+/// Writes text to `path` through [`Output`] (temporary file, then rename).
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    let mut out = Output::create(path)?;
+    out.write_all(text.as_bytes())
+        .map_err(|e| Error::io("cannot write", path, e))?;
+    out.commit()
+}
