@@ -65,11 +65,13 @@ pub enum Effect {
     FrameOffset,
     /// A length change growing linearly with time, per cable.
     Drift,
+    /// A time offset between the encoder and the pose measurement (s).
+    TimeLag,
 }
 
 impl Effect {
     /// Every effect of the library, in the order they are tried.
-    pub const ALL: [Effect; 9] = [
+    pub const ALL: [Effect; 10] = [
         Effect::PulleyRadius,
         Effect::Elasticity(Law::Log),
         Effect::Elasticity(Law::Linear),
@@ -79,6 +81,7 @@ impl Effect {
         Effect::LengthScale,
         Effect::FrameOffset,
         Effect::Drift,
+        Effect::TimeLag,
     ];
 
     /// The name in the report.
@@ -92,6 +95,7 @@ impl Effect {
             Effect::LengthScale => "length_scale",
             Effect::FrameOffset => "frame_offset",
             Effect::Drift => "drift",
+            Effect::TimeLag => "time_lag",
         }
     }
 }
@@ -134,6 +138,24 @@ pub struct RobotModel<'a> {
     train: Vec<bool>,
     g: f64,
     gdir: Vector3<f64>,
+    /// Per sample: the previous and next sample in time and the time between them.
+    neighbours: Vec<(usize, usize, f64)>,
+}
+
+/// For each sample, its neighbours in time order (itself at the ends) and their time
+/// difference; `None` without time or with repeated times.
+fn time_neighbours(meas: &Measurements) -> Vec<(usize, usize, f64)> {
+    let m = meas.samples.len();
+    let time: Vec<f64> = meas.samples.iter().map(|s| s.time.unwrap_or(0.0)).collect();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| time[a].total_cmp(&time[b]));
+    let mut out = vec![(0, 0, 0.0); m];
+    for (pos, &k) in order.iter().enumerate() {
+        let prev = order[pos.saturating_sub(1)];
+        let next = order[(pos + 1).min(m - 1)];
+        out[k] = (prev, next, time[next] - time[prev]);
+    }
+    out
 }
 
 /// Statics of the declared model at a pose: least-squares or distributed tensions.
@@ -210,6 +232,7 @@ impl<'a> RobotModel<'a> {
         let train = (0..meas.samples.len() * n)
             .map(|j| is_training(j / n))
             .collect();
+        let neighbours = time_neighbours(meas);
         let g = config.gravity.norm();
         let gdir = if g > 0.0 {
             config.gravity / g
@@ -225,6 +248,7 @@ impl<'a> RobotModel<'a> {
             train,
             g,
             gdir,
+            neighbours,
         })
     }
 
@@ -241,6 +265,7 @@ impl<'a> RobotModel<'a> {
         let (mut dpos, mut offset, mut scale, mut drift, mut frame) =
             (None, None, None, None, None);
         let mut q = 0.0;
+        let mut lag = None;
         for (e, p) in effects {
             match e {
                 Effect::PulleyRadius => radius = Some(p[0].max(0.0)),
@@ -251,6 +276,7 @@ impl<'a> RobotModel<'a> {
                 Effect::LengthScale => scale = Some(*p),
                 Effect::FrameOffset => frame = Some(*p),
                 Effect::Drift => drift = Some(*p),
+                Effect::TimeLag => lag = Some(p[0]),
             }
         }
         let declared = self.config.cable_law;
@@ -326,7 +352,32 @@ impl<'a> RobotModel<'a> {
                 out[k * n + i] = l;
             }
         }
+        if let Some(tau) = lag {
+            let base = out.to_vec();
+            for (k, &(prev, next, dt)) in self.neighbours.iter().enumerate() {
+                if dt > 0.0 {
+                    for i in 0..n {
+                        out[k * n + i] -= tau * (base[next * n + i] - base[prev * n + i]) / dt;
+                    }
+                }
+            }
+        }
         true
+    }
+
+    /// The rate of change of the measured length of cable `i` (m/s, central
+    /// differences in time).
+    fn length_rate(&self, i: usize) -> Vec<f64> {
+        self.neighbours
+            .iter()
+            .map(|&(prev, next, dt)| {
+                if dt > 0.0 {
+                    (self.meas.samples[next].lengths[i] - self.meas.samples[prev].lengths[i]) / dt
+                } else {
+                    0.0
+                }
+            })
+            .collect()
     }
 
     /// The structure of a residual: correlations with pose, time, length and their
@@ -365,7 +416,8 @@ impl<'a> RobotModel<'a> {
             } else {
                 "sample index"
             };
-            let feats: Vec<(&str, &[f64])> = vec![
+            let rate = self.length_rate(i);
+            let mut feats: Vec<(&str, &[f64])> = vec![
                 ("x", &x),
                 ("y", &y),
                 ("z", &z),
@@ -375,6 +427,9 @@ impl<'a> RobotModel<'a> {
                 ("(y - mean)^2", &y2),
                 ("(z - mean)^2", &z2),
             ];
+            if self.meas.has_time {
+                feats.push(("rate of the measured length", &rate));
+            }
             out.extend(findings(
                 &format!("cable {}", route.name),
                 &r,
@@ -397,7 +452,7 @@ impl Model for RobotModel<'_> {
         Effect::ALL
             .iter()
             .copied()
-            .filter(|e| *e != Effect::Drift || self.meas.has_time)
+            .filter(|e| !matches!(e, Effect::Drift | Effect::TimeLag) || self.meas.has_time)
             .collect()
     }
 
@@ -487,6 +542,11 @@ impl Model for RobotModel<'_> {
                 initial: vec![0.0; n],
                 steps: vec![1e-9; n],
             },
+            Effect::TimeLag => Layout {
+                names: vec!["tau".into()],
+                initial: vec![0.0],
+                steps: vec![1e-4],
+            },
         }
     }
 
@@ -548,6 +608,7 @@ impl Model for RobotModel<'_> {
                     Param::new("weight_per_length", rho * self.g, srho * self.g),
                 ]
             }
+            Effect::TimeLag => vec![Param::new("tau", v[0], se[0])],
             Effect::FrameOffset => ["rx", "ry", "rz", "tx", "ty", "tz"]
                 .iter()
                 .enumerate()
@@ -632,6 +693,7 @@ pub fn fitted_config(
             Effect::LengthOffset => "length_offset (m, added to the encoder length)",
             Effect::LengthScale => "length_scale (relative, encoder length x (1 + s))",
             Effect::Drift => "drift (m/s, encoder length + d time)",
+            Effect::TimeLag => "time_lag (s, the encoder reads the length of tau seconds earlier)",
             Effect::CableSag => "cable_sag (the config has no sag model)",
             Effect::FrameOffset => "frame_offset (measurement frame -> robot frame: rotation vector rad, translation m)",
             _ => continue,

@@ -402,3 +402,41 @@ fn bad_csv_names_file_line_and_column() {
         assert!(msg.contains(&format!("bad-{k}.csv")), "{msg}");
     }
 }
+
+/// The converter of `examples/scampi_to_csv.rs`, shared with this test.
+#[allow(dead_code)]
+#[path = "../../examples/scampi_to_csv.rs"]
+mod scampi_converter;
+
+#[test]
+fn scampi_measurements() {
+    // The data set is read from where it lies, relative to the repository root.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = root.join(scampi_converter::SCAMPI_DIR);
+    let Some((csv, pulleys)) = scampi_converter::convert_dir(&dir).unwrap() else {
+        eprintln!(
+            "skipped: {} is absent, so the SCAMPI measurements cannot be fitted here",
+            scampi_converter::SCAMPI_DIR
+        );
+        return;
+    };
+    let src = std::fs::read_to_string(root.join("configs/scampi.toml")).unwrap();
+    let config = Config::from_str_with_sets(&src, "configs/scampi.toml", &[]).unwrap();
+    // The config holds the mean tracked pulley positions.
+    for (route, p) in config.routes.iter().zip(pulleys) {
+        for (a, pa) in p.iter().enumerate() {
+            assert!((route.pulley.point[a] - pa).abs() < 1e-5, "{}", route.name);
+        }
+    }
+    let path = temp_file("scampi.csv", &csv);
+    let meas = read_measurements(&path, 4).unwrap();
+    assert_eq!(meas.samples.len(), 1000);
+    let out = run_fit(&config, &src, &meas).unwrap();
+    eprintln!("{}", out.table);
+    let declared = out.report["declared"]["holdout_rms"].as_f64().unwrap();
+    let fin = out.report["final"]["holdout_rms"].as_f64().unwrap();
+    // The rigid straight-line model leaves about 12 mm.
+    assert!((0.010..0.015).contains(&declared), "declared {declared}");
+    assert!(fin < 0.5 * declared, "final {fin}");
+    assert!(out.steps.iter().any(|s| s.effect == "time_lag"));
+}
