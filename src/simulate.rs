@@ -21,6 +21,8 @@
 //! quadratic_z = { coefficient = 0.002 }     # m/m^2: outside the library
 //! box = { x = [-0.5, 0.5], y = [-0.5, 0.5], z = [0.2, 1.0] }   # else [grid]
 //! time_step = 1.0                           # s between samples
+//! path = "smooth"                           # continuous motion instead of random poses
+//! time_lag = 0.03                           # s: encoders read the length of 30 ms earlier
 //! ```
 
 use crate::config::Config;
@@ -171,6 +173,12 @@ pub struct TruthEffects {
     pub pose_box: Option<TruthBox>,
     /// Time between samples (s, default 1).
     pub time_step: Option<f64>,
+    /// `random` (independent poses, default) or `smooth` (a Lissajous motion through
+    /// the box, samples where the statics fail are skipped).
+    pub path: Option<String>,
+    /// The encoders read the lengths of `time_lag` seconds before the pose (needs
+    /// `path = "smooth"`).
+    pub time_lag: Option<f64>,
 }
 
 /// Splits a truth file into the config (validated as usual) and its `[effects]`.
@@ -327,6 +335,21 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
         }
     }
     csv.push('\n');
+    let smooth = match effects.path.as_deref() {
+        None | Some("random") => false,
+        Some("smooth") => true,
+        Some(other) => {
+            return Err(Error::Usage(format!(
+                "effects.path must be \"random\" or \"smooth\", got \"{other}\""
+            )))
+        }
+    };
+    let lag = effects.time_lag.unwrap_or(0.0);
+    if lag != 0.0 && !smooth {
+        return Err(Error::Usage(
+            "effects.time_lag needs a continuous motion: set effects.path = \"smooth\"".into(),
+        ));
+    }
     let mut written = 0;
     let mut tries = 0;
     let rpy = config.orientation_rpy;
@@ -339,11 +362,32 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
             )));
         }
         let lerp = |r: [f64; 2], u: f64| r[0] + (r[1] - r[0]) * u;
-        let pos = Vector3::new(
-            lerp(bx, rng.uniform()),
-            lerp(by, rng.uniform()),
-            lerp(bz, rng.uniform()),
-        );
+        // `tracked`: where the platform is at the sample's time; `pos`: where it was
+        // when the encoders read their lengths (tau earlier).
+        let (tracked, pos) = if smooth {
+            let t = (tries - 1) as f64 * dt;
+            let at = |t: f64| {
+                let c = |r: [f64; 2], period: f64, phase: f64| {
+                    lerp(
+                        r,
+                        0.5 + 0.5 * (2.0 * std::f64::consts::PI * t / period + phase).sin(),
+                    )
+                };
+                Vector3::new(
+                    c(bx, 167.0 * dt, 0.3),
+                    c(by, 229.0 * dt, 1.1),
+                    c(bz, 293.0 * dt, 2.0),
+                )
+            };
+            (at(t), at(t - lag))
+        } else {
+            let p = Vector3::new(
+                lerp(bx, rng.uniform()),
+                lerp(by, rng.uniform()),
+                lerp(bz, rng.uniform()),
+            );
+            (p, p)
+        };
         let pose = Pose {
             position: pos,
             rotation: config.orientation,
@@ -356,7 +400,11 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
         if (n >= 7 && !distributed) || t.iter().any(|&x| x <= 1e-3) {
             continue;
         }
-        let time = written as f64 * dt;
+        let time = if smooth {
+            (tries - 1) as f64 * dt
+        } else {
+            written as f64 * dt
+        };
         let mut lengths = Vec::with_capacity(n);
         let mut ok = true;
         for (i, r) in routes.iter().enumerate() {
@@ -397,7 +445,7 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
             continue;
         }
         // The tracker reports the pose in its own frame: G_m = R_f^T (G - t_f).
-        let pm = rf.inverse() * (pos - tf);
+        let pm = rf.inverse() * (tracked - tf);
         let rm = rf.inverse() * config.orientation;
         let (roll, pitch, yaw) = rm.euler_angles();
         let _ = rpy;

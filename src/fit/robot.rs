@@ -353,12 +353,28 @@ impl<'a> RobotModel<'a> {
             }
         }
         if let Some(tau) = lag {
+            // NB: l(t - tau) = l - tau l' + tau^2 l'' / 2 with three-point differences
+            // on the (possibly uneven) time grid; the rate's own error is
+            // O((w dt)^2 / 6) relative for motion at angular frequency w.
             let base = out.to_vec();
-            for (k, &(prev, next, dt)) in self.neighbours.iter().enumerate() {
-                if dt > 0.0 {
-                    for i in 0..n {
-                        out[k * n + i] -= tau * (base[next * n + i] - base[prev * n + i]) / dt;
-                    }
+            for (k, &(prev, next, _)) in self.neighbours.iter().enumerate() {
+                let t = self.meas.samples[k].time.unwrap_or(0.0);
+                let h1 = t - self.meas.samples[prev].time.unwrap_or(0.0);
+                let h2 = self.meas.samples[next].time.unwrap_or(0.0) - t;
+                for i in 0..n {
+                    let (lp, l0, ln) = (base[prev * n + i], base[k * n + i], base[next * n + i]);
+                    let (rate, curv) = if h1 > 0.0 && h2 > 0.0 {
+                        let d1 = (l0 - lp) / h1;
+                        let d2 = (ln - l0) / h2;
+                        ((h2 * d1 + h1 * d2) / (h1 + h2), 2.0 * (d2 - d1) / (h1 + h2))
+                    } else if h1 > 0.0 {
+                        ((l0 - lp) / h1, 0.0)
+                    } else if h2 > 0.0 {
+                        ((ln - l0) / h2, 0.0)
+                    } else {
+                        (0.0, 0.0)
+                    };
+                    out[k * n + i] += -tau * rate + 0.5 * tau * tau * curv;
                 }
             }
         }

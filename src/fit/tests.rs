@@ -186,6 +186,31 @@ fn finds_drift() {
 }
 
 #[test]
+fn finds_time_lag() {
+    let out = run(
+        "lag",
+        "path = \"smooth\"\ntime_step = 0.25\ntime_lag = 0.04\n",
+        13,
+        300,
+        true,
+    );
+    found_first(&out, "time_lag");
+    within(&out, "time_lag", "tau", 0.04, 3.0);
+}
+
+#[test]
+fn smooth_motion_without_effects_adds_nothing() {
+    let out = run(
+        "smooth",
+        "path = \"smooth\"\ntime_step = 0.25\n",
+        14,
+        300,
+        true,
+    );
+    assert!(out.steps.is_empty(), "{}", out.table);
+}
+
+#[test]
 fn finds_two_effects_at_once() {
     let out = run(
         "two",
