@@ -397,7 +397,12 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
         else {
             continue;
         };
-        if (n >= 7 && !distributed) || t.iter().any(|&x| x <= 1e-3) {
+        if (n >= 7 && !distributed)
+            || t.iter()
+                .any(|&x| x < 0.0 || (x <= 1e-3 && (w > 0.0 || n < 7)))
+        {
+            // NB: a slack cable (zero tension) has a length but no sag solution.
+
             continue;
         }
         let time = if smooth {

@@ -207,6 +207,22 @@ pub fn steps_table(declared: (f64, f64), steps: &[Step], unit: &str, scale: f64)
             params.join(", ")
         ));
     }
+    for st in steps {
+        for a in &st.alternatives {
+            s.push_str(&format!(
+                "  {} ({}) vs ({}): log-likelihood ratio {:.2}: {}\n",
+                st.effect,
+                st.variant.as_deref().unwrap_or(""),
+                a.variant,
+                a.log_likelihood_ratio,
+                if a.distinguishable {
+                    "the data tells them apart"
+                } else {
+                    "the data cannot tell them apart"
+                }
+            ));
+        }
+    }
     for st in steps.iter().filter(|st| st.removed.is_some()) {
         s.push_str(&format!(
             "  {}: {}\n",

@@ -122,22 +122,6 @@ pub fn run_fit(config: &Config, src: &str, meas: &Measurements) -> Result<FitOut
         "mm",
         1e3,
     ));
-    for s in &sel.steps {
-        for a in &s.alternatives {
-            table.push_str(&format!(
-                "  {} ({}) vs ({}): log-likelihood ratio {:.2}: {}\n",
-                s.effect,
-                s.variant.as_deref().unwrap_or(""),
-                a.variant,
-                a.log_likelihood_ratio,
-                if a.distinguishable {
-                    "the data tells them apart"
-                } else {
-                    "the data cannot tell them apart"
-                }
-            ));
-        }
-    }
     table.push_str(&format!("unexplained: {unexplained}: {evidence}\n"));
     Ok(FitOutcome {
         report,
