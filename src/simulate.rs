@@ -10,6 +10,7 @@
 //! ```toml
 //! [effects]
 //! pulley_radius = 0.02                      # m, every pulley
+//! pulley_radii = { P2 = 0.01 }              # m, single pulleys
 //! elasticity = { EA = 1.0e5, model = "log" }  # N; "log" or "linear"
 //! pulley_position = { P1 = [0.01, 0.0, -0.005] }   # m, per cable
 //! length_offset = { P1 = 0.003 }            # m
@@ -146,6 +147,9 @@ pub struct TruthSag {
 pub struct TruthEffects {
     /// Common pulley radius (m).
     pub pulley_radius: Option<f64>,
+    /// Radii of single pulleys by cable name (m), over `pulley_radius`.
+    #[serde(default)]
+    pub pulley_radii: BTreeMap<String, f64>,
     /// Cable stretch.
     pub elasticity: Option<TruthElasticity>,
     /// Pulley offsets per cable name (m).
@@ -206,6 +210,7 @@ pub fn truth_from_str(src: &str, file: &str) -> Result<(Config, TruthEffects)> {
             effects.pulley_position.keys().collect::<Vec<_>>(),
         ),
         ("length_offset", effects.length_offset.keys().collect()),
+        ("pulley_radii", effects.pulley_radii.keys().collect()),
         ("length_scale", effects.length_scale.keys().collect()),
         ("drift", effects.drift.keys().collect()),
     ] {
@@ -290,6 +295,9 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
             }
             if let Some(rad) = effects.pulley_radius {
                 r.pulley.radius = rad;
+            }
+            if let Some(rad) = effects.pulley_radii.get(&r.name) {
+                r.pulley.radius = rad.max(0.0);
             }
             r
         })

@@ -67,7 +67,10 @@ pub struct Alternative {
     pub holdout_rms: f64,
     /// Log-likelihood of the chosen form minus that of the alternative.
     pub log_likelihood_ratio: f64,
-    /// Whether the data tells the two apart (`2 ln LR > DISTINGUISH_CHI2`).
+    /// BIC of the alternative minus that of the chosen form.
+    pub delta_bic: f64,
+    /// Whether the data tells the two apart (same number of parameters:
+    /// `2 ln LR > DISTINGUISH_CHI2`; otherwise a BIC difference above the margin).
     pub distinguishable: bool,
 }
 
@@ -96,6 +99,8 @@ pub struct Step {
     pub alternatives: Vec<Alternative>,
     /// Why the effect was removed again by the backward pass (`None`: kept).
     pub removed: Option<String>,
+    /// Why the backward pass switched the effect to another of its forms.
+    pub switched: Option<String>,
 }
 
 impl Step {
@@ -122,6 +127,9 @@ impl Step {
         if let Some(why) = &self.removed {
             v["removed"] = serde_json::json!(why);
         }
+        if let Some(why) = &self.switched {
+            v["switched"] = serde_json::json!(why);
+        }
         if let Some(var) = &self.variant {
             v["variant"] = serde_json::json!(var);
         }
@@ -133,6 +141,7 @@ impl Step {
                         serde_json::json!({"variant": a.variant, "rms": num(a.rms),
                             "holdout_rms": num(a.holdout_rms),
                             "log_likelihood_ratio": num(a.log_likelihood_ratio),
+                            "delta_bic": num(a.delta_bic),
                             "distinguishable": a.distinguishable})
                     })
                     .collect::<Vec<_>>(),
@@ -210,17 +219,23 @@ pub fn steps_table(declared: (f64, f64), steps: &[Step], unit: &str, scale: f64)
     for st in steps {
         for a in &st.alternatives {
             s.push_str(&format!(
-                "  {} ({}) vs ({}): log-likelihood ratio {:.2}: {}\n",
+                "  {} ({}) vs ({}): log-likelihood ratio {:.2}, BIC {:+.1}: {}\n",
                 st.effect,
                 st.variant.as_deref().unwrap_or(""),
                 a.variant,
                 a.log_likelihood_ratio,
+                a.delta_bic,
                 if a.distinguishable {
                     "the data tells them apart"
                 } else {
                     "the data cannot tell them apart"
                 }
             ));
+        }
+    }
+    for st in steps {
+        if let Some(why) = &st.switched {
+            s.push_str(&format!("  {}: {why}\n", st.effect));
         }
     }
     for st in steps.iter().filter(|st| st.removed.is_some()) {

@@ -51,6 +51,8 @@ impl Law {
 pub enum Effect {
     /// A common pulley radius (MODEL.md 2).
     PulleyRadius,
+    /// One radius per pulley (the same effect, for data that supports it).
+    PulleyRadii,
     /// Cable stretch with axial rigidity EA under the given law (MODEL.md 6).
     Elasticity(Law),
     /// Offsets of the pulley points (3 per cable).
@@ -71,8 +73,9 @@ pub enum Effect {
 
 impl Effect {
     /// Every effect of the library, in the order they are tried.
-    pub const ALL: [Effect; 10] = [
+    pub const ALL: [Effect; 11] = [
         Effect::PulleyRadius,
+        Effect::PulleyRadii,
         Effect::Elasticity(Law::Log),
         Effect::Elasticity(Law::Linear),
         Effect::PulleyPosition,
@@ -87,7 +90,7 @@ impl Effect {
     /// The name in the report.
     pub fn name(self) -> &'static str {
         match self {
-            Effect::PulleyRadius => "pulley_radius",
+            Effect::PulleyRadius | Effect::PulleyRadii => "pulley_radius",
             Effect::Elasticity(_) => "elasticity",
             Effect::PulleyPosition => "pulley_position",
             Effect::LengthOffset => "length_offset",
@@ -261,6 +264,7 @@ impl<'a> RobotModel<'a> {
     pub fn predict(&self, effects: &[(Effect, &[f64])], out: &mut [f64]) -> bool {
         let n = self.n();
         let mut radius = None;
+        let mut radii: Option<&[f64]> = None;
         let mut law = None;
         let (mut dpos, mut offset, mut scale, mut drift, mut frame) =
             (None, None, None, None, None);
@@ -269,6 +273,7 @@ impl<'a> RobotModel<'a> {
         for (e, p) in effects {
             match e {
                 Effect::PulleyRadius => radius = Some(p[0].max(0.0)),
+                Effect::PulleyRadii => radii = Some(*p),
                 Effect::Elasticity(l) => law = Some((*l, p[0])),
                 Effect::PulleyPosition => dpos = Some(*p),
                 Effect::LengthOffset => offset = Some(*p),
@@ -293,6 +298,9 @@ impl<'a> RobotModel<'a> {
                 }
                 if let Some(rad) = radius {
                     p.radius = rad;
+                }
+                if let Some(r) = radii {
+                    p.radius = r[i].max(0.0);
                 }
                 p
             })
@@ -479,6 +487,8 @@ impl Model for RobotModel<'_> {
     fn variant(&self, e: Effect) -> Option<&'static str> {
         match e {
             Effect::Elasticity(l) => Some(l.name()),
+            Effect::PulleyRadius => Some("common"),
+            Effect::PulleyRadii => Some("per_pulley"),
             _ => None,
         }
     }
@@ -507,6 +517,11 @@ impl Model for RobotModel<'_> {
                     steps: vec![1e-6],
                 }
             }
+            Effect::PulleyRadii => Layout {
+                names: per(".radius"),
+                initial: self.config.routes.iter().map(|r| r.pulley.radius).collect(),
+                steps: vec![1e-6; n],
+            },
             Effect::Elasticity(_) => {
                 let c0 = self
                     .config
@@ -591,6 +606,11 @@ impl Model for RobotModel<'_> {
         let names: Vec<&str> = self.config.routes.iter().map(|r| r.name.as_str()).collect();
         match e {
             Effect::PulleyRadius => vec![Param::new("radius", v[0], se[0])],
+            Effect::PulleyRadii => names
+                .iter()
+                .enumerate()
+                .map(|(i, c)| Param::new(format!("radius.{c}"), v[i], se[i]))
+                .collect(),
             Effect::Elasticity(_) => {
                 let ea = 1.0 / v[0];
                 vec![Param::new("EA", ea, se[0] / (v[0] * v[0]))]
@@ -663,6 +683,15 @@ pub fn fitted_config(
                 if let Some(cables) = table.get_mut("cables").and_then(|c| c.as_array_mut()) {
                     for c in cables.iter_mut().filter_map(|c| c.as_table_mut()) {
                         c.remove("radius");
+                    }
+                }
+            }
+            Effect::PulleyRadii => {
+                if let Some(cables) = table.get_mut("cables").and_then(|c| c.as_array_mut()) {
+                    for (i, c) in cables.iter_mut().enumerate() {
+                        if let Some(t) = c.as_table_mut() {
+                            t.insert("radius".into(), toml::Value::Float(p[i].max(0.0)));
+                        }
                     }
                 }
             }

@@ -176,8 +176,12 @@ pub fn split_rms(residual: &[f64], train: &[bool]) -> (f64, f64) {
     )
 }
 
-/// Alternatives of a chosen effect: (effect, training SSR, held-out RMS).
-type Alternatives<E> = Vec<(E, f64, f64)>;
+/// Alternatives of a chosen effect: (effect, training SSR, held-out RMS, BIC).
+type Alternatives<E> = Vec<(E, f64, f64, f64)>;
+
+/// A move of the backward pass: the effect's index, its replacement (`None`: removal)
+/// and the fit after the move.
+type Move<E> = (usize, Option<E>, Fitted<E>);
 
 /// A passing candidate's fit and its alternatives.
 type Candidate<E> = (Fitted<E>, Alternatives<E>);
@@ -216,7 +220,7 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
                 tried.push((c, fit));
             }
         }
-        for (c, fit) in &tried {
+        for (_, fit) in &tried {
             let passes = fit.bic() < current.bic() - BIC_MARGIN
                 && fit.holdout_rms.is_finite()
                 && fit.holdout_rms < current.holdout_rms;
@@ -236,17 +240,25 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
                 }
             };
             if better {
-                // Alternatives of the same effect, for the report.
-                let alts = tried
-                    .iter()
-                    .filter(|(o, _)| *o != *c && model.name(*o) == model.name(*c))
-                    .map(|(o, f)| (*o, f.ssr, f.holdout_rms))
-                    .collect();
-                best = Some((fit.clone(), alts));
+                best = Some((fit.clone(), Vec::new()));
             }
         }
-        let Some((fit, alts)) = best else { break };
+        let Some((mut fit, _)) = best else { break };
+        // Among the forms of the chosen effect that pass, the one with the lowest BIC
+        // (for forms with the same number of parameters: the better fit).
+        let name = model.name(*fit.effects.last().expect("a candidate was added"));
+        for (o, f) in &tried {
+            if model.name(*o) == name && f.bic() < fit.bic() && f.bic() < current.bic() - BIC_MARGIN
+            {
+                fit = f.clone();
+            }
+        }
         let chosen = *fit.effects.last().expect("a candidate was added");
+        let alts: Alternatives<M::Effect> = tried
+            .iter()
+            .filter(|(o, _)| *o != chosen && model.name(*o) == name)
+            .map(|(o, f)| (*o, f.ssr, f.holdout_rms, f.bic()))
+            .collect();
         let mut step = Step {
             effect: model.name(chosen).to_string(),
             variant: model.variant(chosen).map(str::to_string),
@@ -259,21 +271,29 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
             unobservable_directions: fit.truncated,
             alternatives: Vec::new(),
             removed: None,
+            switched: None,
         };
         {
             let blocks = fit.blocks();
             let (e, p, se) = blocks[blocks.len() - 1];
             step.parameters = model.report_params(e, p, se);
         }
-        for (o, ssr, hold) in alts {
-            // Same number of parameters: the likelihood ratio is n ln(SSR_alt / SSR).
+        for (o, ssr, hold, bic) in alts {
             let lr = fit.n as f64 * (ssr / fit.ssr).ln();
+            let same_size = model.layout(o).initial.len() == model.layout(chosen).initial.len();
             step.alternatives.push(super::Alternative {
                 variant: model.variant(o).unwrap_or("").to_string(),
                 rms: (ssr / fit.n.max(1) as f64).sqrt(),
                 holdout_rms: hold,
                 log_likelihood_ratio: lr / 2.0,
-                distinguishable: lr > super::DISTINGUISH_CHI2,
+                delta_bic: bic - fit.bic(),
+                // Same number of parameters: twice the log-likelihood ratio against
+                // chi-squared; otherwise the BIC difference against the margin.
+                distinguishable: if same_size {
+                    lr > super::DISTINGUISH_CHI2
+                } else {
+                    bic - fit.bic() > BIC_MARGIN
+                },
             });
         }
         remaining.retain(|c| model.name(*c) != model.name(chosen));
@@ -281,39 +301,86 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
         steps.push(step);
     }
     // Backward pass: an effect that no longer lowers the BIC by BIC_MARGIN given the
-    // effects added after it is removed (it stood in for them).
+    // effects added after it is removed (it stood in for them), and an effect whose
+    // other form now has the lower BIC is switched to it. The move with the lowest
+    // BIC is made first; repeated until no move applies.
+    let all = model.candidates();
+    let mut switches = 0;
     loop {
         let base_len = base.len();
-        let mut best: Option<(usize, Fitted<M::Effect>)> = None;
+        // (index, replacement or None for removal, fit)
+        let mut best: Option<Move<M::Effect>> = None;
         for j in base_len..current.effects.len() {
-            let mut effects = current.effects.clone();
-            effects.remove(j);
-            let start: Vec<Option<Vec<f64>>> = current
+            let start_without: Vec<Option<Vec<f64>>> = current
                 .blocks()
                 .iter()
                 .enumerate()
                 .filter(|(k, _)| *k != j)
                 .map(|(_, (_, p, _))| Some(p.to_vec()))
                 .collect();
-            if let Some(fit) = fit_effects(model, &effects, &start) {
+            let mut effects = current.effects.clone();
+            effects.remove(j);
+            if let Some(fit) = fit_effects(model, &effects, &start_without) {
                 if fit.bic() < current.bic() + BIC_MARGIN
-                    && best.as_ref().is_none_or(|(_, b)| fit.bic() < b.bic())
+                    && best.as_ref().is_none_or(|(_, _, b)| fit.bic() < b.bic())
                 {
-                    best = Some((j, fit));
+                    best = Some((j, None, fit));
+                }
+            }
+            // NB: bounded so that two forms cannot trade places for ever.
+            if switches >= 2 * all.len() {
+                continue;
+            }
+            let e = current.effects[j];
+            for &alt in all
+                .iter()
+                .filter(|a| **a != e && model.name(**a) == model.name(e))
+            {
+                let mut effects = current.effects.clone();
+                effects[j] = alt;
+                let mut start: Vec<Option<Vec<f64>>> = current
+                    .blocks()
+                    .iter()
+                    .map(|(_, p, _)| Some(p.to_vec()))
+                    .collect();
+                start[j] = None;
+                if let Some(fit) = fit_effects(model, &effects, &start) {
+                    if fit.bic() < current.bic()
+                        && best.as_ref().is_none_or(|(_, _, b)| fit.bic() < b.bic())
+                    {
+                        best = Some((j, Some(alt), fit));
+                    }
                 }
             }
         }
-        let Some((j, fit)) = best else { break };
+        let Some((j, replacement, fit)) = best else {
+            break;
+        };
         let name = model.name(current.effects[j]);
         let dbic = current.bic() - fit.bic();
+        let from = model.variant(current.effects[j]).unwrap_or("");
         if let Some(step) = steps
             .iter_mut()
             .find(|s| s.effect == name && s.removed.is_none())
         {
-            step.removed = Some(format!(
-                "removed after the later steps: with them in place it changes the BIC by {dbic:+.1} (an effect must lower it by more than {BIC_MARGIN}); held-out RMS without it {:.6e}",
-                fit.holdout_rms
-            ));
+            match replacement {
+                None => {
+                    step.removed = Some(format!(
+                        "removed after the later steps: with them in place it changes the BIC by {dbic:+.1} (an effect must lower it by more than {BIC_MARGIN}); held-out RMS without it {:.6e}",
+                        fit.holdout_rms
+                    ));
+                }
+                Some(alt) => {
+                    switches += 1;
+                    let to = model.variant(alt).unwrap_or("");
+                    step.variant = Some(to.to_string());
+                    // The step-time comparison no longer describes the chosen form.
+                    step.alternatives.clear();
+                    step.switched = Some(format!(
+                        "switched from the {from} form after the later steps: the {to} form lowers the BIC by {dbic:.1} more"
+                    ));
+                }
+            }
         }
         current = fit;
     }

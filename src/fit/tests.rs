@@ -79,7 +79,30 @@ fn found_first(out: &FitOutcome, effect: &str) {
 fn finds_pulley_radius() {
     let out = run("radius", "pulley_radius = 0.03\n", 1, 300, true);
     found_first(&out, "pulley_radius");
+    // One radius for all: the common form, the per-pulley form rejected by the BIC.
+    assert_eq!(out.steps[0].variant.as_deref(), Some("common"));
+    assert!(out.steps[0]
+        .alternatives
+        .iter()
+        .any(|a| a.variant == "per_pulley" && a.delta_bic > 0.0));
     within(&out, "pulley_radius", "radius", 0.03, 3.0);
+}
+
+#[test]
+fn finds_per_pulley_radii() {
+    // Two pulleys differ from the rest: the per-pulley form wins on BIC.
+    let out = run(
+        "radii",
+        "pulley_radius = 0.03\npulley_radii = { P2 = 0.01, P7 = 0.05 }\n",
+        15,
+        300,
+        true,
+    );
+    found_first(&out, "pulley_radius");
+    assert_eq!(out.steps[0].variant.as_deref(), Some("per_pulley"));
+    within(&out, "pulley_radius", "radius.P2", 0.01, 3.0);
+    within(&out, "pulley_radius", "radius.P7", 0.05, 3.0);
+    within(&out, "pulley_radius", "radius.P1", 0.03, 3.0);
 }
 
 #[test]
@@ -226,8 +249,20 @@ fn finds_two_effects_at_once() {
         .map(|s| s.effect.as_str())
         .collect();
     assert_eq!(names, ["pulley_radius", "length_offset"], "kept steps");
-    within(&out, "pulley_radius", "radius", 0.02, 3.0);
-    within(&out, "length_offset", "P2", 0.003, 3.0);
+    // A per-pulley radius can take up part of P2's offset; the other radii must agree.
+    let radius_step = out
+        .steps
+        .iter()
+        .find(|s| s.effect == "pulley_radius")
+        .unwrap();
+    if radius_step.variant.as_deref() == Some("common") {
+        within(&out, "pulley_radius", "radius", 0.02, 3.0);
+        within(&out, "length_offset", "P2", 0.003, 3.0);
+    } else {
+        for c in ["P1", "P3", "P4", "P5", "P6", "P7", "P8"] {
+            within(&out, "pulley_radius", &format!("radius.{c}"), 0.02, 3.0);
+        }
+    }
     let hold = out.report["final"]["holdout_rms"].as_f64().unwrap();
     assert!(hold < 1.5 * NOISE, "held-out rms {hold}");
 }
