@@ -605,11 +605,12 @@ impl Model for RobotModel<'_> {
     fn report_params(&self, e: Effect, v: &[f64], se: &[f64]) -> Vec<Param> {
         let names: Vec<&str> = self.config.routes.iter().map(|r| r.name.as_str()).collect();
         match e {
-            Effect::PulleyRadius => vec![Param::new("radius", v[0], se[0])],
+            // NB: the model uses max(r, 0); a radius at the bound is reported as 0.
+            Effect::PulleyRadius => vec![Param::new("radius", v[0].max(0.0), se[0])],
             Effect::PulleyRadii => names
                 .iter()
                 .enumerate()
-                .map(|(i, c)| Param::new(format!("radius.{c}"), v[i], se[i]))
+                .map(|(i, c)| Param::new(format!("radius.{c}"), v[i].max(0.0), se[i]))
                 .collect(),
             Effect::Elasticity(_) => {
                 let ea = 1.0 / v[0];
