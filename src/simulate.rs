@@ -244,6 +244,9 @@ pub fn truth_from_str(src: &str, file: &str) -> Result<(Config, TruthEffects)> {
     Ok((config, effects))
 }
 
+/// The most poses `simulate` writes.
+pub const MAX_POSES: usize = 1_000_000;
+
 /// Options of `simulate`.
 #[derive(Debug, Clone)]
 pub struct SimulateOptions {
@@ -261,8 +264,18 @@ pub struct SimulateOptions {
 
 /// Simulated measurements as CSV text.
 pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions) -> Result<String> {
-    if !(opts.noise_length >= 0.0 && opts.noise_tension >= 0.0) {
-        return Err(Error::Usage("noise levels must be >= 0".into()));
+    if !(opts.noise_length >= 0.0
+        && opts.noise_tension >= 0.0
+        && opts.noise_length.is_finite()
+        && opts.noise_tension.is_finite())
+    {
+        return Err(Error::Usage("noise levels must be finite and >= 0".into()));
+    }
+    if opts.poses > MAX_POSES {
+        return Err(Error::Usage(format!(
+            "--poses {}: at most {MAX_POSES}",
+            opts.poses
+        )));
     }
     let n = config.cable_count();
     let (bx, by, bz) = match (&effects.pose_box, &config.grid) {
@@ -284,6 +297,11 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
         }
     };
     let dt = effects.time_step.unwrap_or(1.0);
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::Usage(format!(
+            "effects.time_step must be finite and > 0, got {dt}"
+        )));
+    }
     // The true robot.
     let routes: Vec<CableRoute> = config
         .routes
@@ -532,6 +550,20 @@ pub fn simulate_dma(
         if !(v.is_finite() && v > 0.0) {
             return Err(Error::Usage(format!("{k} must be finite and > 0, got {v}")));
         }
+    }
+    for (k, v) in [
+        ("phase_deg", truth.phase_deg),
+        ("force_mean", truth.force_mean),
+        ("force_amplitude", truth.force_amplitude),
+        ("noise_force", noise_force),
+        ("noise_elongation", noise_elongation),
+    ] {
+        if !v.is_finite() {
+            return Err(Error::Usage(format!("{k} must be finite, got {v}")));
+        }
+    }
+    if noise_force < 0.0 || noise_elongation < 0.0 {
+        return Err(Error::Usage("noise levels must be >= 0".into()));
     }
     let area = std::f64::consts::PI * truth.diameter.powi(2) / 4.0;
     let compliance = truth.sample_length / (area * truth.complex_modulus);

@@ -500,3 +500,40 @@ fn scampi_measurements() {
     assert!(fin < 0.5 * declared, "final {fin}");
     assert!(out.steps.iter().any(|s| s.effect == "time_lag"));
 }
+
+#[test]
+fn fit_command_writes_a_config_that_analyze_reads() {
+    let src = format!("{ROBOT}\n[effects]\npulley_radius = 0.02\nelasticity = {{ EA = 1.5e5 }}\n");
+    let (truth, eff) = truth_from_str(&src, "truth.toml").unwrap();
+    let opts = SimulateOptions {
+        poses: 200,
+        seed: 21,
+        noise_length: NOISE,
+        noise_tension: 0.5,
+        tensions: true,
+    };
+    let meas = temp_file("cmd.csv", &simulate(&truth, &eff, &opts).unwrap());
+    let config = temp_file("cmd-robot.toml", ROBOT);
+    let fitted = meas.with_file_name("cmd-fitted.toml");
+    let report = meas.with_file_name("cmd-report.json");
+    let out = crate::commands::fit(&crate::commands::FitOptions {
+        config,
+        measurements: meas,
+        output: Some(fitted.clone()),
+        report: Some(report.clone()),
+    })
+    .unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    for key in ["declared", "steps", "final", "unexplained", "evidence"] {
+        assert!(json.get(key).is_some(), "report lacks {key}");
+    }
+    let radius = param(&out, "pulley_radius", "radius").value;
+    let ea = param(&out, "elasticity", "EA").value;
+    let back = Config::load(&fitted, &[]).unwrap();
+    for r in &back.routes {
+        assert_eq!(r.pulley.radius, radius);
+    }
+    let ea_back = back.cable_law.axial_rigidity().unwrap();
+    assert!((ea_back / ea - 1.0).abs() < 1e-9, "{ea_back} vs {ea}");
+}
