@@ -493,6 +493,9 @@ impl Model for RobotModel<'_> {
         }
     }
 
+    // NB: forward-difference steps of ~1e-6 of each parameter's natural scale (m, rad,
+    // relative); the lengths are nearly linear in every parameter, so the truncation
+    // error of the difference stays far below the rounding of metre-sized lengths.
     fn layout(&self, e: Effect) -> Layout {
         let names: Vec<String> = self.config.routes.iter().map(|r| r.name.clone()).collect();
         let n = names.len();
