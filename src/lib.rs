@@ -17,6 +17,7 @@
 //! - [`workspace`]: the grid and its parallel, ordered evaluation (8);
 //! - [`compare`]: regression checks between two voxel maps;
 //! - [`plot`]: pictures of a voxel map (3D views, sections, slices);
+//! - [`fit`], [`simulate`]: the model checked against measurement, and measurements of a known truth;
 //! - [`config`], [`export`], [`commands`]: input, output and the subcommands.
 
 pub mod cable;
@@ -26,8 +27,10 @@ pub mod config;
 pub mod distribution;
 pub mod error;
 pub mod export;
+pub mod fit;
 pub mod kinematics;
 pub mod plot;
+pub mod simulate;
 pub mod workspace;
 pub mod wrench;
 

@@ -2,12 +2,14 @@
 //! into these option structs and reports what they return.
 
 mod analyze;
+mod fit;
 mod merge;
 mod plot;
 mod pose;
 mod sweep;
 
 pub use analyze::{analyze, run_hash, AnalyzeOptions};
+pub use fit::{dma, fit, simulate, simulate_dma, DmaOptions, FitOptions};
 pub use merge::{merge, MergeOptions};
 pub use plot::{export, plot, plot_standard_set, standard_set, ExportOptions, PlotOptions};
 pub use pose::{pose, PoseOptions};
