@@ -130,11 +130,16 @@ pub fn cable_geometry(
     if free_length <= GEOMETRY_EPS {
         return Err(InvalidPose::ZeroFreeLength);
     }
-    let phi = d_z.atan2(d_xy - r);
-    let beta = (r / big_d).acos();
-    let wrap_angle = std::f64::consts::PI - phi - beta;
-    let gamma = phi + beta;
-    let tangent_point = centre + r * (gamma.cos() * s + gamma.sin() * k);
+    // NB: phi = atan2(d_z, d_xy - r) and beta = acos(r/D) are known through their
+    // sines and cosines, so gamma = phi + beta (the tangent point's angle about M)
+    // needs no trigonometry; one atan2 gives the wrap angle pi - gamma. gamma lies in
+    // (-pi, pi) whenever d_xy > 0, so atan2's branch is the right one.
+    let (cos_phi, sin_phi) = ((d_xy - r) / big_d, d_z / big_d);
+    let (cos_beta, sin_beta) = (r / big_d, free_length / big_d);
+    let cos_gamma = cos_phi * cos_beta - sin_phi * sin_beta;
+    let sin_gamma = sin_phi * cos_beta + cos_phi * sin_beta;
+    let wrap_angle = std::f64::consts::PI - sin_gamma.atan2(cos_gamma);
+    let tangent_point = centre + r * (cos_gamma * s + sin_gamma * k);
     let unit = (tangent_point - anchor) / free_length;
     Ok(CableGeometry {
         free_length,
