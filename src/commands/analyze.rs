@@ -6,7 +6,7 @@ use crate::error::{ConfigError, ConfigIssue, Error, Result};
 use crate::export::meta::{fnv1a64, sidecar_path, RunMeta};
 use crate::export::{csv, write_json_to, Output};
 use crate::workspace::{fine_grid, refine, run_points, Shard, MAX_GRID_POINTS, MAX_REFINE_LEVELS};
-use crate::workspace::{run_grid, Analysis, Summary};
+use crate::workspace::{Analysis, Summary};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -117,7 +117,7 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
     let header = csv::header(n, columns);
     out.write_all(header.as_bytes()).map_err(io_err)?;
     let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
-    let mut writer = csv::CsvWriter::new(columns);
+    let writer = csv::CsvWriter::new(columns);
     let progress = Progress::new(opts.progress, indices.end - indices.start);
     let summary = match opts.refine {
         Some(levels) => {
@@ -129,9 +129,12 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
                     &analysis,
                     keys.len() as u64,
                     |i| fine.point(keys[i as usize]),
-                    |records| {
+                    |block| writer.format_block(block, &config),
+                    |records, text| {
                         progress.advance(records.len());
-                        writer.write(&mut out, records, &config).map_err(io_err)
+                        text.iter()
+                            .try_for_each(|t| out.write_all(t.as_bytes()))
+                            .map_err(io_err)
                     },
                 )
             })?;
@@ -142,10 +145,19 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
             s
         }
         None => pool.install(|| {
-            run_grid(&analysis, &grid, indices.clone(), |records| {
-                progress.advance(records.len());
-                writer.write(&mut out, records, &config).map_err(io_err)
-            })
+            let first = indices.start;
+            run_points(
+                &analysis,
+                indices.end - first,
+                |i| grid.point(first + i),
+                |block| writer.format_block(block, &config),
+                |records, text| {
+                    progress.advance(records.len());
+                    text.iter()
+                        .try_for_each(|t| out.write_all(t.as_bytes()))
+                        .map_err(io_err)
+                },
+            )
         })?,
     };
     progress.finish();

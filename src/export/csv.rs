@@ -148,4 +148,15 @@ impl CsvWriter {
         }
         Ok(())
     }
+
+    /// The CSV lines of `records`, as one string (for formatting blocks in parallel).
+    pub fn format_block(&self, records: &[PointRecord], config: &Config) -> String {
+        let mut block = String::with_capacity(records.len() * 200);
+        let mut line = String::new();
+        for rec in records {
+            format_record(&mut line, rec, config, self.columns);
+            block.push_str(&line);
+        }
+        block
+    }
 }

@@ -710,7 +710,7 @@ fn new_summary(config: &Config) -> Summary {
 }
 
 /// Points per chunk: evaluated in parallel, then handed on in order.
-pub const CHUNK: usize = 4096;
+pub const CHUNK: usize = 16384;
 
 /// Evaluates `indices` of `grid` in parallel and hands the records to `sink` in order,
 /// chunk by chunk, on a separate thread so that evaluation and output overlap. Runs
@@ -719,7 +719,7 @@ pub fn run_grid<F>(
     analysis: &Analysis<'_>,
     grid: &Grid,
     indices: std::ops::Range<u64>,
-    sink: F,
+    mut sink: F,
 ) -> Result<Summary>
 where
     F: FnMut(&[PointRecord]) -> Result<()> + Send,
@@ -729,34 +729,40 @@ where
         analysis,
         indices.end - start,
         |i| grid.point(start + i),
-        sink,
+        |_| String::new(),
+        |records, _| sink(records),
     )
 }
 
-/// Evaluates the points `point_of(0..count)` in parallel and hands the records to
-/// `sink` in that order, chunk by chunk (see [`run_grid`]).
-pub fn run_points<P, F>(
+/// Evaluates the points `point_of(0..count)` in parallel and hands them to `sink` in
+/// that order, chunk by chunk, on a separate thread (see [`run_grid`]). `format` turns
+/// blocks of records into output text in parallel, in the pool, before they reach the
+/// sink: the writer thread only writes, and never waits for the pool (which would
+/// deadlock a one-thread pool whose thread is waiting for the writer).
+pub fn run_points<P, T, F>(
     analysis: &Analysis<'_>,
     count: u64,
     point_of: P,
+    format: T,
     mut sink: F,
 ) -> Result<Summary>
 where
     P: Fn(u64) -> [f64; 3] + Sync,
-    F: FnMut(&[PointRecord]) -> Result<()> + Send,
+    T: Fn(&[PointRecord]) -> String + Sync,
+    F: FnMut(&[PointRecord], &[String]) -> Result<()> + Send,
 {
     let start = Instant::now();
     let config = analysis.config;
     let mut summary = new_summary(config);
     std::thread::scope(|scope| -> Result<()> {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<PointRecord>>(2);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(Vec<PointRecord>, Vec<String>)>(2);
         let summary = &mut summary;
         let writer = scope.spawn(move || -> Result<()> {
-            for chunk in rx {
+            for (chunk, text) in rx {
                 for rec in &chunk {
                     summary.add(rec, config);
                 }
-                sink(&chunk)?;
+                sink(&chunk, &text)?;
             }
             Ok(())
         });
@@ -767,7 +773,8 @@ where
                 .into_par_iter()
                 .map_init(|| analysis.evaluator(), |ev, i| ev.evaluate(point_of(i)))
                 .collect();
-            if tx.send(records).is_err() {
+            let text: Vec<String> = records.par_chunks(FORMAT_BLOCK).map(&format).collect();
+            if tx.send((records, text)).is_err() {
                 break; // the writer failed; its error is returned below
             }
             first = last;
@@ -780,6 +787,9 @@ where
     summary.finish(start.elapsed().as_secs_f64());
     Ok(summary)
 }
+
+/// Records per block of output text formatted by one task.
+pub const FORMAT_BLOCK: usize = 1024;
 
 #[cfg(test)]
 mod tests;
