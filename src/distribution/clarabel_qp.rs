@@ -36,11 +36,13 @@ struct Attempt {
     y: Vec<f64>,
 }
 
-/// The clarabel formulation of the tension QP, with reusable buffers.
+/// The clarabel formulation of the tension QP. The primary formulation (every bound
+/// row, the configured settings) keeps one solver and updates its data for each solve.
 pub struct ClarabelQp {
     n: usize,
     p: CscMatrix<f64>,
     q: Vec<f64>,
+    primary: Option<DefaultSolver<f64>>,
 }
 
 impl ClarabelQp {
@@ -50,6 +52,7 @@ impl ClarabelQp {
             n,
             p: CscMatrix::identity(n),
             q: vec![0.0; n],
+            primary: None,
         }
     }
 
@@ -72,12 +75,13 @@ impl ClarabelQp {
     }
 
     fn run(
-        &self,
+        &mut self,
         w_mat: &DMatrix<f64>,
         w: &Vector6<f64>,
         limits: &TensionLimits,
         rows: &Rows,
         settings: DefaultSettings<f64>,
+        reuse: bool,
     ) -> Attempt {
         let n = self.n;
         let n_up = rows.upper.iter().filter(|&&k| k).count();
@@ -119,27 +123,55 @@ impl ClarabelQp {
         colptr.push(rowval.len());
         b.extend((0..n).filter(|&j| rows.upper[j]).map(|_| limits.max));
         b.extend((0..n).filter(|&j| rows.lower[j]).map(|_| -limits.min));
-        let a = CscMatrix::new(m, n, colptr, rowval, nzval);
-        let mut cones = vec![SupportedConeT::ZeroConeT(6)];
-        if n_up + n_lo > 0 {
-            cones.push(SupportedConeT::NonnegativeConeT(n_up + n_lo));
-        }
         let failed = |status| Attempt {
             status,
             x: vec![f64::NAN; n],
             y: vec![0.0; 6],
         };
+        // NB: a reused solver keeps the equilibration of the data it was built with;
+        // every answer is checked and polished whatever the scaling, so only the
+        // iteration count can suffer, and the recovery chain builds afresh.
+        if reuse {
+            if let Some(solver) = self.primary.as_mut() {
+                if solver.update_A(&nzval).is_ok() && solver.update_b(&b).is_ok() {
+                    solver.solve();
+                    let sol = &solver.solution;
+                    return Attempt {
+                        status: sol.status,
+                        x: sol.x.clone(),
+                        y: sol.z[..6].to_vec(),
+                    };
+                }
+                self.primary = None;
+            }
+        }
+        let a = CscMatrix::new(m, n, colptr, rowval, nzval);
+        let mut cones = vec![SupportedConeT::ZeroConeT(6)];
+        if n_up + n_lo > 0 {
+            cones.push(SupportedConeT::NonnegativeConeT(n_up + n_lo));
+        }
+        let mut settings = settings;
+        if reuse {
+            // NB: data updates are refused while presolve is on.
+            settings.presolve_enable = false;
+        }
         let mut solver = match DefaultSolver::new(&self.p, &self.q, &a, &b, &cones, settings) {
             Ok(s) => s,
             Err(_) => return failed(SolverStatus::NumericalError),
         };
         solver.solve();
-        let sol = &solver.solution;
-        Attempt {
-            status: sol.status,
-            x: sol.x.clone(),
-            y: sol.z[..6].to_vec(),
+        let attempt = {
+            let sol = &solver.solution;
+            Attempt {
+                status: sol.status,
+                x: sol.x.clone(),
+                y: sol.z[..6].to_vec(),
+            }
+        };
+        if reuse {
+            self.primary = Some(solver);
         }
+        attempt
     }
 
     /// Reads a verdict off an attempt: a verified solution or a verified certificate.
@@ -174,7 +206,14 @@ impl ClarabelQp {
         t: &mut [f64],
     ) -> Solve {
         let full = Rows::all(self.n);
-        let first = self.run(w_mat, w, limits, &full, Self::settings(settings, false));
+        let first = self.run(
+            w_mat,
+            w,
+            limits,
+            &full,
+            Self::settings(settings, false),
+            true,
+        );
         if let Some(outcome) = Self::verdict(&first, w_mat, w, limits, settings.verify_tol, t) {
             return Solve {
                 outcome,
@@ -194,7 +233,14 @@ impl ClarabelQp {
         }
 
         // Recovery 2: the full problem with conservative steps and more iterations.
-        let alt = self.run(w_mat, w, limits, &full, Self::settings(settings, true));
+        let alt = self.run(
+            w_mat,
+            w,
+            limits,
+            &full,
+            Self::settings(settings, true),
+            false,
+        );
         if let Some(outcome) = Self::verdict(&alt, w_mat, w, limits, settings.verify_tol, t) {
             return Solve {
                 outcome,
@@ -234,7 +280,14 @@ impl ClarabelQp {
         };
         let mut status = SolverStatus::Unsolved;
         for _ in 0..4 {
-            let a = self.run(w_mat, w, limits, &rows, Self::settings(settings, false));
+            let a = self.run(
+                w_mat,
+                w,
+                limits,
+                &rows,
+                Self::settings(settings, false),
+                false,
+            );
             status = a.status;
             match a.status {
                 SolverStatus::Solved => {

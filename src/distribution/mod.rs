@@ -83,11 +83,12 @@ impl Default for SolverSettings {
             // NB: the exact method agrees with clarabel on every reference grid and on
             // 3x10^6 random cases of three robots (README, "Solver methods").
             method: SolverMethod::Auto,
-            // NB: clarabel's defaults (1e-8) leave tensions off by ~3e-5 relative where a
-            // bound is barely active; 1e-10 brings that to ~1e-8 at little cost.
-            tol_feas: 1e-10,
-            tol_gap_abs: 1e-10,
-            tol_gap_rel: 1e-10,
+            // NB: clarabel's own tolerances (1e-8) leave tensions off by ~3e-5 relative
+            // where a bound is barely active; the active-set polish below restores the
+            // exact optimum, so tighter tolerances (1e-10: 25 % more time) buy nothing.
+            tol_feas: 1e-8,
+            tol_gap_abs: 1e-8,
+            tol_gap_rel: 1e-8,
             max_iter: 200,
             verify_tol: 1e-6,
         }
