@@ -105,7 +105,7 @@ def main():
     print(f"{len(probs)} QPs, {n} cables, grid step {step} m, config {config}")
     print(f"| solver | us/point | verdicts differ from cdpr-wfw | max tension diff (N) | cdpr-wfw auto is faster by |")
     print(f"|---|---|---|---|---|")
-    for name, fn in [("cvxpy (" + cp.installed_solvers()[0] + "...)", run_cvxpy), ("quadprog", run_quadprog)]:
+    for name, fn in [("cvxpy (default QP solver, parametrised)", run_cvxpy), ("quadprog", run_quadprog)]:
         t0 = time.perf_counter(); res = [fn(p) for p in probs]; dt = (time.perf_counter() - t0) / len(probs)
         differ, maxd = 0, 0.0
         for p, r in zip(probs, res):
