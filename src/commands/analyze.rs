@@ -118,48 +118,46 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
     out.write_all(header.as_bytes()).map_err(io_err)?;
     let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
     let writer = csv::CsvWriter::new(columns);
-    let progress = Progress::new(opts.progress, indices.end - indices.start);
-    let summary = match opts.refine {
-        Some(levels) => {
-            let start = std::time::Instant::now();
-            let (fine, keys, stats) = pool.install(|| refine(&analysis, &grid, levels));
-            let progress = Progress::new(opts.progress, keys.len() as u64);
-            let mut s = pool.install(|| {
-                run_points(
-                    &analysis,
-                    keys.len() as u64,
-                    |i| fine.point(keys[i as usize]),
-                    |block| writer.format_block(block, &config),
-                    |records, text| {
-                        progress.advance(records.len());
-                        text.iter()
-                            .try_for_each(|t| out.write_all(t.as_bytes()))
-                            .map_err(io_err)
-                    },
-                )
-            })?;
-            progress.finish();
-            s.wall_seconds = start.elapsed().as_secs_f64();
-            s.points_per_second = s.points as f64 / s.wall_seconds.max(1e-9);
-            s.refine = Some(stats);
-            s
-        }
-        None => pool.install(|| {
-            let first = indices.start;
-            run_points(
-                &analysis,
+    let start = std::time::Instant::now();
+    let refined = opts
+        .refine
+        .map(|levels| pool.install(|| refine(&analysis, &grid, levels)));
+    // The points to write: the refinement's, or the grid's (or a shard of it).
+    let (count, point_of): (u64, Box<dyn Fn(u64) -> [f64; 3] + Sync + '_>) = match &refined {
+        Some((fine, keys, _)) => (
+            keys.len() as u64,
+            Box::new(move |i| fine.point(keys[i as usize])),
+        ),
+        None => {
+            let (first, grid) = (indices.start, &grid);
+            (
                 indices.end - first,
-                |i| grid.point(first + i),
-                |block| writer.format_block(block, &config),
-                |records, text| {
-                    progress.advance(records.len());
-                    text.iter()
-                        .try_for_each(|t| out.write_all(t.as_bytes()))
-                        .map_err(io_err)
-                },
+                Box::new(move |i| grid.point(first + i)),
             )
-        })?,
+        }
     };
+    let progress = Progress::new(opts.progress, count);
+    let mut summary = pool.install(|| {
+        run_points(
+            &analysis,
+            count,
+            &point_of,
+            |block| writer.format_block(block, &config),
+            |records, text| {
+                progress.advance(records.len());
+                text.iter()
+                    .try_for_each(|t| out.write_all(t.as_bytes()))
+                    .map_err(io_err)
+            },
+        )
+    })?;
+    drop(point_of);
+    if let Some((_, _, stats)) = refined {
+        // NB: a refinement's time includes its boundary search.
+        summary.wall_seconds = start.elapsed().as_secs_f64();
+        summary.points_per_second = summary.points as f64 / summary.wall_seconds.max(1e-9);
+        summary.refine = Some(stats);
+    }
     progress.finish();
     out.commit()?;
     if let (Some(shard), Some(mout)) = (opts.shard, meta_out) {
