@@ -7,7 +7,7 @@ use super::stiffness::{
     compliance_displacement, platform_stiffness, CableStiffnessInput, GeometricStiffness,
     PulleySwivel, DEFAULT_SINGULAR_TOLERANCE,
 };
-use super::{CableLaw, CableState};
+use super::{CableLaw, CableState, TensionModel};
 use crate::kinematics::{CableGeometry, CableRoute, Pose};
 use nalgebra::{Matrix6, Vector6};
 
@@ -30,6 +30,10 @@ impl CableResponse {
         tensions: &[f64],
         geometric: GeometricStiffness,
     ) -> Result<Option<CableResponse>, String> {
+        // NB: before any allocation: the rigid law is the grid's hot path.
+        if law.model() == TensionModel::Rigid {
+            return Ok(None);
+        }
         let mut states = Vec::with_capacity(routes.len());
         let mut inputs = Vec::with_capacity(routes.len());
         for (i, (route, g)) in routes.iter().zip(geometry).enumerate() {

@@ -172,14 +172,17 @@ pub fn verify_feasible(
     }
     let t_inf = t.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let eq_scale = 1f64.max(w.amax()).max(t_inf);
-    for row in 0..6 {
-        let mut r = -w[row];
-        for (j, tj) in t.iter().enumerate() {
-            r += w_mat[(row, j)] * tj;
+    // NB: over the column-major storage, one column per cable: this check runs for
+    // every solve, and indexing by (row, column) costs it a bounds check per entry.
+    debug_assert_eq!(w_mat.nrows(), 6);
+    let mut r = [-w[0], -w[1], -w[2], -w[3], -w[4], -w[5]];
+    for (col, tj) in w_mat.as_slice().chunks_exact(6).zip(t.iter()) {
+        for (ri, a) in r.iter_mut().zip(col) {
+            *ri += a * tj;
         }
-        if r.abs() > tol * eq_scale {
-            return false;
-        }
+    }
+    if r.iter().any(|ri| ri.abs() > tol * eq_scale) {
+        return false;
     }
     let bound_tol = tol * 1f64.max(limits.max.abs()).max(limits.min.abs());
     if t.iter()
