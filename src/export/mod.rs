@@ -1,5 +1,8 @@
 //! Writing results: the voxel-map CSV, JSON summaries, and output files that appear
 //! only when complete (written to a temporary file beside the target, then renamed).
+//! Outputs that are not regular files (`/dev/null`, `/dev/stdout`, a named pipe, a
+//! shell's `>(...)`) are written in place: renaming over them would replace a device
+//! or a pipe by a file.
 
 pub mod csv;
 pub mod meta;
@@ -21,26 +24,55 @@ pub enum Output {
         /// Where it goes on commit.
         target: PathBuf,
     },
+    /// An existing output that is not a regular file (a device, a pipe), written in
+    /// place.
+    Stream {
+        /// The opened output.
+        writer: BufWriter<std::fs::File>,
+        /// Its path, for messages.
+        target: PathBuf,
+    },
 }
 
 impl Output {
     /// Opens `path` for writing (`-` is standard output). The temporary file is created in
-    /// the target's directory so the final rename does not cross file systems.
+    /// the target's directory so the final rename does not cross file systems; a
+    /// symbolic link is followed, so the file it points to is replaced, not the link.
+    /// An existing path that is not a regular file is opened and written in place.
     pub fn create(path: &Path) -> Result<Output> {
         if path == Path::new("-") {
             return Ok(Output::Stdout(BufWriter::new(std::io::stdout())));
         }
-        let dir = match path.parent() {
+        // NB: metadata follows links: a link to a device is a device.
+        if let Ok(meta) = std::fs::metadata(path) {
+            if meta.is_dir() {
+                return Err(Error::io(
+                    "cannot write output",
+                    path,
+                    std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
+                ));
+            }
+            if !meta.is_file() {
+                let file = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(path)
+                    .map_err(|e| Error::io("cannot write output", path, e))?;
+                return Ok(Output::Stream {
+                    writer: BufWriter::with_capacity(1 << 16, file),
+                    target: path.to_path_buf(),
+                });
+            }
+        }
+        let target = match std::fs::symlink_metadata(path) {
+            Ok(m) if m.file_type().is_symlink() => {
+                std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
+            }
+            _ => path.to_path_buf(),
+        };
+        let dir = match target.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        if path.is_dir() {
-            return Err(Error::io(
-                "cannot write output",
-                path,
-                std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
-            ));
-        }
         let mut builder = tempfile::Builder::new();
         builder.prefix(".cdpr-wfw-").suffix(".tmp");
         // NB: tempfile creates 0600 files; ask for 0666 so the umask decides, as for
@@ -55,7 +87,7 @@ impl Output {
             .map_err(|e| Error::io("cannot write output", path, e))?;
         Ok(Output::File {
             writer: BufWriter::with_capacity(1 << 16, tmp),
-            target: path.to_path_buf(),
+            target,
         })
     }
 
@@ -74,6 +106,10 @@ impl Output {
                     .map_err(|e| Error::io("cannot write output", &target, e.error))?;
                 Ok(())
             }
+            Output::Stream { mut writer, target } => writer
+                .flush()
+                .or_else(ignore_broken_pipe)
+                .map_err(|e| Error::io("cannot write output", &target, e)),
         }
     }
 
@@ -81,7 +117,9 @@ impl Output {
     pub fn name(&self) -> String {
         match self {
             Output::Stdout(_) => "standard output".into(),
-            Output::File { target, .. } => target.display().to_string(),
+            Output::File { target, .. } | Output::Stream { target, .. } => {
+                target.display().to_string()
+            }
         }
     }
 }
@@ -99,6 +137,7 @@ impl Write for Output {
         match self {
             Output::Stdout(w) => w.write(buf),
             Output::File { writer, .. } => writer.write(buf),
+            Output::Stream { writer, .. } => writer.write(buf),
         }
     }
 
@@ -106,6 +145,7 @@ impl Write for Output {
         match self {
             Output::Stdout(w) => w.flush(),
             Output::File { writer, .. } => writer.flush(),
+            Output::Stream { writer, .. } => writer.flush(),
         }
     }
 }

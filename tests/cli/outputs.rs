@@ -133,3 +133,77 @@ fn output_has_ordinary_permissions() {
         "mode of the output vs. a file created with the same umask"
     );
 }
+
+/// An output that is not a regular file (here a named pipe, as for `/dev/null` or a
+/// shell's `>(...)`) is written in place; renaming a temporary file over it would
+/// replace the pipe, or a device, by a regular file.
+#[cfg(unix)]
+#[test]
+fn output_to_a_named_pipe_is_written_in_place() {
+    use std::io::Read;
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempdir();
+    let pipe = dir.path().join("pipe");
+    let made = std::process::Command::new("mkfifo").arg(&pipe).status();
+    if !made.is_ok_and(|s| s.success()) {
+        eprintln!("SKIP: mkfifo is not available");
+        return;
+    }
+    let reader = {
+        let pipe = pipe.clone();
+        std::thread::spawn(move || {
+            let mut text = String::new();
+            std::fs::File::open(pipe)
+                .unwrap()
+                .read_to_string(&mut text)
+                .unwrap();
+            text
+        })
+    };
+    let outcome = cdpr([
+        "analyze".as_ref(),
+        fixture("small.toml").as_os_str(),
+        "-o".as_ref(),
+        pipe.as_os_str(),
+    ]);
+    outcome.code(0);
+    // NB: checked before joining: had the pipe been replaced, the reader would wait
+    // for a writer forever.
+    assert!(
+        std::fs::symlink_metadata(&pipe)
+            .unwrap()
+            .file_type()
+            .is_fifo(),
+        "the pipe was replaced"
+    );
+    assert_eq!(listing(dir.path()), ["pipe"]);
+    let text = reader.join().unwrap();
+    assert!(text.starts_with("x,y,z,"), "{text}");
+    assert!(text.lines().count() > 1, "{text}");
+}
+
+/// An output path that is a symbolic link replaces the file it points to and keeps
+/// the link.
+#[cfg(unix)]
+#[test]
+fn output_through_a_symbolic_link_replaces_the_linked_file() {
+    let dir = tempdir();
+    let real = dir.path().join("real.csv");
+    let link = dir.path().join("link.csv");
+    std::fs::write(&real, "old\n").unwrap();
+    std::os::unix::fs::symlink("real.csv", &link).unwrap();
+    cdpr([
+        "analyze".as_ref(),
+        fixture("small.toml").as_os_str(),
+        "-o".as_ref(),
+        link.as_os_str(),
+    ])
+    .code(0);
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    let text = std::fs::read_to_string(&real).unwrap();
+    assert!(text.starts_with("x,y,z,"), "{text}");
+    assert_eq!(listing(dir.path()), ["link.csv", "real.csv"]);
+}
