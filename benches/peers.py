@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The same tension QPs solved by peers, timed in the same run as cdpr-wfw.
 
-    python3 benches/peers.py [CONFIG] [--step S]
+    python3 benches/peers.py [CONFIG] [--step S] [--rounds R]
 
 Creates a virtual environment under target/peers-venv with numpy, cvxpy and quadprog
 when they are missing, exports the QPs of the grid with examples/dump_qp.rs, solves
@@ -9,7 +9,9 @@ every one with cvxpy (parametrised problem, solved repeatedly: its fast path) an
 quadprog called directly, checks their verdicts and tensions against cdpr-wfw's CSV,
 and prints per-point times and ratios to cdpr-wfw's own (analyze --threads 1, the
 whole per-point work including kinematics and CSV, startup excluded by subtracting an
-empty run).
+empty run). Every solver is timed in each of R rounds (default 3), the solvers taking
+turns, and the fastest round of each is reported: on a shared machine the other
+tenants only ever add time, and taking turns exposes every solver to the same spells.
 """
 import os, subprocess, sys, time, venv
 
@@ -32,10 +34,14 @@ def main():
     args = sys.argv[1:]
     config = args[0] if args and not args[0].startswith("--") else "configs/paper.toml"
     step = args[args.index("--step") + 1] if "--step" in args else "0.1"
+    rounds = int(args[args.index("--rounds") + 1]) if "--rounds" in args else 3
+    if rounds < 1:
+        sys.exit("peers.py: --rounds must be at least 1")
     if os.environ.get("CDPR_PEERS_INNER") != "1":
         py = ensure_venv()
         env = dict(os.environ, CDPR_PEERS_INNER="1")
-        sys.exit(subprocess.call([py, os.path.abspath(__file__), config, "--step", step], env=env, cwd=ROOT))
+        sys.exit(subprocess.call([py, os.path.abspath(__file__), config, "--step", step, "--rounds", str(rounds)],
+                                 env=env, cwd=ROOT))
 
     import numpy as np
     import cvxpy as cp
@@ -53,10 +59,9 @@ def main():
     # cdpr-wfw on the same grid, one thread, first load case only.
     bin_ = os.path.join(ROOT, "target/release/cdpr-wfw")
     subprocess.check_call(["cargo", "build", "--release", "--quiet"], cwd=ROOT)
-    ours = {}
     # Our own time per point on a finer grid of the same box (enough points that process
     # start is negligible): 5 mm for the exact method, 20 mm for clarabel.
-    for method, fine in [("auto", "0.005"), ("clarabel", "0.02")]:
+    def time_ours(method, fine):
         out = os.path.join(ROOT, "target", f"peers-{method}-timing.csv")
         timing = ["--set", "cable.model=rigid", "--set", f"grid.step={fine}", "--accel", "100,0,0"]
         cmd = [bin_, "analyze", config, "--threads", "1", "--quiet", "--solver", method, "-o", out] + timing
@@ -66,7 +71,7 @@ def main():
         empty = [bin_, "analyze", config, "--threads", "1", "--quiet", "-o", out + ".0",
                  "--set", "cable.model=rigid", "--set", "grid.x=[0,0]", "--set", "grid.y=[0,0]", "--set", "grid.z=[0.4,0.4]"]
         t2 = time.perf_counter(); subprocess.check_call(empty, stderr=subprocess.DEVNULL); t3 = time.perf_counter()
-        ours[method] = ((t1 - t0) - (t3 - t2)) / points
+        return ((t1 - t0) - (t3 - t2)) / points
     # Our verdicts on the peers' own grid.
     subprocess.check_call([bin_, "analyze", config, "--quiet", "-o", os.path.join(ROOT, "target", "peers-auto.csv")] + sets,
                           stderr=subprocess.DEVNULL)
@@ -102,21 +107,33 @@ def main():
         except ValueError:
             return None
 
-    print(f"{len(probs)} QPs, {n} cables, grid step {step} m, config {config}")
+    peers = [("cvxpy (default QP solver, parametrised)", run_cvxpy), ("quadprog", run_quadprog)]
+    mine_methods = [("auto", "0.005"), ("clarabel", "0.02")]
+    best, results = {}, {}
+    for k in range(rounds):
+        for method, fine in mine_methods:
+            dt = time_ours(method, fine)
+            best[method] = min(best.get(method, dt), dt)
+        for name, fn in peers:
+            t0 = time.perf_counter(); res = [fn(p) for p in probs]; dt = (time.perf_counter() - t0) / len(probs)
+            best[name] = min(best.get(name, dt), dt)
+            results[name] = res
+        print(f"round {k + 1}: " + ", ".join(f"{m} {1e6 * v:.2f} us" for m, v in best.items()), file=sys.stderr)
+
+    print(f"{len(probs)} QPs, {n} cables, grid step {step} m, config {config}; fastest of {rounds} rounds")
     print(f"| solver | us/point | verdicts differ from cdpr-wfw | max tension diff (N) | cdpr-wfw auto is faster by |")
     print(f"|---|---|---|---|---|")
-    for name, fn in [("cvxpy (default QP solver, parametrised)", run_cvxpy), ("quadprog", run_quadprog)]:
-        t0 = time.perf_counter(); res = [fn(p) for p in probs]; dt = (time.perf_counter() - t0) / len(probs)
+    for name, _ in peers:
         differ, maxd = 0, 0.0
-        for p, r in zip(probs, res):
+        for p, r in zip(probs, results[name]):
             mine = ref.get(tuple(round(x, 9) for x in p[0]))
             if (mine is None) != (r is None):
                 differ += 1
             elif r is not None:
                 maxd = max(maxd, float(np.max(np.abs(np.clip(r, p[1], p[2]) - mine))))
-        print(f"| {name} | {1e6 * dt:.1f} | {differ} | {maxd:.2e} | {dt / ours['auto']:.0f}x |")
-    for m in ["auto", "clarabel"]:
-        print(f"| cdpr-wfw {m} (kinematics, distribution, CSV; one thread) | {1e6 * ours[m]:.2f} | - | - | {ours['auto'] / ours[m]:.3g}x |")
+        print(f"| {name} | {1e6 * best[name]:.1f} | {differ} | {maxd:.2e} | {best[name] / best['auto']:.0f}x |")
+    for m, _ in mine_methods:
+        print(f"| cdpr-wfw {m} (kinematics, distribution, CSV; one thread) | {1e6 * best[m]:.2f} | - | - | {best['auto'] / best[m]:.3g}x |")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 //! The voxel-map CSV: one row per grid point in grid order. Columns:
 //! `x,y,z,feasible,status,max_tension,worst_case,t1..tN,min_tension,failed_case,cause,detail`.
-//! Numbers are plain decimals that round-trip (Rust's shortest representation);
+//! Numbers are plain decimals with the fewest digits that round-trip (no exponent);
 //! fields that do not apply are empty, never NaN. With the cable columns (an elastic
 //! tension model) `l1..lN` (commanded lengths, m), `dl1..dlN` (elongations, m),
 //! `k1..kN` (axial stiffness, N/m) under the worst case's tensions, then `k_min` (the
@@ -38,11 +38,23 @@ pub fn header(n: usize, columns: Columns) -> String {
     h
 }
 
-/// Appends `v` as a plain decimal; `-0` is written `0`.
+/// Appends `v` as a plain decimal with the fewest digits that read back as `v`, never an
+/// exponent; `-0` is written `0`. This is `{v}`'s text, except that of two equally short
+/// candidates exactly halfway (`...20.625` as `...20.62` or `...20.63`) the even one is
+/// taken.
 pub fn push_number(buf: &mut String, v: f64) {
     debug_assert!(v.is_finite());
     let v = if v == 0.0 { 0.0 } else { v };
-    let _ = write!(buf, "{v}");
+    // NB: zmij finds the shortest digits several times faster than `Display`, which
+    // dominated the cost of a row; its spelling differs: `1.0` for `1`, and an exponent
+    // outside [1e-5, 1e16), where `Display` is used instead (rare values).
+    let mut digits = zmij::Buffer::new();
+    let s = digits.format_finite(v);
+    if s.contains('e') {
+        let _ = write!(buf, "{v}");
+    } else {
+        buf.push_str(s.strip_suffix(".0").unwrap_or(s));
+    }
 }
 
 /// Appends a text field, quoted when it holds a comma, a quote or a line break.
@@ -158,5 +170,81 @@ impl CsvWriter {
             block.push_str(&line);
         }
         block
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::push_number;
+    use proptest::prelude::*;
+
+    fn pushed(v: f64) -> String {
+        let mut s = String::from("prefix,");
+        push_number(&mut s, v);
+        s
+    }
+
+    fn displayed(v: f64) -> String {
+        format!("prefix,{}", if v == 0.0 { 0.0 } else { v })
+    }
+
+    #[test]
+    fn numbers_read_as_display_writes_them() {
+        let edges = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1 + 0.2,
+            123456.0,
+            1e-5,
+            9.999999999999999e-6,
+            1e-7,
+            1e15,
+            9.999999999999998e15,
+            1e16,
+            1e21,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 3.0,
+            f64::EPSILON,
+            5.551115123125783e-17,
+            4000.0,
+            1024.9760689913744,
+        ];
+        for v in edges {
+            assert_eq!(pushed(v), displayed(v), "{v:e}");
+        }
+        assert_eq!(pushed(-0.0), "prefix,0");
+        assert_eq!(pushed(4000.0), "prefix,4000");
+    }
+
+    /// A tie between two shortest candidates: `Display` rounds it up, this takes the even.
+    #[test]
+    fn halfway_digits_go_to_even() {
+        // NB: exactly ...120.625 (the spacing of doubles there is 1/32).
+        let v = -(226_303_656_982_120.0 + 0.625);
+        assert_eq!(pushed(v), "prefix,-226303656982120.62");
+        assert_eq!(displayed(v), "prefix,-226303656982120.63");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+        /// Over every bit pattern of a finite double: reads back exactly, as short as
+        /// `Display`, no exponent; and over the magnitudes the CSV carries, where halfway
+        /// ties cannot occur, `Display`'s very text.
+        #[test]
+        fn numbers_round_trip_as_short_as_display(bits in any::<u64>(), x in -1e5f64..1e5) {
+            let v = f64::from_bits(bits);
+            if v.is_finite() {
+                let (p, d) = (pushed(v), displayed(v));
+                let text = p.strip_prefix("prefix,").unwrap();
+                prop_assert_eq!(text.parse::<f64>().unwrap(), v);
+                prop_assert_eq!(p.len(), d.len(), "{} vs {}", p, d);
+                prop_assert!(!text.contains(['e', 'E']));
+            }
+            prop_assert_eq!(pushed(x), displayed(x));
+        }
     }
 }
