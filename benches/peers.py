@@ -7,9 +7,10 @@ Creates a virtual environment under target/peers-venv with numpy, cvxpy and quad
 when they are missing, exports the QPs of the grid with examples/dump_qp.rs, solves
 every one with cvxpy (parametrised problem, solved repeatedly: its fast path) and with
 quadprog called directly, checks their verdicts and tensions against cdpr-wfw's CSV,
-and prints per-point times and ratios to cdpr-wfw's own (analyze --threads 1, the
-whole per-point work including kinematics and CSV, startup excluded by subtracting an
-empty run). Every solver is timed in each of R rounds (default 3), the solvers taking
+and prints per-point times and ratios to cdpr-wfw's own, two ways: the whole per-point
+work without output (examples/dump_qp.rs --rate: kinematics, structure matrix,
+distribution, record), and analyze --threads 1 with the CSV written (startup excluded by
+subtracting an empty run). Every solver is timed in each of R rounds (default 3), the solvers taking
 turns, and the fastest round of each is reported: on a shared machine the other
 tenants only ever add time, and taking turns exposes every solver to the same spells.
 """
@@ -107,10 +108,22 @@ def main():
         except ValueError:
             return None
 
+    # The whole per-point work without output (kinematics, distribution, record), one
+    # thread, on a 20 mm grid of the same box: what the peers' per-QP times compare to.
+    dump_bin = os.path.join(ROOT, "target/release/examples/dump_qp")
+    # Clarabel's on a 40 mm grid (it is 40 times slower).
+    def time_work(method, fine):
+        rate = ["--set", "cable.model=rigid", "--set", f"grid.step={fine}", "--set", f'solver.method="{method}"',
+                "--accel", "100,0,0", "--rate"]
+        return float(subprocess.run([dump_bin, config] + rate, capture_output=True, text=True, check=True).stdout)
+
     peers = [("cvxpy (default QP solver, parametrised)", run_cvxpy), ("quadprog", run_quadprog)]
     mine_methods = [("auto", "0.005"), ("clarabel", "0.02")]
     best, results = {}, {}
     for k in range(rounds):
+        for key, method, fine in [("work", "auto", "0.02"), ("work clarabel", "clarabel", "0.04")]:
+            dt = time_work(method, fine)
+            best[key] = min(best.get(key, dt), dt)
         for method, fine in mine_methods:
             dt = time_ours(method, fine)
             best[method] = min(best.get(method, dt), dt)
@@ -121,8 +134,9 @@ def main():
         print(f"round {k + 1}: " + ", ".join(f"{m} {1e6 * v:.2f} us" for m, v in best.items()), file=sys.stderr)
 
     print(f"{len(probs)} QPs, {n} cables, grid step {step} m, config {config}; fastest of {rounds} rounds")
-    print(f"| solver | us/point | verdicts differ from cdpr-wfw | max tension diff (N) | cdpr-wfw auto is faster by |")
-    print(f"|---|---|---|---|---|")
+    print("| solver | us/point | verdicts differ from cdpr-wfw | max tension diff (N) "
+          "| cdpr-wfw auto per-point work is faster by | cdpr-wfw auto with CSV is faster by |")
+    print("|---|---|---|---|---|---|")
     for name, _ in peers:
         differ, maxd = 0, 0.0
         for p, r in zip(probs, results[name]):
@@ -131,9 +145,15 @@ def main():
                 differ += 1
             elif r is not None:
                 maxd = max(maxd, float(np.max(np.abs(np.clip(r, p[1], p[2]) - mine))))
-        print(f"| {name} | {1e6 * best[name]:.1f} | {differ} | {maxd:.2e} | {best[name] / best['auto']:.0f}x |")
+        print(f"| {name} | {1e6 * best[name]:.1f} | {differ} | {maxd:.2e} "
+              f"| {best[name] / best['work']:.0f}x | {best[name] / best['auto']:.0f}x |")
+    print(f"| cdpr-wfw auto, per-point work (kinematics, distribution, record; one thread) "
+          f"| {1e6 * best['work']:.2f} | - | - | 1x | - |")
+    print(f"| cdpr-wfw clarabel, per-point work | {1e6 * best['work clarabel']:.2f} | - | - "
+          f"| {best['work'] / best['work clarabel']:.3g}x | - |")
     for m, _ in mine_methods:
-        print(f"| cdpr-wfw {m} (kinematics, distribution, CSV; one thread) | {1e6 * best[m]:.2f} | - | - | {best['auto'] / best[m]:.3g}x |")
+        print(f"| cdpr-wfw {m} with the CSV (analyze --threads 1) | {1e6 * best[m]:.2f} | - | - "
+              f"| {best['work'] / best[m]:.3g}x | {best['auto'] / best[m]:.3g}x |")
 
 
 if __name__ == "__main__":

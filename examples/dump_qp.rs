@@ -3,6 +3,10 @@
 //! `x,y,z,t_min,t_max,w1..w6,W11..W6n` (W column by column).
 //!
 //!     cargo run --release --example dump_qp -- CONFIG [--set KEY=VALUE]... [--accel AX,AY,AZ] > qp.csv
+//!
+//! With `--rate` it prints instead the cost of the whole per-point work on the same grid
+//! (kinematics, structure matrix, distribution of every load case, the record; no
+//! output), one thread, in seconds per point: the fastest of five passes over the grid.
 
 use cdpr_wfw::kinematics::{structure_matrix, Pose};
 use cdpr_wfw::workspace::Analysis;
@@ -13,23 +17,32 @@ use std::io::Write;
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(path) = args.first() else {
-        eprintln!("usage: dump_qp CONFIG [--set KEY=VALUE]... [--accel AX,AY,AZ]");
+        eprintln!("usage: dump_qp CONFIG [--set KEY=VALUE]... [--accel AX,AY,AZ] [--rate]");
         std::process::exit(2);
     };
-    let sets: Vec<String> = args[1..]
-        .chunks(2)
-        .filter(|c| c[0] == "--set" && c.len() == 2)
-        .map(|c| c[1].clone())
-        .collect();
+    let (mut sets, mut accel, mut rate) = (Vec::new(), None, false);
+    let mut rest = args[1..].iter();
+    while let Some(a) = rest.next() {
+        match (a.as_str(), rest.as_slice().first()) {
+            ("--set", Some(v)) => sets.push(v.clone()),
+            ("--accel", Some(v)) => accel = Some(v.clone()),
+            ("--rate", _) => {
+                rate = true;
+                continue;
+            }
+            _ => {
+                eprintln!("error: unexpected argument {a:?}");
+                std::process::exit(2);
+            }
+        }
+        rest.next();
+    }
     let mut config = Config::load(path.as_ref(), &sets).unwrap_or_else(|e| {
         eprintln!("error: {e}");
         std::process::exit(2);
     });
-    if let Some(a) = args[1..]
-        .chunks(2)
-        .find(|c| c[0] == "--accel" && c.len() == 2)
-    {
-        match cdpr_wfw::commands::parse_triple(&a[1]) {
+    if let Some(a) = accel {
+        match cdpr_wfw::commands::parse_triple(&a) {
             Ok(v) => config.set_single_acceleration(v.into()),
             Err(e) => {
                 eprintln!("error: --accel: {e}");
@@ -39,6 +52,19 @@ fn main() {
     }
     let grid = config.grid.clone().expect("the config needs a [grid]");
     let analysis = Analysis::new(&config);
+    if rate {
+        let mut ev = analysis.evaluator();
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let start = std::time::Instant::now();
+            for i in 0..grid.len() {
+                std::hint::black_box(ev.evaluate(grid.point(i)));
+            }
+            best = best.min(start.elapsed().as_secs_f64() / grid.len() as f64);
+        }
+        println!("{best:e}");
+        return;
+    }
     let n = config.cable_count();
     let (mut w_mat, mut geometry) = (DMatrix::zeros(6, n), Vec::new());
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
