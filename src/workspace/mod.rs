@@ -22,6 +22,7 @@ use crate::kinematics::{structure_matrix, CableGeometry, Pose};
 use crate::wrench::required_wrench;
 use nalgebra::{DMatrix, Vector3, Vector6};
 use rayon::prelude::*;
+use smallvec::SmallVec;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -71,6 +72,12 @@ impl InfeasibleCause {
     }
 }
 
+/// Cables whose tensions a [`PointRecord`] holds without a heap allocation.
+// NB: the grid allocates records on the workers and drops them on the writer thread;
+// a heap vector per point made the allocators' cross-thread frees a visible part of
+// the parallel run.
+pub const INLINE_CABLES: usize = 12;
+
 /// The result at one grid point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointRecord {
@@ -86,8 +93,9 @@ pub struct PointRecord {
     pub worst_case: usize,
     /// Index of the cable carrying `max_tension`.
     pub worst_cable: usize,
-    /// The worst case's tensions (N); empty unless feasible.
-    pub tensions: Vec<f64>,
+    /// The worst case's tensions (N); empty unless feasible. Stored inline up to
+    /// [`INLINE_CABLES`] cables.
+    pub tensions: SmallVec<[f64; INLINE_CABLES]>,
     /// Index of the load case that made the point infeasible or failed.
     pub failed_case: Option<usize>,
     /// Why an infeasible point is infeasible, when that could be established.
@@ -280,7 +288,7 @@ impl PointEvaluator<'_> {
             min_tension: f64::INFINITY,
             worst_case: 0,
             worst_cable: 0,
-            tensions: Vec::new(),
+            tensions: SmallVec::new(),
             failed_case: None,
             cause: None,
             detail: String::new(),
@@ -292,7 +300,7 @@ impl PointEvaluator<'_> {
             rec.detail = why;
             return rec;
         }
-        let mut best: Option<Vec<f64>> = None;
+        let mut best: Option<SmallVec<[f64; INLINE_CABLES]>> = None;
         let mut error: Option<(usize, String)> = None;
         let mut cable = CableTracker::default();
         for c in 0..self.analysis.wrenches.len() {
@@ -327,7 +335,9 @@ impl PointEvaluator<'_> {
                         rec.max_tension = tmax;
                         rec.worst_case = c;
                         rec.worst_cable = imax;
-                        best.get_or_insert_with(Vec::new).clone_from(&self.t);
+                        let b = best.get_or_insert_with(SmallVec::new);
+                        b.clear();
+                        b.extend_from_slice(&self.t);
                     }
                     if let Err(why) = self.track_cable(&mut cable, c, worst) {
                         // NB: the verdict stands; only the cable columns are missing.
@@ -769,9 +779,15 @@ where
         let mut first = 0;
         while first < count {
             let last = (first + CHUNK as u64).min(count);
-            let records: Vec<PointRecord> = (first..last)
+            // NB: leaves of at most MAX_LEAF points, so that the wait at the chunk's end
+            // for the last leaf stays short.
+            let records: Vec<PointRecord> = (0..(last - first) as usize)
                 .into_par_iter()
-                .map_init(|| analysis.evaluator(), |ev, i| ev.evaluate(point_of(i)))
+                .with_max_len(MAX_LEAF)
+                .map_init(
+                    || analysis.evaluator(),
+                    |ev, k| ev.evaluate(point_of(first + k as u64)),
+                )
                 .collect();
             let text: Vec<String> = records.par_chunks(FORMAT_BLOCK).map(&format).collect();
             if tx.send((records, text)).is_err() {
@@ -787,6 +803,9 @@ where
     summary.finish(start.elapsed().as_secs_f64());
     Ok(summary)
 }
+
+/// Largest number of points one parallel task evaluates.
+const MAX_LEAF: usize = 512;
 
 /// Records per block of output text formatted by one task.
 pub const FORMAT_BLOCK: usize = 1024;
