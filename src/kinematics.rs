@@ -91,6 +91,48 @@ pub fn cable_geometry(
     pulley: &Pulley,
     anchor: &Vector3<f64>,
 ) -> Result<CableGeometry, InvalidPose> {
+    let t = tangent(pulley, anchor)?;
+    let wrap_angle = match t.wrap {
+        Wrap::Point { cos } => cos.clamp(-1.0, 1.0).acos(),
+        // NB: gamma lies in (-pi, pi) whenever d_xy > 0, so atan2's branch is the
+        // right one.
+        Wrap::Pulley { sin, cos } => std::f64::consts::PI - sin.atan2(cos),
+    };
+    let length = match t.wrap {
+        // NB: so that r = 0 is the point model to the last bit.
+        Wrap::Point { .. } => t.free_length,
+        Wrap::Pulley { .. } => t.free_length + pulley.radius * wrap_angle,
+    };
+    Ok(CableGeometry {
+        free_length: t.free_length,
+        wrap_angle,
+        length,
+        unit: t.unit,
+        tangent_point: t.tangent_point,
+        pulley_centre: t.pulley_centre,
+    })
+}
+
+/// What fixes the wrap angle: `acos` of a cosine for the point model, the tangent
+/// point's angle `gamma` about the pulley centre (by its sine and cosine) otherwise.
+#[derive(Debug, Clone, Copy)]
+enum Wrap {
+    Point { cos: f64 },
+    Pulley { sin: f64, cos: f64 },
+}
+
+/// The geometry of one cable up to, not including, its wrap angle: everything the
+/// structure matrix needs, and the same validity checks as [`cable_geometry`].
+#[derive(Debug, Clone, Copy)]
+struct Tangent {
+    free_length: f64,
+    unit: Vector3<f64>,
+    tangent_point: Vector3<f64>,
+    pulley_centre: Vector3<f64>,
+    wrap: Wrap,
+}
+
+fn tangent(pulley: &Pulley, anchor: &Vector3<f64>) -> Result<Tangent, InvalidPose> {
     let k = pulley.axis.as_ref();
     let d = anchor - pulley.point;
     if !(d.norm().is_finite()) {
@@ -102,18 +144,16 @@ pub fn cable_geometry(
     let r = pulley.radius;
 
     if r == 0.0 {
-        // NB: special-cased so that r = 0 is the point model to the last bit.
         let length = d.norm();
         if length <= GEOMETRY_EPS {
             return Err(InvalidPose::ZeroFreeLength);
         }
-        return Ok(CableGeometry {
+        return Ok(Tangent {
             free_length: length,
-            wrap_angle: (d_z / length).clamp(-1.0, 1.0).acos(),
-            length,
             unit: -d / length,
             tangent_point: pulley.point,
             pulley_centre: pulley.point,
+            wrap: Wrap::Point { cos: d_z / length },
         });
     }
 
@@ -132,22 +172,21 @@ pub fn cable_geometry(
     }
     // NB: phi = atan2(d_z, d_xy - r) and beta = acos(r/D) are known through their
     // sines and cosines, so gamma = phi + beta (the tangent point's angle about M)
-    // needs no trigonometry; one atan2 gives the wrap angle pi - gamma. gamma lies in
-    // (-pi, pi) whenever d_xy > 0, so atan2's branch is the right one.
+    // needs no trigonometry; only the wrap angle pi - gamma takes an atan2.
     let (cos_phi, sin_phi) = ((d_xy - r) / big_d, d_z / big_d);
     let (cos_beta, sin_beta) = (r / big_d, free_length / big_d);
     let cos_gamma = cos_phi * cos_beta - sin_phi * sin_beta;
     let sin_gamma = sin_phi * cos_beta + cos_phi * sin_beta;
-    let wrap_angle = std::f64::consts::PI - sin_gamma.atan2(cos_gamma);
     let tangent_point = centre + r * (cos_gamma * s + sin_gamma * k);
-    let unit = (tangent_point - anchor) / free_length;
-    Ok(CableGeometry {
+    Ok(Tangent {
         free_length,
-        wrap_angle,
-        length: free_length + r * wrap_angle,
-        unit,
+        unit: (tangent_point - anchor) / free_length,
         tangent_point,
         pulley_centre: centre,
+        wrap: Wrap::Pulley {
+            sin: sin_gamma,
+            cos: cos_gamma,
+        },
     })
 }
 
@@ -175,17 +214,40 @@ pub fn structure_matrix(
         let arm = pose.rotation * route.anchor;
         let anchor = pose.position + arm;
         let g = cable_geometry(&route.pulley, &anchor).map_err(|e| (i, e))?;
-        let moment = arm.cross(&g.unit);
-        let mut col = w.column_mut(i);
-        col[0] = g.unit.x;
-        col[1] = g.unit.y;
-        col[2] = g.unit.z;
-        col[3] = moment.x;
-        col[4] = moment.y;
-        col[5] = moment.z;
+        fill_column(w, i, &arm, &g.unit);
         geometry.push(g);
     }
     Ok(())
+}
+
+/// [`structure_matrix`] without the cable lengths: the same matrix and the same
+/// invalid poses, one inverse tangent per cable cheaper (for rigid cables, whose
+/// analysis needs no lengths).
+pub fn structure_matrix_only(
+    routes: &[CableRoute],
+    pose: &Pose,
+    w: &mut DMatrix<f64>,
+) -> Result<(), (usize, InvalidPose)> {
+    debug_assert_eq!(w.ncols(), routes.len());
+    for (i, route) in routes.iter().enumerate() {
+        let arm = pose.rotation * route.anchor;
+        let anchor = pose.position + arm;
+        let t = tangent(&route.pulley, &anchor).map_err(|e| (i, e))?;
+        fill_column(w, i, &arm, &t.unit);
+    }
+    Ok(())
+}
+
+/// Column `i` of the structure matrix: `[u; (R e) x u]`.
+fn fill_column(w: &mut DMatrix<f64>, i: usize, arm: &Vector3<f64>, unit: &Vector3<f64>) {
+    let moment = arm.cross(unit);
+    let mut col = w.column_mut(i);
+    col[0] = unit.x;
+    col[1] = unit.y;
+    col[2] = unit.z;
+    col[3] = moment.x;
+    col[4] = moment.y;
+    col[5] = moment.z;
 }
 
 #[cfg(test)]
@@ -281,6 +343,46 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// The structure matrix without lengths is the structure matrix, bit for bit,
+        /// and rejects the same poses for the same cable and reason; random pulleys
+        /// (radius 0 included), anchors and orientations, invalid poses included.
+        #[test]
+        fn structure_matrix_only_is_structure_matrix(
+            cables in proptest::collection::vec(
+                (arb_vec(1.0), arb_axis(), prop_oneof![Just(0.0), 0.0..0.2f64], arb_vec(0.3)),
+                6..10,
+            ),
+            g in arb_vec(1.0),
+            rot in arb_vec(3.0),
+            near in proptest::option::of(0usize..10),
+        ) {
+            let mut routes: Vec<CableRoute> = cables
+                .iter()
+                .enumerate()
+                .map(|(i, (o, axis, r, e))| CableRoute {
+                    name: format!("C{i}"),
+                    pulley: Pulley { point: *o, radius: *r, axis: *axis },
+                    anchor: *e,
+                })
+                .collect();
+            let pose = Pose { position: g, rotation: Rotation3::new(rot) };
+            // Now and then put an anchor on its pulley's axis or inside it.
+            if let Some(k) = near.filter(|k| *k < routes.len()) {
+                let route = &mut routes[k];
+                route.pulley.point = pose.position + pose.rotation * route.anchor
+                    + 0.5 * route.pulley.radius * route.pulley.axis.as_ref();
+            }
+            let n = routes.len();
+            let (mut full, mut only) = (DMatrix::zeros(6, n), DMatrix::zeros(6, n));
+            let mut geometry = Vec::new();
+            let a = structure_matrix(&routes, &pose, &mut full, &mut geometry);
+            let b = structure_matrix_only(&routes, &pose, &mut only);
+            prop_assert_eq!(a, b);
+            if a.is_ok() {
+                prop_assert_eq!(full, only);
+            }
+        }
 
         /// dL/dA = -u (MODEL.md 2) by central finite differences, random pulleys.
         #[test]

@@ -18,7 +18,7 @@ use crate::cable::{CableLaw, TensionModel};
 use crate::config::Config;
 use crate::distribution::{Outcome, Recovery, Solve, TensionDistributor};
 use crate::error::{Error, Result};
-use crate::kinematics::{structure_matrix, CableGeometry, Pose};
+use crate::kinematics::{structure_matrix, structure_matrix_only, CableGeometry, Pose};
 use crate::wrench::required_wrench;
 use nalgebra::{DMatrix, Vector3, Vector6};
 use rayon::prelude::*;
@@ -233,6 +233,20 @@ impl PointEvaluator<'_> {
         .map_err(|(i, why)| format!("cable {}: {why}", config.routes[i].name))
     }
 
+    /// [`Self::kinematics`] as [`Self::evaluate`] needs it: without the cable lengths
+    /// (and with [`Self::geometry`] left empty) for a rigid cable, whose analysis uses
+    /// only the structure matrix.
+    fn kinematics_for_evaluation(&mut self, position: [f64; 3]) -> std::result::Result<(), String> {
+        let config = self.analysis.config;
+        if config.cable_law.model() != TensionModel::Rigid {
+            return self.kinematics(position);
+        }
+        self.pose.position = Vector3::from(position);
+        self.geometry.clear();
+        structure_matrix_only(&config.routes, &self.pose, &mut self.w_mat)
+            .map_err(|(i, why)| format!("cable {}: {why}", config.routes[i].name))
+    }
+
     /// The cable geometry of the last successful [`Self::kinematics`] call.
     pub fn geometry(&self) -> &[CableGeometry] {
         &self.geometry
@@ -295,7 +309,7 @@ impl PointEvaluator<'_> {
             recoveries: [0; 4],
             cable: None,
         };
-        if let Err(why) = self.kinematics(position) {
+        if let Err(why) = self.kinematics_for_evaluation(position) {
             rec.status = PointStatus::InvalidPose;
             rec.detail = why;
             return rec;
