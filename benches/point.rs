@@ -1,9 +1,10 @@
 //! Per-point costs on the paper robot (rigid cable, one load case, 100 m/s^2 along X):
-//! kinematics and structure matrix, each tension-distribution method, and the whole
-//! per-point work of the grid evaluation.
+//! kinematics and structure matrix (with the cable lengths, and without them as a rigid
+//! cable's grid needs it), each tension-distribution method, and the whole per-point
+//! work of the grid evaluation.
 
 use cdpr_wfw::distribution::{SolverMethod, SolverSettings, TensionDistributor};
-use cdpr_wfw::kinematics::{structure_matrix, Pose};
+use cdpr_wfw::kinematics::{structure_matrix, structure_matrix_only, Pose};
 use cdpr_wfw::workspace::Analysis;
 use cdpr_wfw::Config;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -43,6 +44,19 @@ fn bench(c: &mut Criterion) {
                 rotation: config.orientation,
             };
             structure_matrix(&config.routes, &pose, &mut w_mat, &mut geometry).unwrap();
+            black_box(&w_mat);
+        })
+    });
+
+    let mut k = 0;
+    c.bench_function("kinematics+structure_matrix_only", |b| {
+        b.iter(|| {
+            k = (k + 1) % POSITIONS.len();
+            let pose = Pose {
+                position: Vector3::from(POSITIONS[k]),
+                rotation: config.orientation,
+            };
+            structure_matrix_only(&config.routes, &pose, &mut w_mat).unwrap();
             black_box(&w_mat);
         })
     });
