@@ -44,29 +44,23 @@ impl Output {
             return Ok(Output::Stdout(BufWriter::new(std::io::stdout())));
         }
         // NB: metadata follows links: a link to a device is a device.
-        if let Ok(meta) = std::fs::metadata(path) {
-            if meta.is_dir() {
-                return Err(Error::io(
-                    "cannot write output",
-                    path,
-                    std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
-                ));
-            }
-            if !meta.is_file() {
-                let file = std::fs::OpenOptions::new()
-                    .write(true)
-                    .open(path)
-                    .map_err(|e| Error::io("cannot write output", path, e))?;
-                return Ok(Output::Stream {
-                    writer: BufWriter::with_capacity(1 << 16, file),
-                    target: path.to_path_buf(),
-                });
-            }
+        let existing = std::fs::metadata(path).ok();
+        if existing.as_ref().is_some_and(|m| m.is_dir()) {
+            return Err(Error::io(
+                "cannot write output",
+                path,
+                std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
+            ));
         }
-        let target = match std::fs::symlink_metadata(path) {
-            Ok(m) if m.file_type().is_symlink() => {
-                std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
-            }
+        let is_link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+        let target = match existing {
+            Some(m) if !m.is_file() => return Self::in_place(path),
+            // NB: a link to an existing file that cannot be named (`/dev/stdout` on a
+            // deleted file) is written through, never replaced.
+            Some(_) if is_link => match std::fs::canonicalize(path) {
+                Ok(real) => real,
+                Err(_) => return Self::in_place(path),
+            },
             _ => path.to_path_buf(),
         };
         let dir = match target.parent() {
@@ -88,6 +82,18 @@ impl Output {
         Ok(Output::File {
             writer: BufWriter::with_capacity(1 << 16, tmp),
             target,
+        })
+    }
+
+    /// Opens an existing output for writing in place.
+    fn in_place(path: &Path) -> Result<Output> {
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| Error::io("cannot write output", path, e))?;
+        Ok(Output::Stream {
+            writer: BufWriter::with_capacity(1 << 16, file),
+            target: path.to_path_buf(),
         })
     }
 

@@ -207,3 +207,26 @@ fn output_through_a_symbolic_link_replaces_the_linked_file() {
     assert!(text.starts_with("x,y,z,"), "{text}");
     assert_eq!(listing(dir.path()), ["link.csv", "real.csv"]);
 }
+
+/// `-o /dev/stdout` with standard output redirected to a file: the file gets the map and
+/// `/dev/stdout` stays what it was.
+#[cfg(target_os = "linux")]
+#[test]
+fn output_to_dev_stdout_redirected_to_a_file() {
+    let dir = tempdir();
+    let out = dir.path().join("out.csv");
+    let before = std::fs::symlink_metadata("/dev/stdout").map(|m| m.file_type());
+    let status = std::process::Command::new(assert_cmd::cargo::cargo_bin("cdpr-wfw"))
+        .args(["analyze", "--quiet", "-o", "/dev/stdout"])
+        .arg(fixture("small.toml"))
+        .stdout(std::fs::File::create(&out).unwrap())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("x,y,z,"), "{text}");
+    assert_eq!(listing(dir.path()), ["out.csv"]);
+    let after = std::fs::symlink_metadata("/dev/stdout").map(|m| m.file_type());
+    assert_eq!(format!("{before:?}"), format!("{after:?}"));
+}
