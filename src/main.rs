@@ -1,5 +1,5 @@
 //! The `cdpr-wfw` binary: parse arguments, call the library, report, set the exit code
-//! (0 success, 1 internal failure, 2 bad input).
+//! (0 success, 1 internal failure, 2 bad input, 130 interrupted).
 
 mod cli;
 
@@ -186,8 +186,20 @@ fn run(cli: Cli) -> Result<u8> {
     Ok(0)
 }
 
+/// Exit code of a run ended by SIGINT, SIGTERM or SIGHUP (128 + SIGINT, as shells do).
+const INTERRUPTED: i32 = 130;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // NB: a signal ends the process without running destructors: remove the temporary
+    // files of unfinished outputs here, so an interrupted run leaves nothing behind.
+    if let Err(e) = ctrlc::set_handler(|| {
+        cdpr_wfw::export::remove_unfinished();
+        eprintln!("interrupted: unfinished output files removed");
+        std::process::exit(INTERRUPTED);
+    }) {
+        eprintln!("warning: cannot handle interruption ({e}); an interrupted run may leave a temporary file");
+    }
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {

@@ -11,6 +11,41 @@ pub mod vtk;
 use crate::error::{Error, Result};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The temporary files of outputs not yet committed, for [`remove_unfinished`].
+static UNFINISHED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Removes the temporary files of every output not yet committed. For a process that
+/// is interrupted (a signal handler), where no destructor will run; the outputs
+/// themselves are left as they were.
+pub fn remove_unfinished() {
+    let paths = UNFINISHED.lock().unwrap_or_else(|e| e.into_inner());
+    for p in paths.iter() {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
+/// Keeps a temporary file's path on the list of [`remove_unfinished`] while it lives.
+#[derive(Debug)]
+pub struct UnfinishedFile(PathBuf);
+
+impl UnfinishedFile {
+    fn new(path: &Path) -> Self {
+        let mut paths = UNFINISHED.lock().unwrap_or_else(|e| e.into_inner());
+        paths.push(path.to_path_buf());
+        UnfinishedFile(path.to_path_buf())
+    }
+}
+
+impl Drop for UnfinishedFile {
+    fn drop(&mut self) {
+        let mut paths = UNFINISHED.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(i) = paths.iter().position(|p| *p == self.0) {
+            paths.swap_remove(i);
+        }
+    }
+}
 
 /// An output that is either standard output or a file that appears only on
 /// [`Output::commit`]; dropped uncommitted, the temporary file is removed.
@@ -23,6 +58,8 @@ pub enum Output {
         writer: BufWriter<tempfile::NamedTempFile>,
         /// Where it goes on commit.
         target: PathBuf,
+        /// Keeps the temporary file on the list of [`remove_unfinished`].
+        unfinished: UnfinishedFile,
     },
     /// An existing output that is not a regular file (a device, a pipe), written in
     /// place.
@@ -79,9 +116,11 @@ impl Output {
         let tmp = builder
             .tempfile_in(&dir)
             .map_err(|e| Error::io("cannot write output", path, e))?;
+        let unfinished = UnfinishedFile::new(tmp.path());
         Ok(Output::File {
             writer: BufWriter::with_capacity(1 << 16, tmp),
             target,
+            unfinished,
         })
     }
 
@@ -104,12 +143,17 @@ impl Output {
                 .flush()
                 .or_else(ignore_broken_pipe)
                 .map_err(|e| Error::io("cannot write", Path::new("standard output"), e)),
-            Output::File { writer, target } => {
+            Output::File {
+                writer,
+                target,
+                unfinished,
+            } => {
                 let tmp = writer
                     .into_inner()
                     .map_err(|e| Error::io("cannot write output", &target, e.into_error()))?;
                 tmp.persist(&target)
                     .map_err(|e| Error::io("cannot write output", &target, e.error))?;
+                drop(unfinished);
                 Ok(())
             }
             Output::Stream { mut writer, target } => writer

@@ -230,3 +230,41 @@ fn output_to_dev_stdout_redirected_to_a_file() {
     let after = std::fs::symlink_metadata("/dev/stdout").map(|m| m.file_type());
     assert_eq!(format!("{before:?}"), format!("{after:?}"));
 }
+
+/// An interrupted run (SIGINT, as from Ctrl-C, or SIGTERM) exits 130 and leaves no
+/// temporary file and no output behind.
+#[cfg(unix)]
+#[test]
+fn interrupted_run_leaves_nothing_behind() {
+    for signal in ["-INT", "-TERM"] {
+        let dir = tempdir();
+        let out = dir.path().join("out.csv");
+        // NB: 27 M points: far longer than the wait for the temporary file below.
+        let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("cdpr-wfw"))
+            .args(["analyze", "--quiet", "--set", "grid.step=0.002", "-o"])
+            .arg(&out)
+            .arg(config("paper.toml"))
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let started = std::time::Instant::now();
+        while listing(dir.path()).is_empty() {
+            if started.elapsed().as_secs() >= 60 {
+                let _ = child.kill();
+                panic!("no temporary output appeared");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let killed = std::process::Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let output = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(130), "{signal}: {stderr}");
+        assert!(stderr.contains("interrupted"), "{stderr}");
+        assert_eq!(listing(dir.path()), Vec::<String>::new(), "{signal}");
+    }
+}
