@@ -295,21 +295,73 @@ pub struct SmallestEigen {
 /// Smallest eigenvalue and eigenvector of the symmetric part of `k`; `None` when `k`
 /// has a non-finite entry.
 pub fn smallest_eigen(k: &Matrix6<f64>) -> Option<SmallestEigen> {
-    if !k.iter().all(|x| x.is_finite()) {
-        return None;
+    StiffnessEigen::new(k).map(|e| e.smallest())
+}
+
+/// The eigen-decomposition of the symmetric part of a stiffness matrix, made once for
+/// its smallest eigenvalue and, when the matrix is symmetric (as `K` without the
+/// geometric term is, exactly), for its compliance: a symmetric matrix's singular
+/// values are its eigenvalues' magnitudes, so no SVD is needed.
+#[derive(Debug, Clone)]
+pub struct StiffnessEigen {
+    eig: SymmetricEigen<f64, nalgebra::U6>,
+    symmetric: bool,
+}
+
+impl StiffnessEigen {
+    /// Decomposes `(k + k^T) / 2`; `None` when `k` has a non-finite entry.
+    pub fn new(k: &Matrix6<f64>) -> Option<Self> {
+        if !k.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        let symmetric = *k == k.transpose();
+        // NB: for a symmetric k, (k + k^T) / 2 is k to the last bit.
+        Some(StiffnessEigen {
+            eig: SymmetricEigen::new((k + k.transpose()) * 0.5),
+            symmetric,
+        })
     }
-    let eig = SymmetricEigen::new((k + k.transpose()) * 0.5);
-    let (i, &value) = eig
-        .eigenvalues
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.total_cmp(b.1))?;
-    let mut vector: Vector6<f64> = eig.eigenvectors.column(i).into_owned();
-    // NB: eigenvectors are defined up to sign; fix it for reproducible output.
-    if vector[vector.iamax()] < 0.0 {
-        vector = -vector;
+
+    /// The smallest eigenvalue and its eigenvector.
+    pub fn smallest(&self) -> SmallestEigen {
+        let (i, value) = (0..6)
+            .map(|i| (i, self.eig.eigenvalues[i]))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("six eigenvalues");
+        let mut vector: Vector6<f64> = self.eig.eigenvectors.column(i).into_owned();
+        // NB: eigenvectors are defined up to sign; fix it for reproducible output.
+        if vector[vector.iamax()] < 0.0 {
+            vector = -vector;
+        }
+        SmallestEigen { value, vector }
     }
-    Some(SmallestEigen { value, vector })
+
+    /// [`compliance_displacement`] of `k`, the matrix this decomposes: from the
+    /// eigen-decomposition when `k` is symmetric, by an SVD of `k` otherwise.
+    pub fn compliance(
+        &self,
+        k: &Matrix6<f64>,
+        wrench: &Vector6<f64>,
+        relative_tolerance: f64,
+    ) -> Option<Vector6<f64>> {
+        if !self.symmetric {
+            return compliance_by_svd(k, wrench, relative_tolerance);
+        }
+        if !wrench.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        let lambda = &self.eig.eigenvalues;
+        let s_max = lambda.iter().fold(0.0f64, |m, l| m.max(l.abs()));
+        let s_min = lambda.iter().fold(f64::INFINITY, |m, l| m.min(l.abs()));
+        if s_max <= 0.0 || s_min <= relative_tolerance * s_max {
+            return None;
+        }
+        let v = &self.eig.eigenvectors;
+        Some((0..6).fold(Vector6::zeros(), |x, i| {
+            let vi = v.column(i);
+            x + vi * (vi.dot(wrench) / lambda[i])
+        }))
+    }
 }
 
 /// Small pose change `K^-1 w` (translation, rotation vector) under an extra external
@@ -319,6 +371,18 @@ pub fn smallest_eigen(k: &Matrix6<f64>) -> Option<SmallestEigen> {
 /// singular value is at most `relative_tolerance` (see [`DEFAULT_SINGULAR_TOLERANCE`])
 /// times its largest, in SI units (`relative_tolerance >= 0`).
 pub fn compliance_displacement(
+    k: &Matrix6<f64>,
+    wrench: &Vector6<f64>,
+    relative_tolerance: f64,
+) -> Option<Vector6<f64>> {
+    if *k == k.transpose() {
+        StiffnessEigen::new(k)?.compliance(k, wrench, relative_tolerance)
+    } else {
+        compliance_by_svd(k, wrench, relative_tolerance)
+    }
+}
+
+fn compliance_by_svd(
     k: &Matrix6<f64>,
     wrench: &Vector6<f64>,
     relative_tolerance: f64,
@@ -777,6 +841,46 @@ mod tests {
     #[test]
     fn pulley_model_stiffness_matches_finite_differences() {
         check_against_fd(0.03, 5);
+    }
+
+    /// Without the geometric term K is exactly symmetric, and its compliance comes from
+    /// the eigen-decomposition: it inverts K and agrees with the SVD's, at several poses
+    /// and tensions; the smallest eigenvalue is the one `smallest_eigen` gives.
+    #[test]
+    fn symmetric_compliance_by_eigen_agrees_with_svd() {
+        let (pulleys, anchors) = robot(0.03);
+        let law = paper_law(TensionModel::Log);
+        for (g, t) in [
+            (V3::new(0.0, 0.0, 0.4), 400.0),
+            (V3::new(0.2, -0.1, 0.3), 50.0),
+            (V3::new(-0.25, 0.2, 0.6), 3000.0),
+        ] {
+            let pose = Pose {
+                g,
+                rot: Rotation3::new(V3::new(0.02, -0.01, 0.03)),
+            };
+            let cables = inputs(&pulleys, &anchors, &pose, &[t; 8], &law);
+            let k = platform_stiffness(&cables, GeometricStiffness::Exclude).unwrap();
+            assert_eq!(k, k.transpose());
+            let x = Vector6::new(1e-4, -2e-4, 3e-4, 1e-3, 2e-3, -1e-3);
+            let w = k * x;
+            let eig = StiffnessEigen::new(&k).unwrap();
+            let by_eigen = eig.compliance(&k, &w, DEFAULT_SINGULAR_TOLERANCE).unwrap();
+            let by_svd = compliance_by_svd(&k, &w, DEFAULT_SINGULAR_TOLERANCE).unwrap();
+            assert!(
+                (by_eigen - x).norm() <= 1e-9 * x.norm(),
+                "{by_eigen} vs {x}"
+            );
+            assert!((by_eigen - by_svd).norm() <= 1e-9 * x.norm());
+            assert_eq!(
+                compliance_displacement(&k, &w, DEFAULT_SINGULAR_TOLERANCE),
+                Some(by_eigen)
+            );
+            assert_eq!(Some(eig.smallest()), smallest_eigen(&k));
+            // A non-finite wrench has no compliance.
+            let bad = Vector6::new(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0);
+            assert_eq!(eig.compliance(&k, &bad, DEFAULT_SINGULAR_TOLERANCE), None);
+        }
     }
 
     #[test]

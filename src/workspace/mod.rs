@@ -13,7 +13,10 @@ pub use refine::{fine_grid, refine, RefineStats, MAX_REFINE_LEVELS};
 pub use shard::Shard;
 
 use crate::cable::response::CableResponse;
-use crate::cable::stiffness::{smallest_eigen, GeometricStiffness};
+use crate::cable::stiffness::{
+    compliance_displacement, smallest_eigen, GeometricStiffness, StiffnessEigen,
+    DEFAULT_SINGULAR_TOLERANCE,
+};
 use crate::cable::{CableLaw, TensionModel};
 use crate::config::Config;
 use crate::distribution::{Outcome, Recovery, Solve, TensionDistributor};
@@ -421,13 +424,27 @@ impl PointEvaluator<'_> {
                 }
             }
         }
-        if let Some(d) = resp.compliance_displacement(&self.analysis.wrenches[c]) {
+        // NB: one eigen-decomposition of a symmetric K serves both the compliance and,
+        // for the worst case, the smallest eigenvalue (it replaces an SVD per case).
+        let k = &resp.stiffness;
+        let w = &self.analysis.wrenches[c];
+        let eig = if *k == k.transpose() {
+            StiffnessEigen::new(k)
+        } else {
+            None
+        };
+        let dx = match &eig {
+            Some(e) => e.compliance(k, w, DEFAULT_SINGULAR_TOLERANCE),
+            None => compliance_displacement(k, w, DEFAULT_SINGULAR_TOLERANCE),
+        };
+        if let Some(d) = dx.map(|x| x.fixed_rows::<3>(0).norm()) {
             if tracker.max_compliance.is_none_or(|m| d > m.0) {
                 tracker.max_compliance = Some((d, c));
             }
         }
         if worst {
             tracker.worst = Some(resp);
+            tracker.worst_eigen = eig;
         }
         Ok(())
     }
@@ -437,6 +454,8 @@ impl PointEvaluator<'_> {
 #[derive(Default)]
 struct CableTracker {
     worst: Option<CableResponse>,
+    /// The worst case's eigen-decomposition, when its stiffness is symmetric.
+    worst_eigen: Option<StiffnessEigen>,
     max_elongation: Option<(f64, usize, usize)>,
     max_model_difference: Option<(f64, usize, usize)>,
     max_compliance: Option<(f64, usize)>,
@@ -445,7 +464,10 @@ struct CableTracker {
 impl CableTracker {
     fn finish(self) -> Option<CablePoint> {
         let worst = self.worst?;
-        let eig = smallest_eigen(&worst.stiffness)?;
+        let eig = match &self.worst_eigen {
+            Some(e) => e.smallest(),
+            None => smallest_eigen(&worst.stiffness)?,
+        };
         let mut dir = [0.0; 6];
         dir.copy_from_slice(eig.vector.as_slice());
         Some(CablePoint {
