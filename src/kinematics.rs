@@ -92,16 +92,16 @@ pub fn cable_geometry(
     anchor: &Vector3<f64>,
 ) -> Result<CableGeometry, InvalidPose> {
     let t = tangent(pulley, anchor)?;
-    let wrap_angle = match t.wrap {
-        Wrap::Point { cos } => cos.clamp(-1.0, 1.0).acos(),
+    let (wrap_angle, length) = match t.wrap {
+        // NB: the length is the free length so that r = 0 is the point model to the
+        // last bit.
+        Wrap::Point { cos } => (cos.clamp(-1.0, 1.0).acos(), t.free_length),
         // NB: gamma lies in (-pi, pi) whenever d_xy > 0, so atan2's branch is the
         // right one.
-        Wrap::Pulley { sin, cos } => std::f64::consts::PI - sin.atan2(cos),
-    };
-    let length = match t.wrap {
-        // NB: so that r = 0 is the point model to the last bit.
-        Wrap::Point { .. } => t.free_length,
-        Wrap::Pulley { .. } => t.free_length + pulley.radius * wrap_angle,
+        Wrap::Pulley { sin, cos } => {
+            let wrap_angle = std::f64::consts::PI - sin.atan2(cos);
+            (wrap_angle, t.free_length + pulley.radius * wrap_angle)
+        }
     };
     Ok(CableGeometry {
         free_length: t.free_length,

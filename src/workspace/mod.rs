@@ -21,7 +21,9 @@ use crate::cable::{CableLaw, TensionModel};
 use crate::config::Config;
 use crate::distribution::{Outcome, Recovery, Solve, TensionDistributor};
 use crate::error::{Error, Result};
-use crate::kinematics::{structure_matrix, structure_matrix_only, CableGeometry, Pose};
+use crate::kinematics::{
+    structure_matrix, structure_matrix_only, CableGeometry, InvalidPose, Pose,
+};
 use crate::wrench::required_wrench;
 use nalgebra::{DMatrix, Vector3, Vector6};
 use rayon::prelude::*;
@@ -199,6 +201,11 @@ impl<'a> Analysis<'a> {
     }
 }
 
+/// The detail of an invalid pose: the offending cable by name, and why.
+fn invalid_pose(config: &Config, (i, why): (usize, InvalidPose)) -> String {
+    format!("cable {}: {why}", config.routes[i].name)
+}
+
 /// One load case solved at one pose (for `pose` output).
 #[derive(Debug, Clone)]
 pub struct CaseResult {
@@ -233,7 +240,7 @@ impl PointEvaluator<'_> {
             &mut self.w_mat,
             &mut self.geometry,
         )
-        .map_err(|(i, why)| format!("cable {}: {why}", config.routes[i].name))
+        .map_err(|e| invalid_pose(config, e))
     }
 
     /// [`Self::kinematics`] as [`Self::evaluate`] needs it: without the cable lengths
@@ -247,7 +254,7 @@ impl PointEvaluator<'_> {
         self.pose.position = Vector3::from(position);
         self.geometry.clear();
         structure_matrix_only(&config.routes, &self.pose, &mut self.w_mat)
-            .map_err(|(i, why)| format!("cable {}: {why}", config.routes[i].name))
+            .map_err(|e| invalid_pose(config, e))
     }
 
     /// The cable geometry of the last successful [`Self::kinematics`] call.
