@@ -10,9 +10,10 @@ quadprog called directly, checks their verdicts and tensions against cdpr-wfw's 
 and prints per-point times and ratios to cdpr-wfw's own, two ways: the whole per-point
 work without output (examples/dump_qp.rs --rate: kinematics, structure matrix,
 distribution, record), and analyze --threads 1 with the CSV written (startup excluded by
-subtracting an empty run). Every solver is timed in each of R rounds (default 3), the solvers taking
-turns, and the fastest round of each is reported: on a shared machine the other
-tenants only ever add time, and taking turns exposes every solver to the same spells.
+subtracting an empty run). Every solver is timed in each of R rounds (default 3), the
+solvers taking turns, and the fastest round of each is reported: on a shared machine
+the other tenants only ever add time, and taking turns exposes every solver to the same
+spells.
 """
 import os, subprocess, sys, time, venv
 
@@ -109,9 +110,8 @@ def main():
             return None
 
     # The whole per-point work without output (kinematics, distribution, record), one
-    # thread, on a 20 mm grid of the same box: what the peers' per-QP times compare to.
+    # thread, on a finer grid of the same box: what the peers' per-QP times compare to.
     dump_bin = os.path.join(ROOT, "target/release/examples/dump_qp")
-    # Clarabel's on a 40 mm grid (it is 40 times slower).
     def time_work(method, fine):
         rate = ["--set", "cable.model=rigid", "--set", f"grid.step={fine}", "--set", f'solver.method="{method}"',
                 "--accel", "100,0,0", "--rate"]
@@ -121,6 +121,7 @@ def main():
     mine_methods = [("auto", "0.005"), ("clarabel", "0.02")]
     best, results = {}, {}
     for k in range(rounds):
+        # 20 mm for the exact method, 40 mm for clarabel (about 40 times slower).
         for key, method, fine in [("work", "auto", "0.02"), ("work clarabel", "clarabel", "0.04")]:
             dt = time_work(method, fine)
             best[key] = min(best.get(key, dt), dt)
@@ -131,7 +132,7 @@ def main():
             t0 = time.perf_counter(); res = [fn(p) for p in probs]; dt = (time.perf_counter() - t0) / len(probs)
             best[name] = min(best.get(name, dt), dt)
             results[name] = res
-        print(f"round {k + 1}: " + ", ".join(f"{m} {1e6 * v:.2f} us" for m, v in best.items()), file=sys.stderr)
+        print(f"fastest after round {k + 1}: " + ", ".join(f"{m} {1e6 * v:.2f} us" for m, v in best.items()), file=sys.stderr)
 
     print(f"{len(probs)} QPs, {n} cables, grid step {step} m, config {config}; fastest of {rounds} rounds")
     print("| solver | us/point | verdicts differ from cdpr-wfw | max tension diff (N) "
