@@ -1,0 +1,6 @@
+//! One test per fixed bug, each named after the defect it guards against and failing on
+//! the code before the fix. Grouped by what went wrong.
+
+mod inputs;
+mod numerics;
+mod outputs;

@@ -1,0 +1,1 @@
+//! Inputs accepted that should have been refused, and messages that mislead.

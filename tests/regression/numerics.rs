@@ -1,0 +1,1 @@
+//! Wrong numbers with exit 0: tolerances, certified answers, determinism.

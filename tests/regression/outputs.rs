@@ -1,0 +1,1 @@
+//! Files lost or half-written: inputs overwritten by outputs, write errors, signals.
