@@ -101,6 +101,11 @@ impl DmaColumn {
         }
     }
 
+    /// The column of a configuration field name (see [`DmaColumn::name`]).
+    pub fn from_name(name: &str) -> Option<DmaColumn> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+
     /// All columns, in table order.
     pub const ALL: [DmaColumn; 7] = [
         Self::Frequency,
@@ -262,6 +267,38 @@ pub struct DmaRowSummary {
     pub suspects: Vec<DmaColumn>,
     /// A human-readable one-line summary (rows numbered from 1).
     pub message: String,
+    /// What disagrees, without the row's label or numbers (for example "the phase
+    /// column agrees with neither storage_modulus nor loss_factor, which agree with each
+    /// other"): the one wording of the warning and of `--strict`. Empty when consistent.
+    pub diagnosis: String,
+    /// Whether a value of the row is out of range.
+    pub has_invalid_value: bool,
+}
+
+impl DmaRowSummary {
+    /// Whether the row disagrees only in a way that one of the `known` columns explains
+    /// (a column marked as known to be inconsistent): some `known` column is a suspect
+    /// and no value is out of range.
+    pub fn explained_by(&self, known: &[DmaColumn]) -> bool {
+        !self.has_invalid_value && self.suspects.iter().any(|c| known.contains(c))
+    }
+
+    /// The column to blame in a message: the first suspect, if any.
+    pub fn blamed_column(&self) -> Option<DmaColumn> {
+        self.suspects.first().copied()
+    }
+
+    /// The diagnosis with the row's phases: what `--strict` reports for the row.
+    pub fn detail(&self) -> String {
+        let show = |p: Option<f64>| p.map_or("undefined".to_string(), |p| format!("{p:.3} deg"));
+        format!(
+            "{}: phase {} deg in the table, {} from storage/complex modulus, {} from loss factor (MODEL.md 7)",
+            self.diagnosis,
+            self.phase,
+            show(self.phase_from_moduli),
+            show(self.phase_from_loss_factor)
+        )
+    }
 }
 
 /// Result of [`check_dma_rows`].
@@ -279,6 +316,71 @@ impl DmaCheck {
     /// Whether no issue was found.
     pub fn is_consistent(&self) -> bool {
         self.issues.is_empty()
+    }
+
+    /// The rows that disagree and that none of the `known` columns explains (see
+    /// [`DmaRowSummary::explained_by`]).
+    pub fn unexplained(&self, known: &[DmaColumn]) -> Vec<&DmaRowSummary> {
+        self.rows
+            .iter()
+            .filter(|r| !r.diagnosis.is_empty() && !r.explained_by(known))
+            .collect()
+    }
+
+    /// One line for the user about the rows that disagree and are not explained by the
+    /// `known` columns, rows of the same diagnosis grouped; `None` when there is none.
+    ///
+    /// ```
+    /// use cdpr_wfw::cable::dma::{check_dma_rows, DmaColumn, DmaRow};
+    /// let row = DmaRow { frequency: 1.0, stress_amplitude: 53.54e6,
+    ///     strain_amplitude: 5.2031e-4, complex_modulus: 102.9e9,
+    ///     storage_modulus: 75.5e9, phase: 7.03, loss_factor: 0.93 };
+    /// let check = check_dma_rows(&[row], 0.02).unwrap();
+    /// let line = check.warning_line(&[]).unwrap();
+    /// assert!(line.starts_with("cable.dma row 1 (1 Hz): the phase column"));
+    /// assert_eq!(check.warning_line(&[DmaColumn::Phase]), None);
+    /// ```
+    pub fn warning_line(&self, known: &[DmaColumn]) -> Option<String> {
+        let rows = self.unexplained(known);
+        if rows.is_empty() {
+            return None;
+        }
+        // Groups in the order of their first row.
+        let mut groups: Vec<(&str, Vec<&DmaRowSummary>)> = Vec::new();
+        for r in rows {
+            match groups.iter_mut().find(|(d, _)| *d == r.diagnosis) {
+                Some((_, g)) => g.push(r),
+                None => groups.push((&r.diagnosis, vec![r])),
+            }
+        }
+        let parts: Vec<String> = groups
+            .iter()
+            .map(|(diagnosis, g)| {
+                let numbers: Vec<String> = g.iter().map(|r| (r.row + 1).to_string()).collect();
+                let hz: Vec<String> = g.iter().map(|r| r.frequency.to_string()).collect();
+                let s = if g.len() == 1 { "" } else { "s" };
+                format!(
+                    "row{s} {} ({} Hz): {diagnosis}",
+                    numbers.join(", "),
+                    hz.join(", ")
+                )
+            })
+            .collect();
+        let marks: Vec<&str> = {
+            let mut m: Vec<&str> = groups
+                .iter()
+                .filter_map(|(_, g)| g[0].blamed_column().map(DmaColumn::name))
+                .collect();
+            m.dedup();
+            m
+        };
+        let hint = match marks.as_slice() {
+            [one] => format!(
+                " (MODEL.md 7); if this is known, say so with cable.dma_known_inconsistent = \"{one}\""
+            ),
+            _ => " (MODEL.md 7)".to_string(),
+        };
+        Some(format!("cable.dma {}{hint}", parts.join("; ")))
     }
 
     /// The issues of one row (0-based).
@@ -482,6 +584,36 @@ pub fn check_dma_rows(rows: &[DmaRow], tolerance: f64) -> Result<DmaCheck, DmaEr
             show(phase_from_moduli),
             show(phase_from_loss_factor)
         );
+        let checked = |r: DmaRelation| !r.columns().iter().any(|c| invalid.contains(c));
+        let phase_alone = failing.contains(&DmaRelation::StorageModulusFromPhase)
+            && failing.contains(&DmaRelation::LossFactorFromPhase)
+            && checked(DmaRelation::StorageModulusFromLossFactor)
+            && !failing.contains(&DmaRelation::StorageModulusFromLossFactor);
+        let diagnosis = if issues.len() == first_issue {
+            String::new()
+        } else if !invalid.is_empty() {
+            let parts: Vec<String> = invalid
+                .iter()
+                .map(|c| format!("{c} = {}{} is out of range", c.value(row), c.unit()))
+                .collect();
+            parts.join(", ")
+        } else if phase_alone && suspects.first() == Some(&DmaColumn::Phase) {
+            "the phase column agrees with neither storage_modulus nor loss_factor, which \
+             agree with each other"
+                .to_string()
+        } else {
+            let failed: Vec<&str> = failing.iter().map(|r| r.formula()).collect();
+            let names: Vec<&str> = suspects.iter().map(|c| c.name()).collect();
+            match names.as_slice() {
+                [] => format!("fails {}; no single column explains it", failed.join(", ")),
+                [one] => format!("the {one} column disagrees ({})", failed.join(", ")),
+                many => format!(
+                    "one of the columns {} disagrees ({})",
+                    many.join(", "),
+                    failed.join(", ")
+                ),
+            }
+        };
         let message = if issues.len() == first_issue {
             format!("{label}: consistent ({implied})")
         } else {
@@ -491,12 +623,7 @@ pub fn check_dma_rows(rows: &[DmaRow], tolerance: f64) -> Result<DmaCheck, DmaEr
             if !failed.is_empty() {
                 m += &format!("fails {}; ", failed.join(", "));
             }
-            let checked = |r: DmaRelation| !r.columns().iter().any(|c| invalid.contains(c));
-            if failing.contains(&DmaRelation::StorageModulusFromPhase)
-                && failing.contains(&DmaRelation::LossFactorFromPhase)
-                && checked(DmaRelation::StorageModulusFromLossFactor)
-                && !failing.contains(&DmaRelation::StorageModulusFromLossFactor)
-            {
+            if phase_alone {
                 m += "storage_modulus and loss_factor agree with each other, phase agrees \
                       with neither; ";
             }
@@ -516,6 +643,8 @@ pub fn check_dma_rows(rows: &[DmaRow], tolerance: f64) -> Result<DmaCheck, DmaEr
             failing,
             suspects,
             message,
+            diagnosis,
+            has_invalid_value: !invalid.is_empty(),
         });
     }
     Ok(DmaCheck {
@@ -849,6 +978,41 @@ mod tests {
             .rows
             .iter()
             .all(|s| s.suspects == vec![DmaColumn::Phase]));
+    }
+
+    /// The mark of a known-inconsistent column explains exactly the rows that column
+    /// alone repairs; the one-line warning lists the others.
+    #[test]
+    fn known_column_explains_only_the_rows_it_repairs() {
+        let mut rows = table2();
+        let check = check_dma_rows(&rows, DEFAULT_DMA_TOLERANCE).unwrap();
+        assert_eq!(check.unexplained(&[]).len(), 4);
+        assert!(check.unexplained(&[DmaColumn::Phase]).is_empty());
+        assert_eq!(check.warning_line(&[DmaColumn::Phase]), None);
+        assert_eq!(check.unexplained(&[DmaColumn::LossFactor]).len(), 4);
+        let line = check.warning_line(&[]).unwrap();
+        assert!(
+            line.starts_with(
+                "cable.dma rows 1, 2, 3, 4 (0.1, 1, 2, 5 Hz): the phase column agrees with neither"
+            ),
+            "{line}"
+        );
+        assert_eq!(line.lines().count(), 1);
+        // Row 2 also gets a wrong stress amplitude: phase alone no longer repairs it.
+        rows[1].stress_amplitude *= 1.2;
+        let check = check_dma_rows(&rows, DEFAULT_DMA_TOLERANCE).unwrap();
+        let left: Vec<usize> = check
+            .unexplained(&[DmaColumn::Phase])
+            .iter()
+            .map(|r| r.row)
+            .collect();
+        assert_eq!(left, vec![1]);
+        let line = check.warning_line(&[DmaColumn::Phase]).unwrap();
+        assert!(line.starts_with("cable.dma row 2 (1 Hz): "), "{line}");
+        // A consistent table has nothing to say.
+        let ok = check_dma_rows(&consistent_table(), DEFAULT_DMA_TOLERANCE).unwrap();
+        assert_eq!(ok.warning_line(&[]), None);
+        assert!(ok.rows.iter().all(|r| r.diagnosis.is_empty()));
     }
 
     #[test]

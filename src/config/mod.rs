@@ -8,7 +8,7 @@ mod set;
 
 pub use set::parse_set;
 
-use crate::cable::dma::{check_dma_rows, DmaTable, DEFAULT_DMA_TOLERANCE};
+use crate::cable::dma::{check_dma_rows, DmaColumn, DmaTable, DEFAULT_DMA_TOLERANCE};
 use crate::cable::{CableLaw, CableProperties, TensionModel};
 use crate::distribution::{SolverMethod, SolverSettings, TensionLimits};
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
@@ -405,10 +405,11 @@ impl Validator<'_> {
                         format!("must be in (0, 1), got {tol}"),
                     );
                 }
+                let known = self.dma_known(c.dma_known_inconsistent.as_deref());
                 self.dma(
                     rows,
                     c.frequency,
-                    tol,
+                    (tol, model != TensionModel::Rigid, known),
                     &mut warnings,
                     &mut dma_issues,
                     &mut modulus_source,
@@ -427,6 +428,12 @@ impl Validator<'_> {
                 None
             }
         };
+        if c.dma_known_inconsistent.is_some() && c.dma.is_none() {
+            self.issue(
+                &[Key("cable"), Key("dma_known_inconsistent")],
+                "names a column of the [[cable.dma]] table, but there is no table",
+            );
+        }
         if c.frequency.is_some() && c.dma.is_none() {
             warnings
                 .push("cable.frequency is used only with a [[cable.dma]] table; ignored".into());
@@ -579,14 +586,33 @@ impl Validator<'_> {
         }
     }
 
+    /// `cable.dma_known_inconsistent`: the column it names.
+    fn dma_known(&mut self, name: Option<&str>) -> Option<DmaColumn> {
+        let name = name?;
+        let column = DmaColumn::from_name(name);
+        if column.is_none() {
+            let names: Vec<&str> = DmaColumn::ALL.iter().map(|c| c.name()).collect();
+            self.issue(
+                &[Seg::Key("cable"), Seg::Key("dma_known_inconsistent")],
+                format!(
+                    "must name a [[cable.dma]] column ({}), got \"{name}\"",
+                    names.join(", ")
+                ),
+            );
+        }
+        column
+    }
+
     /// Reads the storage modulus at `cable.frequency` from the DMA table and checks the
-    /// table (MODEL.md 7). Disagreeing rows become warnings (one line per row) and
-    /// `dma_issues` (one per disagreement, for `--strict`).
+    /// table (MODEL.md 7) with the relative `tolerance`. Only when an elastic model reads
+    /// the table (`used`), rows that disagree and are not explained by the column known
+    /// to disagree (`known`) become one warning line and `dma_issues` (one per row, for `--strict`), in the
+    /// same wording.
     fn dma(
         &mut self,
         rows: &[crate::cable::dma::DmaRow],
         frequency: Option<f64>,
-        tolerance: f64,
+        (tolerance, used, known): (f64, bool, Option<DmaColumn>),
         warnings: &mut Vec<String>,
         dma_issues: &mut Vec<ConfigIssue>,
         source: &mut Option<String>,
@@ -599,21 +625,25 @@ impl Validator<'_> {
                 return None;
             }
         };
-        if let Ok(check) = check_dma_rows(rows, tolerance) {
-            for summary in check.rows.iter().filter(|r| !r.failing.is_empty()) {
-                warnings.push(format!("cable.dma[{}]: {}", summary.row, summary.message));
+        let check = check_dma_rows(rows, tolerance).ok().filter(|_| used);
+        if let Some(check) = check {
+            let known: Vec<DmaColumn> = known.into_iter().collect();
+            warnings.extend(check.warning_line(&known));
+            if let (Some(k), true) = (
+                known.first(),
+                check.rows.iter().all(|r| !r.explained_by(&known)),
+            ) {
+                warnings.push(format!(
+                    "cable.dma_known_inconsistent = \"{k}\": that column alone explains no row's disagreement; the mark can go"
+                ));
             }
-            for issue in &check.issues {
-                let path = [
-                    Key("cable"),
-                    Key("dma"),
-                    Index(issue.row),
-                    Key(issue.column.name()),
-                ];
+            for row in check.unexplained(&known) {
+                let mut path = vec![Key("cable"), Key("dma"), Index(row.row)];
+                path.extend(row.blamed_column().map(|c| Key(c.name())));
                 dma_issues.push(ConfigIssue {
                     key: display_path(&path),
                     line: line_of_path(self.src, &path),
-                    message: issue.message.clone(),
+                    message: row.detail(),
                 });
             }
         }
@@ -626,7 +656,7 @@ impl Validator<'_> {
         };
         match table.storage_modulus_at(f) {
             Ok(sm) => {
-                if let Some(x) = sm.extrapolation {
+                if let Some(x) = sm.extrapolation.filter(|_| used) {
                     warnings.push(format!("cable.frequency: {x}"));
                 }
                 *source = Some(format!(

@@ -51,6 +51,8 @@ pub struct RawCable {
     pub frequency: Option<f64>,
     pub dma: Option<Vec<crate::cable::dma::DmaRow>>,
     pub dma_tolerance: Option<f64>,
+    /// A `[[cable.dma]]` column known to disagree: its disagreement is not warned.
+    pub dma_known_inconsistent: Option<String>,
 }
 
 /// `[pulley]`: defaults for every cable.
