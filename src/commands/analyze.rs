@@ -59,11 +59,7 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
         }));
     };
     let n = config.cable_count();
-    if n < 7 {
-        warnings.push(format!(
-            "{n} cables: fewer than 7 cannot fully constrain the 6 degrees of freedom of the platform, so few or no points will be wrench-feasible"
-        ));
-    }
+    warnings.extend(cable_count_message(&config));
     let elastic = config.cable.model != TensionModel::Rigid;
     if opts.cable_columns && !elastic {
         warnings.push(
@@ -176,6 +172,40 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
         write_json_to(sout, path, &summary)?;
     }
     Ok((summary, warnings))
+}
+
+/// What to tell the user about a robot of fewer than 7 cables, if anything. With every
+/// anchor at one point the platform is a point mass: the moment rows of the structure
+/// matrix vanish and the map is the translational workspace, which is meaningful. A
+/// rigid body with fewer than 7 cables cannot resist every wrench (MODEL.md 5), so the
+/// message says what to do instead.
+pub fn cable_count_message(config: &crate::Config) -> Option<String> {
+    let n = config.cable_count();
+    if n >= 7 {
+        return None;
+    }
+    let first = config.routes.first()?.anchor;
+    // NB: a tolerance relative to the frame's size: anchors given as the same numbers
+    // coincide exactly, a real platform's differ by millimetres.
+    let scale = config
+        .routes
+        .iter()
+        .map(|r| r.pulley.point.norm().max(r.anchor.norm()))
+        .fold(1.0, f64::max);
+    let point_mass = config
+        .routes
+        .iter()
+        .all(|r| (r.anchor - first).norm() <= 1e-9 * scale);
+    Some(if point_mass {
+        format!(
+            "{n} cables with one common anchor point: the platform is a point mass (moments vanish), so the map is its translational workspace"
+        )
+    } else {
+        format!(
+            "{n} cables: a rigid platform (6 DOF) needs at least 7 cables for a wrench-feasible workspace, so few or no points will be feasible; \
+             for a crane, put every anchor at the platform's centre (a point mass); an under-actuated analysis is planned"
+        )
+    })
 }
 
 /// A rayon pool of `threads` workers (all cores when `None`).

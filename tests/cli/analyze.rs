@@ -143,7 +143,7 @@ fn csv_on_standard_output_equals_the_file() {
 #[test]
 fn fewer_than_seven_cables_warns_and_succeeds() {
     let (out, csv) = analyze_ok(&fixture("four-cables.toml"), &[]);
-    out.stderr_has(&["warning", "4 cables", "fewer than 7"]);
+    out.stderr_has(&["warning", "4 cables", "at least 7 cables"]);
     let map = VoxelMap::parse(&csv);
     assert_eq!(map.cables(), 4);
     assert!(map.header.iter().all(|h| h != "t5"));
