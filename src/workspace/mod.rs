@@ -643,10 +643,17 @@ impl Summary {
     /// The one-line summary printed on stderr.
     pub fn line(&self) -> String {
         let mut s = format!(
-            "{} points, {} feasible ({:.1} %)",
+            "{} points, {} feasible ({:.1} %{})",
             self.points,
             self.feasible,
-            100.0 * self.feasible_fraction
+            100.0 * self.feasible_fraction,
+            // NB: a refinement evaluates the boundary densely: a fraction of its points
+            // is not a fraction of the workspace.
+            if self.refine.is_some() {
+                " of the evaluated points"
+            } else {
+                ""
+            }
         );
         if self.infeasible > 0 {
             s += &format!(
@@ -677,7 +684,10 @@ impl Summary {
                 s += &format!("; largest elongation {:.3} mm", 1e3 * e.value);
             }
             if let Some(k) = &c.min_stiffness {
-                s += &format!("; smallest stiffness eigenvalue {:.4e}", k.value);
+                s += &format!(
+                    "; smallest stiffness eigenvalue {:.4e} (mixed units: N/m for translations, N m/rad for rotations)",
+                    k.value
+                );
             }
         }
         if !self.recovered.is_empty() {
@@ -691,12 +701,14 @@ impl Summary {
         if let Some(r) = &self.refine {
             let evaluated: u64 = r.points_per_level.iter().sum();
             s += &format!(
-                "; refined {} level{}: {} points evaluated, {:.3} % of the {} of the full grid at the finest step",
+                "; refined {} level{}: {} points evaluated, {:.3} % of the {} of the full grid at the finest step; workspace volume {:.6} m^{} (each leaf cell at its own size, times its share of feasible corners)",
                 r.points_per_level.len() - 1,
                 if r.points_per_level.len() == 2 { "" } else { "s" },
                 evaluated,
                 100.0 * evaluated as f64 / r.full_fine_points as f64,
-                r.full_fine_points
+                r.full_fine_points,
+                r.feasible_volume,
+                r.dimensions
             );
         }
         s += &format!(

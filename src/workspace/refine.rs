@@ -39,6 +39,13 @@ pub struct RefineStats {
     pub boundary_cells_per_level: Vec<u64>,
     /// Points of the full grid at the finest step, for comparison.
     pub full_fine_points: u64,
+    /// The feasible volume (m^dimensions): every leaf cell of the refinement (a cell not
+    /// subdivided further) contributes its own volume times the fraction of its 8
+    /// corners that are feasible. The leaf cells tile the grid's box, so a cell is
+    /// counted once, at its own size.
+    pub feasible_volume: f64,
+    /// Axes with more than one grid point: 3 for a volume (m^3), 2 for a slice (m^2).
+    pub dimensions: usize,
 }
 
 /// Refines `grid` by `levels`: returns the finest lattice, the linear indices (in it)
@@ -52,7 +59,15 @@ pub fn refine(analysis: &Analysis<'_>, grid: &Grid, levels: u32) -> (Grid, Vec<u
     let mut known: HashMap<u64, bool> = HashMap::new();
     let mut stats = RefineStats {
         full_fine_points: fine.len(),
+        dimensions: grid.counts.iter().filter(|&&n| n > 1).count(),
         ..RefineStats::default()
+    };
+    // A cell's volume from its size in finest-lattice steps (flat axes left out).
+    let cell_volume = |s: [u64; 3]| -> f64 {
+        (0..3)
+            .filter(|&a| grid.counts[a] > 1)
+            .map(|a| s[a] as f64 * fine.step[a])
+            .product()
     };
 
     let evaluate = |points: &[[u64; 3]]| -> Vec<bool> {
@@ -101,6 +116,14 @@ pub fn refine(analysis: &Analysis<'_>, grid: &Grid, levels: u32) -> (Grid, Vec<u
         let first = seen.next().flatten();
         seen.any(|v| v != first)
     };
+    // A leaf cell's feasible volume: its volume times its share of feasible corners.
+    // NB: a flat axis repeats each corner twice, which leaves the share unchanged.
+    let leaf_volume = |known: &HashMap<u64, bool>, c: [u64; 3], s: [u64; 3]| {
+        let feasible_corners = corners(c, s)
+            .filter(|&p| feasible(known, p) == Some(true))
+            .count();
+        cell_volume(s) * feasible_corners as f64 / 8.0
+    };
     let cell_counts: [u64; 3] = std::array::from_fn(|a| grid.counts[a].saturating_sub(1).max(1));
     let mut cells: Vec<[u64; 3]> = Vec::new();
     for z in 0..cell_counts[2] {
@@ -109,6 +132,8 @@ pub fn refine(analysis: &Analysis<'_>, grid: &Grid, levels: u32) -> (Grid, Vec<u
                 let c = [x * size0[0], y * size0[1], z * size0[2]];
                 if is_boundary(&known, c, size0) {
                     cells.push(c);
+                } else if grid.len() > 1 {
+                    stats.feasible_volume += leaf_volume(&known, c, size0);
                 }
             }
         }
@@ -154,6 +179,8 @@ pub fn refine(analysis: &Analysis<'_>, grid: &Grid, levels: u32) -> (Grid, Vec<u
                 ];
                 if is_boundary(&known, child, half) {
                     children.push(child);
+                } else {
+                    stats.feasible_volume += leaf_volume(&known, child, half);
                 }
             }
         }
@@ -164,6 +191,11 @@ pub fn refine(analysis: &Analysis<'_>, grid: &Grid, levels: u32) -> (Grid, Vec<u
         size = half;
     }
 
+    // The boundary cells of the last level are leaves too.
+    stats.feasible_volume += cells
+        .iter()
+        .map(|&c| leaf_volume(&known, c, size))
+        .sum::<f64>();
     let mut keys: Vec<u64> = known.into_keys().collect();
     keys.sort_unstable();
     (fine, keys, stats)
@@ -238,6 +270,70 @@ mod tests {
         assert!(
             (records.len() as u64) < fine.len(),
             "refinement must evaluate fewer points"
+        );
+    }
+
+    /// The refined volume equals the corner-share volume of the full fine grid when the
+    /// coarse grid misses no hole (every leaf cell's corners agree with its interior),
+    /// and the whole box when every point is feasible.
+    #[test]
+    fn refined_volume_equals_the_full_fine_grid_volume() {
+        let sets = [
+            "cable.model=rigid".to_string(),
+            "grid.z=[0.1,0.5]".to_string(),
+            "grid.step=0.1".to_string(),
+            "cable.tension_max=1500".to_string(),
+        ];
+        let mut config = Config::load("configs/paper.toml".as_ref(), &sets).unwrap();
+        config.set_single_acceleration([100.0, 0.0, 0.0].into());
+        let analysis = Analysis::new(&config);
+        let grid = config.grid.clone().unwrap();
+        let (fine, _, stats) = refine(&analysis, &grid, 2);
+        assert_eq!(stats.dimensions, 3);
+        let mut ev = analysis.evaluator();
+        let ok: Vec<bool> = (0..fine.len())
+            .map(|i| ev.evaluate(fine.point(i)).status == PointStatus::Feasible)
+            .collect();
+        let [nx, ny, nz] = fine.counts;
+        let at = |x: u64, y: u64, z: u64| ok[(x + nx * (y + ny * z)) as usize];
+        let cell = fine.step.iter().product::<f64>();
+        let mut full = 0.0;
+        for z in 0..nz - 1 {
+            for y in 0..ny - 1 {
+                for x in 0..nx - 1 {
+                    let n = (0..8u64)
+                        .filter(|m| at(x + (m & 1), y + ((m >> 1) & 1), z + ((m >> 2) & 1)))
+                        .count();
+                    full += cell * n as f64 / 8.0;
+                }
+            }
+        }
+        assert!(
+            full > 0.0 && full < 0.6 * 0.6 * 0.4,
+            "the test needs a boundary"
+        );
+        assert!(
+            (stats.feasible_volume - full).abs() <= 1e-12 * full,
+            "refined {} against full {full}",
+            stats.feasible_volume
+        );
+
+        // Everything feasible (a light load, no upper bound in reach): the whole box.
+        let all = Config::load(
+            "configs/paper.toml".as_ref(),
+            &["cable.model=rigid".to_string(), "grid.step=0.1".to_string()],
+        )
+        .unwrap();
+        let mut all = all;
+        all.set_single_acceleration([0.0, 0.0, 0.0].into());
+        let analysis = Analysis::new(&all);
+        let (_, _, stats) = refine(&analysis, all.grid.as_ref().unwrap(), 1);
+        assert_eq!(stats.boundary_cells_per_level, vec![0]);
+        let box_volume = 0.6 * 0.6 * 0.6;
+        assert!(
+            (stats.feasible_volume - box_volume).abs() < 1e-12,
+            "{}",
+            stats.feasible_volume
         );
     }
 }
