@@ -1,4 +1,4 @@
-//! The table behind README's "The paper's results, reproduced": the paper's grid and
+//! The table behind docs/reproduction.md ("Feasible points and tensions"): the paper's grid and
 //! its extended grid, pulley radius 0.03 m and 0, at 10 and 100 m/s^2 along X and Y
 //! and for a +-10 m/s^2 acceleration box.
 //!

@@ -4,6 +4,7 @@ mod analyze;
 pub(crate) mod common;
 mod compare;
 mod determinism;
+mod first_run;
 mod options;
 mod outputs;
 mod pose;
