@@ -428,10 +428,12 @@ impl Validator<'_> {
                 None
             }
         };
+        // NB: a warning, as for `frequency`: a config that `fit` wrote with a modulus in
+        // place of the table may keep the mark.
         if c.dma_known_inconsistent.is_some() && c.dma.is_none() {
-            self.issue(
-                &[Key("cable"), Key("dma_known_inconsistent")],
-                "names a column of the [[cable.dma]] table, but there is no table",
+            warnings.push(
+                "cable.dma_known_inconsistent is used only with a [[cable.dma]] table; ignored"
+                    .into(),
             );
         }
         if c.frequency.is_some() && c.dma.is_none() {
