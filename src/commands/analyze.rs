@@ -175,7 +175,7 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
 }
 
 /// What to tell the user about a robot of fewer than 7 cables, if anything. With every
-/// anchor at one point the platform is a point mass: the moment rows of the structure
+/// anchor at the centre of mass the platform is a point mass: the moment rows of the structure
 /// matrix vanish and the map is the translational workspace, which is meaningful. A
 /// rigid body with fewer than 7 cables cannot resist every wrench (MODEL.md 5), so the
 /// message says what to do instead.
@@ -192,10 +192,13 @@ pub fn cable_count_message(config: &crate::Config) -> Option<String> {
         .iter()
         .map(|r| r.pulley.point.norm().max(r.anchor.norm()))
         .fold(1.0, f64::max);
+    // NB: the common anchor must be the centre of mass too: elsewhere the weight has a
+    // moment about it that no cable force can balance.
     let point_mass = config
         .routes
         .iter()
-        .all(|r| (r.anchor - first).norm() <= 1e-9 * scale);
+        .all(|r| (r.anchor - first).norm() <= 1e-9 * scale)
+        && (config.platform.com - first).norm() <= 1e-9 * scale;
     Some(if point_mass {
         format!(
             "{n} cables with one common anchor point: the platform is a point mass (moments vanish), so the map is its translational workspace"
@@ -203,7 +206,7 @@ pub fn cable_count_message(config: &crate::Config) -> Option<String> {
     } else {
         format!(
             "{n} cables: a rigid platform (6 DOF) needs at least 7 cables for a wrench-feasible workspace, so few or no points will be feasible; \
-             for a crane, put every anchor at the platform's centre (a point mass); an under-actuated analysis is planned"
+             for a crane, put every anchor at the centre of mass (a point mass); an under-actuated analysis is planned"
         )
     })
 }

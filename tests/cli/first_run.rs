@@ -122,12 +122,12 @@ fn known_inconsistent_must_name_a_column() {
     );
     out.code(2)
         .stderr_has(&["cable.dma_known_inconsistent", "\"phas\"", "loss_factor"]);
-    let (out, _) = analyze(
+    // Without a table the mark is ignored with a warning, as `cable.frequency` is.
+    let (out, _) = analyze_ok(
         &fixture("small.toml"),
         &["--set", "cable.dma_known_inconsistent=\"phase\""],
     );
-    out.code(2)
-        .stderr_has(&["cable.dma_known_inconsistent", "no table"]);
+    out.stderr_has(&["warning: cable.dma_known_inconsistent", "ignored"]);
 }
 
 /// A 4-cable robot whose anchors are apart is a rigid body that 4 cables cannot hold:
@@ -176,6 +176,13 @@ fn point_mass_crane_is_not_warned_generically() {
         "{feasible} of {}",
         map.rows.len()
     );
+    // With the centre of mass away from the common anchor the weight has a moment no
+    // cable can balance: that is a rigid body again, and told so.
+    let (out, _) = analyze_ok(
+        &fixture("crane-point-mass.toml"),
+        &["--set", "platform.com=[0.0,0.0,-0.1]"],
+    );
+    out.stderr_has(&["at least 7 cables", "centre of mass"]);
 }
 
 /// The README's own-robot config is `configs/minimal.toml`, and analyze runs it.
