@@ -705,7 +705,12 @@ pub fn fitted_config(
                 if let Some(c) = table.get_mut("cable").and_then(|c| c.as_table_mut()) {
                     c.insert("model".into(), toml::Value::String(law.name().into()));
                     c.insert("modulus".into(), toml::Value::Float(ea / area));
-                    for k in ["dma", "frequency", "dma_tolerance"] {
+                    for k in [
+                        "dma",
+                        "frequency",
+                        "dma_tolerance",
+                        "dma_known_inconsistent",
+                    ] {
                         if c.remove(k).is_some() {
                             comments.push(format!("# elasticity: `cable.{k}` removed: the fitted modulus replaces the DMA table."));
                         }
