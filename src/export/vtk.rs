@@ -106,6 +106,30 @@ fn num(v: f64) -> String {
     }
 }
 
+/// The grid step along `axis` for the `.vti` `Spacing`: the span of the positions over
+/// the count of intervals (not the smallest gap, which carries the round-off of one
+/// subtraction), printed as the shortest decimal of at most 12 significant digits that
+/// is within 1e-9 of a step of it: a 0.1 m grid prints `0.1`, not `0.09999999999999998`.
+fn spacing(map: &VoxelMap, axis: usize) -> f64 {
+    let l = &map.lattice;
+    let intervals = l.counts[axis].saturating_sub(1);
+    let step = if intervals == 0 {
+        l.step[axis]
+    } else {
+        let (lo, hi) = map
+            .positions
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(lo, hi), p| {
+                (lo.min(p[axis]), hi.max(p[axis]))
+            });
+        (hi - lo) / intervals as f64
+    };
+    (1..=12)
+        .filter_map(|digits| format!("{step:.*e}", digits - 1).parse::<f64>().ok())
+        .find(|short| (short - step).abs() <= 1e-9 * step.abs())
+        .unwrap_or(step)
+}
+
 /// The VTK text of `map`.
 pub fn vtk_text(map: &VoxelMap, format: VtkFormat) -> Result<String> {
     let l = &map.lattice;
@@ -179,9 +203,9 @@ pub fn vtk_text(map: &VoxelMap, format: VtkFormat) -> Result<String> {
                 num(l.origin[0]),
                 num(l.origin[1]),
                 num(l.origin[2]),
-                num(l.step[0]),
-                num(l.step[1]),
-                num(l.step[2])
+                num(spacing(map, 0)),
+                num(spacing(map, 1)),
+                num(spacing(map, 2))
             );
             let _ = writeln!(s, "    <Piece Extent=\"{piece_extent}\">");
         }
