@@ -2,10 +2,12 @@
 
 use assert_cmd::Command;
 use cdpr_wfw::export::vtk::{vtk_text, VtkFormat};
-use cdpr_wfw::plot::color::{colormap, normalize, shade, BACKGROUND, FEASIBLE};
+use cdpr_wfw::plot::color::{
+    colormap, normalize, shade, BACKGROUND, FEASIBLE, FRAME, INFEASIBLE, INVALID,
+};
 use cdpr_wfw::plot::{
-    fmt_num, render_png, render_rgb, render_svg, Coloring, Kind, PlotInfo, PlotSpec, Section,
-    Slice, View, VoxelMap,
+    fmt_num, nice_ticks, render_png, render_rgb, render_svg, Coloring, Frame, Kind, PlotInfo,
+    PlotSpec, Section, Slice, View, VoxelMap,
 };
 use std::collections::HashMap;
 use std::path::Path;
@@ -93,19 +95,21 @@ fn spec(kind: Kind) -> PlotSpec {
     }
 }
 
-/// The colour bar's ends are the colour map's ends and the scale is the data's range.
-fn check_colorbar(map: &VoxelMap, img: &(u32, u32, Vec<u8>), info: &PlotInfo) {
+/// The colour bar's ends are the colour map's ends and the scale is the range of the
+/// drawn rows' data (`shown`: every row in a 3D view, the plane's in a slice).
+fn check_colorbar(
+    map: &VoxelMap,
+    img: &(u32, u32, Vec<u8>),
+    info: &PlotInfo,
+    shown: impl Fn(usize) -> bool,
+) {
     let col = map.column("max_tension").unwrap();
-    let (lo, hi) = map.feasible_range(col).unwrap();
     let feasible: Vec<f64> = (0..map.len())
-        .filter(|&r| map.feasible(r))
+        .filter(|&r| map.feasible(r) && shown(r))
         .map(|r| col.values[r])
         .collect();
-    assert_eq!(lo, feasible.iter().copied().fold(f64::INFINITY, f64::min));
-    assert_eq!(
-        hi,
-        feasible.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-    );
+    let lo = feasible.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = feasible.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     assert_eq!(info.scale, Some((lo, hi)));
     let (bottom, top) = info.colorbar.expect("a colour bar");
     assert_eq!(pixel(img, bottom), rgb(colormap(0.0)));
@@ -129,7 +133,7 @@ fn check_text(img: &(u32, u32, Vec<u8>)) {
 }
 
 #[test]
-fn slice_cells_have_their_tension_colour_and_infeasible_cells_are_background() {
+fn slice_cells_have_their_tension_colour_and_infeasible_cells_are_grey() {
     let m = map();
     let (bytes, info) = render_png(
         &m,
@@ -150,14 +154,14 @@ fn slice_cells_have_their_tension_colour_and_infeasible_cells_are_background() {
         let expected = if m.feasible(r) {
             colormap(normalize(tension(&m, r), lo, hi))
         } else {
-            BACKGROUND
+            INFEASIBLE
         };
         assert_eq!(pixel(&img, px), rgb(expected), "row {r} at {px:?}");
         checked += 1;
     }
     assert_eq!(checked, 9);
     assert_eq!(info.drawn, 8);
-    check_colorbar(&m, &img, &info);
+    check_colorbar(&m, &img, &info, |r| m.index[r][2] == 0);
     check_text(&img);
 }
 
@@ -175,7 +179,7 @@ fn slice_along_x_shows_the_y_z_plane() {
     let img = (640, 520, rgb_buf);
     let (lo, hi) = info.scale.unwrap();
     let centre = row_of(&m, [1, 1, 0]);
-    assert_eq!(pixel(&img, info.pixels[centre].unwrap()), rgb(BACKGROUND));
+    assert_eq!(pixel(&img, info.pixels[centre].unwrap()), rgb(INFEASIBLE));
     let r = row_of(&m, [1, 2, 2]);
     assert_eq!(
         pixel(&img, info.pixels[r].unwrap()),
@@ -209,7 +213,7 @@ fn view_top_faces_have_their_tension_colour_and_the_missing_voxel_is_background(
         if view == View::FrontX {
             assert_eq!(pixel(&img, info.pixels[missing].unwrap()), rgb(BACKGROUND));
         }
-        check_colorbar(&m, &img, &info);
+        check_colorbar(&m, &img, &info, |_| true);
         check_text(&img);
     }
 }
@@ -365,14 +369,13 @@ fn svg_states_the_scale_ends_and_what_is_shown() {
     assert!(svg.starts_with("<svg"), "{}", &svg[..50.min(svg.len())]);
     let (lo, hi) = info.scale.unwrap();
     let texts = svg_texts(&svg);
-    assert!(texts.contains(&fmt_num(lo, 4)), "min label: {texts:?}");
-    assert!(texts.contains(&fmt_num(hi, 4)), "max label: {texts:?}");
+    let has = |needle: &str| texts.iter().any(|t| t.contains(needle));
     assert_eq!(
         (fmt_num(lo, 4), fmt_num(hi, 4)),
         ("100".into(), "370".into())
     );
+    assert!(has("max_tension, 100 to 370 N"), "the ends: {texts:?}");
     assert!(texts.contains(&"max_tension (N)".to_string()));
-    let has = |needle: &str| texts.iter().any(|t| t.contains(needle));
     assert!(has("x10 (16), x100 (9)"), "load cases: {texts:?}");
     assert!(has("25 of 27 points feasible"));
 }
@@ -404,6 +407,353 @@ fn a_100_mm_and_a_10_mm_grid_both_render() {
             info.top_shade
         ))
     );
+}
+
+// --- Readable pictures: axes, round ticks, the plane's range, status swatches ---
+
+/// Whether `v` is 1, 2 or 5 times a power of ten (to print precision).
+fn is_round(v: f64) -> bool {
+    let e = v.abs().log10().floor() as i32;
+    let m = v.abs() / 10f64.powi(e);
+    [1.0, 2.0, 5.0].iter().any(|r| (m - r).abs() < 1e-9)
+}
+
+/// Round ticks: evenly spaced by a round step, each a multiple of it, within `[lo, hi]`.
+fn check_round_ticks(t: &[f64], lo: f64, hi: f64) {
+    assert!(t.len() >= 2, "{t:?}");
+    let d = t[1] - t[0];
+    assert!(is_round(d), "step {d} of {t:?}");
+    for (k, &v) in t.iter().enumerate() {
+        assert!((lo..=hi).contains(&v), "{v} outside {lo}..{hi}");
+        assert!(
+            (v / d - (v / d).round()).abs() < 1e-6,
+            "{v} not a multiple of {d}"
+        );
+        assert!(
+            (v - t[0] - k as f64 * d).abs() < 1e-9 * d.max(1.0),
+            "{t:?} uneven"
+        );
+    }
+}
+
+#[test]
+fn colour_bar_ticks_are_round_numbers_within_the_range() {
+    // The largest tension 3955.0123 made the old ticks odd fractions (100 ... 3955).
+    let m = VoxelMap::read(
+        "m.csv",
+        map_csv_with(Some(([2, 2, 2], 3955.0123))).as_bytes(),
+    )
+    .unwrap();
+    let (svg, info) = render_svg(&m, &spec(Kind::View(View::Iso))).unwrap();
+    let (lo, hi) = info.scale.unwrap();
+    assert_eq!((lo, hi), (100.0, 3955.0123));
+    assert!(info.bar_ticks.len() >= 3, "{:?}", info.bar_ticks);
+    check_round_ticks(&info.bar_ticks, lo, hi);
+    let texts = svg_texts(&svg);
+    for &t in &info.bar_ticks {
+        assert!(texts.contains(&fmt_num(t, 6)), "{t} labelled: {texts:?}");
+    }
+    assert!(!texts.contains(&"3955".to_string()), "{texts:?}");
+}
+
+#[test]
+fn nice_ticks_are_round_and_inside_the_range() {
+    assert_eq!(nice_ticks(36.06, 3955.0, 5), [1000.0, 2000.0, 3000.0]);
+    assert_eq!(nice_ticks(0.0, 1.0, 6), [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
+    assert_eq!(
+        nice_ticks(-0.3, 0.3, 7),
+        [-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3]
+    );
+    assert_eq!(nice_ticks(0.05, 0.884, 4), [0.2, 0.4, 0.6, 0.8]);
+    assert_eq!(nice_ticks(5.0, 5.0, 4), [5.0]);
+    assert!(nice_ticks(f64::NAN, 1.0, 4).is_empty());
+    for (lo, hi) in [
+        (1e-7, 3e-7),
+        (-2500.0, 17.0),
+        (0.1, 0.7),
+        (12345.0, 12399.0),
+    ] {
+        for most in 2..12 {
+            let t = nice_ticks(lo, hi, most);
+            check_round_ticks(&t, lo, hi);
+            assert!(t.len() <= most.max(3), "{lo} {hi} {most}: {t:?}");
+        }
+    }
+}
+
+#[test]
+fn views_have_axes_with_ticks_and_labels_in_metres() {
+    let m = map();
+    for view in View::ALL {
+        let (svg, info) = render_svg(&m, &spec(Kind::View(view))).unwrap();
+        let texts = svg_texts(&svg);
+        for (a, name) in ["x (m)", "y (m)", "z (m)"].iter().enumerate() {
+            assert!(texts.contains(&name.to_string()), "{view:?}: {texts:?}");
+            // Within the voxels' box, -0.05 to 0.25 m on every axis.
+            check_round_ticks(&info.axis_ticks[a], -0.05, 0.25);
+            for &t in &info.axis_ticks[a] {
+                assert!(texts.contains(&fmt_num(t, 6)), "{view:?}: {t} in {texts:?}");
+            }
+        }
+    }
+    // At the default size with a frame of about a metre: at least three ticks an axis,
+    // 0.5 m apart or closer.
+    let frame = Frame {
+        pulleys: vec![
+            ("P1".into(), [-0.5, -0.5, 0.9]),
+            ("P2".into(), [0.5, 0.5, 0.0]),
+        ],
+        limits: (0.0, 4000.0),
+        source: "robot.toml".into(),
+    };
+    let big = PlotSpec {
+        frame: Some(frame),
+        size: cdpr_wfw::plot::DEFAULT_SIZE,
+        ..spec(Kind::View(View::FrontX))
+    };
+    let info = render_rgb(&m, &big).unwrap().1;
+    for (a, t) in info.axis_ticks.iter().enumerate() {
+        assert!(
+            t.len() >= 3 && t[1] - t[0] <= 0.5 + 1e-12,
+            "axis {a}: {t:?}"
+        );
+    }
+}
+
+#[test]
+fn front_frame_edges_and_pulley_labels_are_drawn_over_the_voxels() {
+    let m = map();
+    let frame = Frame {
+        pulleys: vec![
+            ("P1".into(), [-0.5, -0.5, 0.9]),
+            ("P2".into(), [0.7, 0.7, -0.1]),
+            // In front of the voxels as seen from +X, -Y: its label must move off them.
+            ("P3".into(), [0.3, -0.1, 0.15]),
+        ],
+        limits: (0.0, 4000.0),
+        source: "robot.toml".into(),
+    };
+    let s = PlotSpec {
+        frame: Some(frame),
+        ..spec(Kind::View(View::FrontX))
+    };
+    let (svg, info) = render_svg(&m, &s).unwrap();
+    let vb = info.voxel_box.unwrap();
+    assert_eq!(info.labels.len(), 3);
+    for (name, b) in &info.labels {
+        let apart =
+            b.1 .0 <= vb.0 .0 || vb.1 .0 <= b.0 .0 || b.1 .1 <= vb.0 .1 || vb.1 .1 <= b.0 .1;
+        assert!(apart, "{name} at {b:?} overlaps the voxels at {vb:?}");
+    }
+    // The SVG lists elements in drawing order: frame-coloured lines after the last voxel face.
+    let frame_stroke = format!("stroke=\"#{:02X}{:02X}{:02X}\"", FRAME.0, FRAME.1, FRAME.2);
+    let last_face = svg.rfind("<polygon").unwrap();
+    let after = &svg[last_face..];
+    assert!(
+        after.matches(&frame_stroke).count() >= 3,
+        "front frame edges drawn after the voxels"
+    );
+    let p3 = svg.rfind("P3").expect("the label P3");
+    assert!(p3 > last_face, "labels drawn over the voxels");
+}
+
+#[test]
+fn slice_colour_range_is_the_planes_range() {
+    let m = map();
+    let col = m.column("max_tension").unwrap();
+    let whole = m.feasible_range(col).unwrap();
+    for z in [0.0, 0.1, 0.2] {
+        let (svg, info) = render_svg(&m, &spec(Kind::Slice(Slice { axis: 2, value: z }))).unwrap();
+        let k = (z / 0.1_f64).round() as usize;
+        let plane: Vec<f64> = (0..m.len())
+            .filter(|&r| m.index[r][2] == k && m.feasible(r))
+            .map(|r| col.values[r])
+            .collect();
+        let lo = plane.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = plane.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(info.scale, Some((lo, hi)), "z = {z}");
+        assert_ne!(
+            info.scale,
+            Some(whole),
+            "z = {z}: the plane's range, not the map's"
+        );
+        let texts = svg_texts(&svg);
+        let ends = format!("{} to {} N over the plane", fmt_num(lo, 4), fmt_num(hi, 4));
+        assert!(texts.iter().any(|t| t.contains(&ends)), "{ends}: {texts:?}");
+    }
+    // An explicit --range still wins.
+    let s = PlotSpec {
+        range: Some((0.0, 5000.0)),
+        ..spec(Kind::Slice(Slice {
+            axis: 2,
+            value: 0.0,
+        }))
+    };
+    assert_eq!(render_rgb(&m, &s).unwrap().1.scale, Some((0.0, 5000.0)));
+}
+
+#[test]
+fn infeasible_slice_cells_are_grey_with_a_legend_swatch() {
+    // One more row status: (0.2, 0.2, 0) could not be evaluated.
+    let csv: String = map_csv()
+        .lines()
+        .map(|l| {
+            if l.starts_with("0.2,0.2,0,") {
+                "0.2,0.2,0,false,invalid_pose,,,,,,,degenerate,\"cable 1 has zero length\"\n"
+                    .to_string()
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    let m = VoxelMap::read("m.csv", csv.as_bytes()).unwrap();
+    let s = spec(Kind::Slice(Slice {
+        axis: 2,
+        value: 0.0,
+    }));
+    let (bytes, info) = render_png(&m, &s).unwrap();
+    let img = decode(&bytes);
+    let infeasible = row_of(&m, [1, 1, 0]);
+    let invalid = row_of(&m, [2, 2, 0]);
+    assert_eq!(
+        pixel(&img, info.pixels[infeasible].unwrap()),
+        rgb(INFEASIBLE)
+    );
+    assert_eq!(pixel(&img, info.pixels[invalid].unwrap()), rgb(INVALID));
+    for c in [INFEASIBLE, INVALID] {
+        assert_ne!(c, BACKGROUND);
+        assert!((0..=10).all(|t| colormap(t as f64 / 10.0) != c));
+    }
+    let texts = svg_texts(&render_svg(&m, &s).unwrap().0);
+    assert!(texts.contains(&"infeasible".to_string()), "{texts:?}");
+    assert!(texts.contains(&"not evaluated".to_string()), "{texts:?}");
+    assert!(texts.iter().any(|t| t.contains("infeasible cells grey")));
+    // A plane with no such point has no "not evaluated" swatch.
+    let texts = svg_texts(
+        &render_svg(
+            &m,
+            &spec(Kind::Slice(Slice {
+                axis: 2,
+                value: 0.1,
+            })),
+        )
+        .unwrap()
+        .0,
+    );
+    assert!(!texts.contains(&"not evaluated".to_string()), "{texts:?}");
+}
+
+#[test]
+fn the_title_names_the_load_case() {
+    let m = map();
+    let info = render_rgb(&m, &spec(Kind::View(View::Iso))).unwrap().1;
+    assert!(
+        info.title.contains("worst of load cases x10 and x100"),
+        "{}",
+        info.title
+    );
+    let one: String = map_csv().replace(",x100,", ",x10,");
+    let m = VoxelMap::read("m.csv", one.as_bytes()).unwrap();
+    let (svg, info) = render_svg(
+        &m,
+        &spec(Kind::Slice(Slice {
+            axis: 2,
+            value: 0.1,
+        })),
+    )
+    .unwrap();
+    assert!(
+        info.title
+            .starts_with("max_tension (N), load case x10, slice z = 0.1 m"),
+        "{}",
+        info.title
+    );
+    assert!(svg_texts(&svg).contains(&info.title));
+}
+
+/// A refined map as `analyze --refine 1` writes it: a 3 x 3 grid at 0.4 m in the plane
+/// z = 0 and the cell [0.4, 0.8]^2 subdivided at 0.2 m. Tension 100 + 1000 x + 100 y.
+fn refined_csv() -> String {
+    let mut points: Vec<[f64; 2]> = Vec::new();
+    for j in 0..3 {
+        for i in 0..3 {
+            points.push([0.4 * i as f64, 0.4 * j as f64]);
+        }
+    }
+    for [x, y] in [[0.6, 0.4], [0.4, 0.6], [0.6, 0.6], [0.8, 0.6], [0.6, 0.8]] {
+        points.push([x, y]);
+    }
+    points.sort_by(|a, b| (a[1], a[0]).partial_cmp(&(b[1], b[0])).unwrap());
+    let mut s = format!("{HEADER}\n");
+    for [x, y] in points {
+        let t = 100.0 + 1000.0 * x + 100.0 * y;
+        s.push_str(&format!("{x},{y},0,true,feasible,{t},a,{t},0,0,,,\n"));
+    }
+    s
+}
+
+#[test]
+fn refined_cells_are_drawn_at_their_own_size() {
+    let m = VoxelMap::read("refined.csv", refined_csv().as_bytes()).unwrap();
+    assert!((m.lattice.step[0] - 0.2).abs() < 1e-12);
+    assert_eq!(m.lattice.counts, [5, 5, 1]);
+    let cells = m
+        .own_cells()
+        .expect("a refined map has cells of several sizes");
+    let size = |r: usize| cells[r][0][1] - cells[r][0][0];
+    let coarse = row_of(&m, [0, 0, 0]);
+    let fine = row_of(&m, [3, 3, 0]);
+    assert!((size(coarse) - 0.4).abs() < 1e-12 && (size(fine) - 0.2).abs() < 1e-12);
+    // The coarse point (0.8, 0.4) is a corner of the subdivided cell: still 0.4 m.
+    assert!((size(row_of(&m, [4, 2, 0])) - 0.4).abs() < 1e-12);
+    assert!(map().own_cells().is_none(), "a full grid has one size");
+
+    let (bytes, info) = render_png(
+        &m,
+        &spec(Kind::Slice(Slice {
+            axis: 2,
+            value: 0.0,
+        })),
+    )
+    .unwrap();
+    let img = decode(&bytes);
+    let (lo, hi) = info.scale.unwrap();
+    let colour = |r: usize| rgb(colormap(normalize(tension(&m, r), lo, hi)));
+    // Pixels from metres, by the cell centres of (0, 0) and (0.8, 0.8).
+    let (a, b) = (
+        info.pixels[coarse].unwrap(),
+        info.pixels[row_of(&m, [4, 4, 0])].unwrap(),
+    );
+    let px = |x: f64, y: f64| {
+        (
+            a.0 + ((b.0 - a.0) as f64 * x / 0.8).round() as i32,
+            a.1 + ((b.1 - a.1) as f64 * y / 0.8).round() as i32,
+        )
+    };
+    // The coarse point fills 0.2 m around it (the finest step's cell would be 0.1 m).
+    assert_eq!(pixel(&img, px(0.15, 0.15)), colour(coarse));
+    assert_eq!(pixel(&img, px(0.0, 0.55)), colour(row_of(&m, [0, 2, 0])));
+    // Inside the subdivided cell each fine point fills 0.1 m around it.
+    assert_eq!(pixel(&img, px(0.6, 0.6)), colour(fine));
+    assert_eq!(pixel(&img, px(0.68, 0.68)), colour(fine));
+    assert_eq!(pixel(&img, px(0.6, 0.72)), colour(row_of(&m, [3, 4, 0])));
+    assert_eq!(pixel(&img, px(0.45, 0.45)), colour(row_of(&m, [2, 2, 0])));
+    assert_eq!(pixel(&img, px(0.52, 0.45)), colour(row_of(&m, [3, 2, 0])));
+
+    // A 3D view: each voxel's top face shows its colour at its own cell's centre.
+    for view in [View::Iso, View::FrontX, View::BackY] {
+        let (rgb_buf, info) = render_rgb(&m, &spec(Kind::View(view))).unwrap();
+        let img = (640, 520, rgb_buf);
+        assert_eq!(info.drawn, m.len());
+        for r in 0..m.len() {
+            let expected = shade(colormap(normalize(tension(&m, r), lo, hi)), info.top_shade);
+            assert_eq!(
+                pixel(&img, info.pixels[r].unwrap()),
+                rgb(expected),
+                "{view:?} row {r}"
+            );
+        }
+    }
 }
 
 // --- VTK ---
@@ -475,6 +825,34 @@ fn vti_holds_every_numeric_column_at_its_lattice_point() {
             assert_eq!(a["t2"][p], f[8].parse::<f64>().unwrap());
         }
     }
+}
+
+#[test]
+fn vti_spacing_is_the_grid_step_not_its_round_off() {
+    // Coordinates as `analyze` writes them, -0.3 + k 0.1: the smallest gap between
+    // them is 0.09999999999999998.
+    let mut s = format!("{HEADER}\n");
+    for k in 0..3 {
+        for j in 0..7 {
+            for i in 0..7 {
+                let (x, y, z) = (
+                    -0.3 + i as f64 * 0.1,
+                    -0.3 + j as f64 * 0.1,
+                    0.1 + k as f64 * 0.05,
+                );
+                s.push_str(&format!("{x},{y},{z},true,feasible,5,a,5,0,0,,,\n"));
+            }
+        }
+    }
+    assert!(s.contains("-0.19999999999999998,"));
+    let m = VoxelMap::read("m.csv", s.as_bytes()).unwrap();
+    assert_ne!(m.lattice.step[0], 0.1);
+    let text = vtk_text(&m, VtkFormat::ImageData).unwrap();
+    assert!(
+        text.contains("Origin=\"-0.3 -0.3 0.1\" Spacing=\"0.1 0.1 0.05\""),
+        "{}",
+        text.lines().find(|l| l.contains("Spacing")).unwrap_or("")
+    );
 }
 
 #[test]

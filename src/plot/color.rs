@@ -3,7 +3,7 @@
 
 use plotters::style::RGBColor;
 
-/// The picture's background (white): what an infeasible voxel shows.
+/// The picture's background (white): what an infeasible voxel of a 3D view shows.
 pub const BACKGROUND: RGBColor = RGBColor(255, 255, 255);
 
 /// The colour of every drawn voxel under `--color feasible`.
@@ -15,8 +15,20 @@ pub const INK: RGBColor = RGBColor(30, 30, 30);
 /// The robot frame's edges.
 pub const FRAME: RGBColor = RGBColor(150, 150, 150);
 
+/// The robot frame's edges behind the voxels.
+pub const FRAME_BACK: RGBColor = RGBColor(195, 195, 195);
+
+/// The floor grid of a 3D view.
+pub const FLOOR: RGBColor = RGBColor(215, 215, 215);
+
 /// The pulleys.
 pub const PULLEY: RGBColor = RGBColor(200, 40, 40);
+
+/// The cells of infeasible points in a slice.
+pub const INFEASIBLE: RGBColor = RGBColor(200, 200, 200);
+
+/// The cells of points that could not be evaluated (invalid pose, solver error).
+pub const INVALID: RGBColor = RGBColor(120, 120, 120);
 
 /// Light lines: the cells of a slice that hold no drawn voxel.
 pub const GRID: RGBColor = RGBColor(225, 225, 225);

@@ -229,6 +229,97 @@ impl VoxelMap {
     }
 }
 
+/// The box a row stands for: per axis its low and high face (m).
+pub type Cell = [[f64; 2]; 3];
+
+impl VoxelMap {
+    /// Per row, its own cell: the cube of its own step centred on it, when the rows
+    /// are not all at the lattice's step; `None` when they are (every gap between
+    /// neighbours on a lattice line is one step, as on a full grid).
+    ///
+    /// A map from `analyze --refine` has points at several steps: the config's grid,
+    /// whose unrefined cells keep only their corners, and each level's subdivision of
+    /// the boundary cells. Its lattice is the finest, its largest gap `G` steps (as a
+    /// power of two) is the config's step, and a point's own step is the coarsest of
+    /// `G, G/2, ..., 1` on whose lattice it lies (a level-0 point: `G`). The own cells
+    /// cover the grid (the level-0 points' alone do) and overlap where finer points
+    /// lie: drawn coarse first, each place shows its finest point.
+    pub fn own_cells(&self) -> Option<Vec<Cell>> {
+        self.cells_clipped(false)
+    }
+
+    /// [`VoxelMap::own_cells`] cut back so that they do not overlap: along each axis a
+    /// cell reaches halfway to the neighbour on that side, never more than half its
+    /// own step. Neighbours' boxes meet where the points are equally fine; small gaps
+    /// are left where a fine point has no neighbour towards a coarse one.
+    pub fn cells(&self) -> Option<Vec<Cell>> {
+        self.cells_clipped(true)
+    }
+
+    fn cells_clipped(&self, clip: bool) -> Option<Vec<Cell>> {
+        let l = &self.lattice;
+        let n = self.len();
+        // Per row and axis, the gaps (in steps) to the previous and next row on its line.
+        let mut gaps = vec![[[0usize; 2]; 3]; n];
+        let mut largest = 1usize;
+        let mut rows: Vec<usize> = (0..n).collect();
+        for a in 0..3 {
+            if l.counts[a] < 2 {
+                continue;
+            }
+            let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+            rows.sort_unstable_by_key(|&r| {
+                let i = self.index[r];
+                (i[b], i[c], i[a])
+            });
+            for w in rows.windows(2) {
+                let (p, q) = (self.index[w[0]], self.index[w[1]]);
+                if p[b] == q[b] && p[c] == q[c] {
+                    let d = q[a] - p[a];
+                    gaps[w[0]][a][1] = d;
+                    gaps[w[1]][a][0] = d;
+                    largest = largest.max(d);
+                }
+            }
+        }
+        if largest <= 1 {
+            return None;
+        }
+        // The coarse step in lattice steps: the largest power of two not above the gap.
+        let coarse = 1usize << (usize::BITS - 1 - largest.leading_zeros());
+        Some(
+            (0..n)
+                .map(|r| {
+                    let ijk = self.index[r];
+                    let own = (0..3)
+                        .filter(|&a| l.counts[a] > 1)
+                        .map(|a| {
+                            if ijk[a] == 0 {
+                                coarse
+                            } else {
+                                (1usize << ijk[a].trailing_zeros()).min(coarse)
+                            }
+                        })
+                        .min()
+                        .unwrap_or(1);
+                    let p = self.positions[r];
+                    [0, 1, 2].map(|a| {
+                        let step = l.step[a];
+                        if l.counts[a] < 2 {
+                            return [p[a] - 0.5 * step, p[a] + 0.5 * step];
+                        }
+                        let reach = |gap: usize| {
+                            let g = if gap == 0 || !clip { own } else { gap.min(own) };
+                            0.5 * g as f64 * step
+                        };
+                        [p[a] - reach(gaps[r][a][0]), p[a] + reach(gaps[r][a][1])]
+                    })
+                })
+                .collect(),
+        )
+    }
+}
+
 /// The lattice of `positions`: per axis the smallest coordinate, the smallest gap
 /// between distinct coordinates, and the count; every position must lie on it.
 fn infer_lattice(name: &str, positions: &[[f64; 3]]) -> Result<Lattice> {

@@ -15,7 +15,8 @@ pub use map::{Column, Lattice, VoxelMap};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::export::Output;
-use color::{colormap, BACKGROUND, FEASIBLE, INK};
+use color::{colormap, BACKGROUND, FEASIBLE, INFEASIBLE, INK, INVALID};
+use map::axis_name;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::io::Write;
@@ -294,6 +295,9 @@ pub fn parse_range(s: &str) -> Result<(f64, f64)> {
     }
 }
 
+/// A pixel box: its top left and bottom right pixels.
+pub type PixelBox = ((i32, i32), (i32, i32));
+
 /// Where things landed in a picture, for checking it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlotInfo {
@@ -317,6 +321,63 @@ pub struct PlotInfo {
     /// Number of voxel faces painted (3D views): those facing the viewer and not
     /// shared with another drawn voxel.
     pub faces: usize,
+    /// The values labelled on the colour bar.
+    pub bar_ticks: Vec<f64>,
+    /// The values labelled on the x, y and z axes of a 3D view (empty in slices).
+    pub axis_ticks: [Vec<f64>; 3],
+    /// The pixel box (top left, bottom right) of the drawn voxels in a 3D view.
+    pub voxel_box: Option<PixelBox>,
+    /// The pulley labels of a 3D view with their pixel boxes (top left, bottom right).
+    pub labels: Vec<(String, PixelBox)>,
+    /// The title.
+    pub title: String,
+}
+
+/// Tick values for an axis over `[lo, hi]`: the multiples in the range of the
+/// smallest step of 1, 2 or 5 times a power of ten that gives at most `most` of them
+/// (the next finer step when that leaves fewer than two; the ends when none gives
+/// two). Empty for a non-finite range.
+pub fn nice_ticks(lo: f64, hi: f64, most: usize) -> Vec<f64> {
+    if !(lo.is_finite() && hi.is_finite()) || hi < lo {
+        return Vec::new();
+    }
+    if hi == lo {
+        return vec![lo];
+    }
+    let most = most.max(2);
+    let mut exp = ((hi - lo) / most as f64).log10().floor() as i32 - 1;
+    // The finest step tried that still gives two ticks, in case the next is too coarse.
+    let mut previous: Vec<f64> = Vec::new();
+    loop {
+        for m in [1.0, 2.0, 5.0] {
+            // NB: `k m / 10^-e` for a negative exponent `e`, so that 0.1 m steps give
+            // 0.3, not 0.30000000000000004, and labels print short.
+            let at = |k: f64| {
+                if exp < 0 {
+                    k * m / 10f64.powi(-exp)
+                } else {
+                    k * m * 10f64.powi(exp)
+                }
+            };
+            let step = at(1.0);
+            let first = (lo / step - 1e-9).ceil();
+            let last = (hi / step + 1e-9).floor();
+            let count = last - first + 1.0;
+            if count > 1.0 && count <= 1e6 {
+                previous = (first as i64..=last as i64)
+                    .map(|k| at(k as f64).clamp(lo, hi) + 0.0)
+                    .collect();
+            }
+            if count <= most as f64 {
+                return if previous.len() >= 2 {
+                    previous
+                } else {
+                    vec![lo, hi]
+                };
+            }
+        }
+        exp += 1;
+    }
 }
 
 /// The values and colours of the voxels: which rows are drawn, with what colour.
@@ -346,6 +407,17 @@ pub fn unit_of(column: &str) -> &'static str {
     }
 }
 
+/// Whether row `r` is drawn at all: every row in a 3D view, the plane's rows in a slice.
+fn in_picture(map: &VoxelMap, spec: &PlotSpec) -> Result<Vec<bool>> {
+    Ok(match spec.kind {
+        Kind::View(_) => vec![true; map.len()],
+        Kind::Slice(s) => {
+            let k = slice::plane_index(map, s)?;
+            map.index.iter().map(|ijk| ijk[s.axis] == k).collect()
+        }
+    })
+}
+
 fn paint(map: &VoxelMap, spec: &PlotSpec) -> Result<Paint> {
     match &spec.coloring {
         Coloring::Feasible => Ok(Paint {
@@ -358,7 +430,17 @@ fn paint(map: &VoxelMap, spec: &PlotSpec) -> Result<Paint> {
         }),
         Coloring::Column(name) => {
             let col = map.column(name)?;
-            let scale = spec.range.or_else(|| map.feasible_range(col));
+            // A slice's scale is its plane's range, a 3D view's the whole map's.
+            let shown = in_picture(map, spec)?;
+            let scale = spec.range.or_else(|| {
+                let mut range: Option<(f64, f64)> = None;
+                for (r, &v) in col.values.iter().enumerate() {
+                    if shown[r] && map.feasible(r) && v.is_finite() {
+                        range = Some(range.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))));
+                    }
+                }
+                range
+            });
             let colors = (0..map.len())
                 .map(|r| {
                     let v = col.values[r];
@@ -461,10 +543,20 @@ fn draw<DB: DrawingBackend>(
         top_shade: 1.0,
         drawn: 0,
         faces: 0,
+        bar_ticks: Vec::new(),
+        axis_ticks: Default::default(),
+        voxel_box: None,
+        labels: Vec::new(),
+        title: String::new(),
     };
+    let what = format!(
+        "{}, {}",
+        with_unit(&paint.label, paint.unit),
+        cases_shown(map)
+    );
     let title = match spec.kind {
         Kind::View(v) => {
-            let mut t = format!("{}, {}", with_unit(&paint.label, paint.unit), v.describe());
+            let mut t = format!("{what}, {}", v.describe());
             if spec.section == Section::Quarter {
                 t.push_str(", quarter section");
             }
@@ -474,41 +566,95 @@ fn draw<DB: DrawingBackend>(
         Kind::Slice(s) => {
             slice::draw(root, &main, map, s, &paint.colors, &mut info)?;
             format!(
-                "{}, slice {} = {} m",
-                with_unit(&paint.label, paint.unit),
-                map::axis_name(s.axis),
+                "{what}, slice {} = {} m",
+                axis_name(s.axis),
                 fmt_num(slice::plane_value(map, s)?, 6)
             )
         }
     };
-    root.draw_text(&title, &font(TITLE_FONT), (14, 12))
+    // A long title gets a smaller font rather than running off the picture.
+    let mut size = TITLE_FONT;
+    while size > 12.0 {
+        let (tw, _) = root
+            .estimate_text_size(&title, &font(size))
+            .map_err(draw_err)?;
+        if tw as i32 <= w as i32 - 28 {
+            break;
+        }
+        size -= 1.0;
+    }
+    root.draw_text(&title, &font(size), (14, 12))
         .map_err(draw_err)?;
+    info.title = title;
     for (k, line) in legend.iter().enumerate() {
         let y = h as i32 - legend_h + 6 + k as i32 * LINE_H;
         root.draw_text(line, &font(TEXT_FONT), (14, y))
             .map_err(draw_err)?;
     }
+    // Swatches for what a slice fills besides the colour scale, under the colour bar.
+    let swatches = swatches(map, spec)?;
+    let swatch_h = 34 * swatches.len() as i32;
+    let x = w as i32 - BAR_BAND_W + 30;
     if let Some((lo, hi)) = paint.scale {
         let bar = Rect {
-            x0: w as i32 - BAR_BAND_W + 30,
+            x0: x,
             y0: TITLE_H + 40,
-            x1: w as i32 - BAR_BAND_W + 58,
-            y1: h as i32 - legend_h - 30,
+            x1: x + 28,
+            y1: h as i32 - legend_h - 30 - swatch_h,
         };
-        info.colorbar = Some(draw_colorbar(root, &bar, lo, hi, &paint)?);
+        let (ends, ticks) = draw_colorbar(root, &bar, lo, hi, &paint)?;
+        info.colorbar = Some(ends);
+        info.bar_ticks = ticks;
     } else if spec.coloring == Coloring::Feasible {
-        let x = w as i32 - BAR_BAND_W + 30;
-        let y = TITLE_H + 40;
-        root.draw(&Rectangle::new(
-            [(x, y), (x + 28, y + 28)],
-            FEASIBLE.filled(),
-        ))
-        .map_err(draw_err)?;
-        root.draw_text("feasible", &font(TEXT_FONT), (x + 36, y + 6))
-            .map_err(draw_err)?;
+        swatch(root, (x, TITLE_H + 40), FEASIBLE, "feasible")?;
+    }
+    for (k, (c, name)) in swatches.iter().enumerate() {
+        let y = h as i32 - legend_h - 10 - swatch_h + 34 * k as i32;
+        swatch(root, (x, y), *c, name)?;
     }
     root.present().map_err(draw_err)?;
     Ok(info)
+}
+
+/// Which load case the colours come from, for the title.
+fn cases_shown(map: &VoxelMap) -> String {
+    match map.load_cases.as_slice() {
+        [] => "no feasible point".into(),
+        [one] => format!("load case {one}"),
+        [a, b] => format!("worst of load cases {a} and {b}"),
+        many => format!("worst of {} load cases", many.len()),
+    }
+}
+
+/// The status colours a slice fills, with their legend names: infeasible points
+/// always, poses that could not be evaluated when the plane has some.
+fn swatches(map: &VoxelMap, spec: &PlotSpec) -> Result<Vec<(RGBColor, &'static str)>> {
+    let Kind::Slice(_) = spec.kind else {
+        return Ok(Vec::new());
+    };
+    let shown = in_picture(map, spec)?;
+    let mut out = vec![(INFEASIBLE, "infeasible")];
+    if (0..map.len()).any(|r| shown[r] && slice::status_color(map, r) == Some(INVALID)) {
+        out.push((INVALID, "not evaluated"));
+    }
+    Ok(out)
+}
+
+fn swatch<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    (x, y): (i32, i32),
+    c: RGBColor,
+    name: &str,
+) -> Result<()> {
+    root.draw(&Rectangle::new([(x, y), (x + 28, y + 24)], c.filled()))
+        .map_err(draw_err)?;
+    root.draw(&Rectangle::new(
+        [(x, y), (x + 28, y + 24)],
+        INK.stroke_width(1),
+    ))
+    .map_err(draw_err)?;
+    root.draw_text(name, &font(TEXT_FONT), (x + 36, y + 4))
+        .map_err(draw_err)
 }
 
 /// A pixel rectangle, `x0 <= x < x1`, `y0 <= y < y1`.
@@ -535,7 +681,7 @@ fn draw_colorbar<DB: DrawingBackend>(
     lo: f64,
     hi: f64,
     paint: &Paint,
-) -> Result<((i32, i32), (i32, i32))> {
+) -> Result<(PixelBox, Vec<f64>)> {
     let rows = (bar.height() - 1).max(1);
     for k in 0..=rows {
         let t = k as f64 / rows as f64;
@@ -551,24 +697,26 @@ fn draw_colorbar<DB: DrawingBackend>(
         INK.stroke_width(1),
     ))
     .map_err(draw_err)?;
-    let ticks = 5;
-    for k in 0..ticks {
-        let t = k as f64 / (ticks - 1) as f64;
+    // Round values (1, 2 or 5 times a power of ten) at their place on the bar; the
+    // legend states the exact ends.
+    let most = ((bar.height() / 40).max(2) as usize).min(8);
+    let ticks = nice_ticks(lo, hi, most);
+    for &v in &ticks {
+        let t = color::normalize(v, lo, hi);
         let y = bar.y1 - 1 - (t * rows as f64).round() as i32;
-        let v = lo + t * (hi - lo);
         root.draw(&PathElement::new(
             vec![(bar.x1, y), (bar.x1 + 6, y)],
             INK.stroke_width(1),
         ))
         .map_err(draw_err)?;
-        root.draw_text(&fmt_num(v, 4), &font(TEXT_FONT), (bar.x1 + 10, y - 8))
+        root.draw_text(&fmt_num(v, 6), &font(TEXT_FONT), (bar.x1 + 10, y - 8))
             .map_err(draw_err)?;
     }
     let title = with_unit(&paint.label, paint.unit);
     root.draw_text(&title, &font(TEXT_FONT), (bar.x0 - 20, bar.y0 - 30))
         .map_err(draw_err)?;
     let mid = (bar.x0 + bar.x1) / 2;
-    Ok(((mid, bar.y1 - 1), (mid, bar.y1 - 1 - rows)))
+    Ok((((mid, bar.y1 - 1), (mid, bar.y1 - 1 - rows)), ticks))
 }
 
 fn legend_lines(map: &VoxelMap, spec: &PlotSpec, paint: &Paint) -> Vec<String> {
@@ -579,9 +727,13 @@ fn legend_lines(map: &VoxelMap, spec: &PlotSpec, paint: &Paint) -> Vec<String> {
         Coloring::Feasible => "feasible voxels".to_string(),
         Coloring::Column(c) => format!("coloured by {c}"),
     };
+    let of = match spec.kind {
+        Kind::Slice(_) if spec.range.is_none() => " over the plane",
+        _ => "",
+    };
     let range = match paint.scale {
         Some((lo, hi)) => format!(
-            ", {} to {}{}",
+            ", {} to {}{}{of}",
             fmt_num(lo, 4),
             fmt_num(hi, 4),
             if paint.unit.is_empty() {
@@ -592,7 +744,11 @@ fn legend_lines(map: &VoxelMap, spec: &PlotSpec, paint: &Paint) -> Vec<String> {
         ),
         None => String::new(),
     };
-    lines.push(format!("{shown}{range}; infeasible voxels left empty"));
+    let empty = match spec.kind {
+        Kind::View(_) => "infeasible voxels left empty",
+        Kind::Slice(_) => "infeasible cells grey",
+    };
+    lines.push(format!("{shown}{range}; {empty}"));
     let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
     let step = if same(l.step[0], l.step[1]) && same(l.step[1], l.step[2]) {
         format!("{} m", fmt_num(l.step[0], 6))

@@ -1,9 +1,11 @@
 //! A slice: one grid plane as a heat map, axes in metres, cells of infeasible points
-//! left as background with a light outline.
+//! light grey and of poses that could not be evaluated dark grey. In a refined map
+//! each point fills its own cell (see [`VoxelMap::own_cells`]), the coarse ones first.
 
-use super::color::GRID;
+use super::color::{GRID, INFEASIBLE, INVALID};
 use super::map::axis_name;
 use super::{draw_err, fmt_num, font, PlotInfo, Rect, Slice, VoxelMap, TEXT_FONT};
+use crate::compare::PointStatus;
 use crate::error::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -38,6 +40,15 @@ pub(super) fn plane_value(map: &VoxelMap, s: Slice) -> Result<f64> {
     Ok(map.lattice.coordinate(s.axis, plane_index(map, s)?))
 }
 
+/// The fill of a row that has no colour on the scale: infeasible or not evaluated.
+pub(super) fn status_color(map: &VoxelMap, row: usize) -> Option<RGBColor> {
+    match map.status[row] {
+        PointStatus::Feasible => None,
+        PointStatus::Infeasible => Some(INFEASIBLE),
+        PointStatus::InvalidPose | PointStatus::SolverError => Some(INVALID),
+    }
+}
+
 pub(super) fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     main: &Rect,
@@ -51,8 +62,23 @@ pub(super) fn draw<DB: DrawingBackend>(
     let l = &map.lattice;
     let hi = l.upper();
     let (hu, hv) = (0.5 * l.step[ua], 0.5 * l.step[va]);
-    let (u0, u1) = (l.origin[ua] - hu, hi[ua] + hu);
-    let (v0, v1) = (l.origin[va] - hv, hi[va] + hv);
+    let cells = map.own_cells();
+    // Per row, its cell in the plane: (u0, u1, v0, v1).
+    let cell = |r: usize| match &cells {
+        Some(c) => (c[r][ua][0], c[r][ua][1], c[r][va][0], c[r][va][1]),
+        None => {
+            let (u, v) = (map.positions[r][ua], map.positions[r][va]);
+            (u - hu, u + hu, v - hv, v + hv)
+        }
+    };
+    let (mut u0, mut u1) = (l.origin[ua] - hu, hi[ua] + hu);
+    let (mut v0, mut v1) = (l.origin[va] - hv, hi[va] + hv);
+    if cells.is_some() {
+        for r in 0..map.len() {
+            let c = cell(r);
+            (u0, u1, v0, v1) = (u0.min(c.0), u1.max(c.1), v0.min(c.2), v1.max(c.3));
+        }
+    }
 
     // Equal metres per pixel on both axes: fit the plotting area, then pad the margins.
     let (label_x, label_y) = (50, 70);
@@ -92,25 +118,38 @@ pub(super) fn draw<DB: DrawingBackend>(
         .draw()
         .map_err(draw_err)?;
 
-    // The rows in the plane (a lattice point without a row has no cell).
-    let mut cells = Vec::new();
-    for r in (0..map.len()).filter(|&r| map.index[r][s.axis] == k) {
-        let [i, j] = [map.index[r][ua], map.index[r][va]];
-        let (u, v) = (l.coordinate(ua, i), l.coordinate(va, j));
-        cells.push((u, v, colors[r]));
+    // The rows in the plane (a lattice point without a row has no cell), the largest
+    // cells first so that finer ones are drawn over any overlap.
+    let mut rows: Vec<usize> = (0..map.len())
+        .filter(|&r| map.index[r][s.axis] == k)
+        .collect();
+    let area_of = |r: usize| {
+        let c = cell(r);
+        (c.1 - c.0) * (c.3 - c.2)
+    };
+    rows.sort_by(|&a, &b| area_of(b).total_cmp(&area_of(a)).then(a.cmp(&b)));
+    for &r in &rows {
+        let (u, v) = (map.positions[r][ua], map.positions[r][va]);
         info.pixels[r] = Some(chart.backend_coord(&(u, v)));
     }
+    let rect = |r: usize| {
+        let c = cell(r);
+        [(c.0, c.2), (c.1, c.3)]
+    };
     // Outlines first, so every grid cell is visible; filled cells over them.
     chart
-        .draw_series(cells.iter().map(|&(u, v, _)| {
-            Rectangle::new([(u - hu, v - hv), (u + hu, v + hv)], GRID.stroke_width(1))
-        }))
+        .draw_series(
+            rows.iter()
+                .map(|&r| Rectangle::new(rect(r), GRID.stroke_width(1))),
+        )
         .map_err(draw_err)?;
     chart
-        .draw_series(cells.iter().filter_map(|&(u, v, c)| {
-            c.map(|c| Rectangle::new([(u - hu, v - hv), (u + hu, v + hv)], c.filled()))
+        .draw_series(rows.iter().filter_map(|&r| {
+            colors[r]
+                .or_else(|| status_color(map, r))
+                .map(|c| Rectangle::new(rect(r), c.filled()))
         }))
         .map_err(draw_err)?;
-    info.drawn = cells.iter().filter(|c| c.2.is_some()).count();
+    info.drawn = rows.iter().filter(|&&r| colors[r].is_some()).count();
     Ok(())
 }
