@@ -285,7 +285,7 @@ pub(super) fn draw<DB: DrawingBackend>(
                 .map_err(draw_err)?;
         }
         draw_pulleys(root, frame, &cam, |d| d > scene_depth)?;
-        draw_pulley_labels(root, frame, &cam, &axis_labels, info)?;
+        draw_pulley_labels(root, frame, &cam, &axis_labels, scene_depth, info)?;
     }
     Ok(())
 }
@@ -525,6 +525,7 @@ fn draw_pulley_labels<DB: DrawingBackend>(
     frame: &Frame,
     cam: &Camera,
     axis_labels: &[PixelBox],
+    scene_depth: f64,
     info: &mut PlotInfo,
 ) -> Result<()> {
     let style = font(TEXT_FONT).color(&PULLEY);
@@ -562,8 +563,9 @@ fn draw_pulley_labels<DB: DrawingBackend>(
             d += 4.0;
             at = place(d);
         }
-        if d > 8.0 {
-            // Pushed away: a leader line says whose label it is.
+        if d > 8.0 && cam.depth(*p) > scene_depth {
+            // Pushed away: a leader line says whose label it is (not for a pulley
+            // behind the voxels, whose line would cross them).
             let c = ((at.0 .0 + at.1 .0) / 2, (at.0 .1 + at.1 .1) / 2);
             let end = (
                 c.0 - (dx * 0.5 * tw as f64).round() as i32,
