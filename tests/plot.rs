@@ -740,6 +740,24 @@ fn refined_cells_are_drawn_at_their_own_size() {
     assert_eq!(pixel(&img, px(0.45, 0.45)), colour(row_of(&m, [2, 2, 0])));
     assert_eq!(pixel(&img, px(0.52, 0.45)), colour(row_of(&m, [3, 2, 0])));
 
+    let texts = svg_texts(
+        &render_svg(
+            &m,
+            &spec(Kind::Slice(Slice {
+                axis: 2,
+                value: 0.0,
+            })),
+        )
+        .unwrap()
+        .0,
+    );
+    assert!(
+        texts
+            .iter()
+            .any(|t| t.contains("14 points feasible; refined, steps 0.4 to 0.2 m")),
+        "{texts:?}"
+    );
+
     // A 3D view: each voxel's top face shows its colour at its own cell's centre.
     for view in [View::Iso, View::FrontX, View::BackY] {
         let (rgb_buf, info) = render_rgb(&m, &spec(Kind::View(view))).unwrap();

@@ -751,17 +751,31 @@ fn legend_lines(map: &VoxelMap, spec: &PlotSpec, paint: &Paint) -> Vec<String> {
     lines.push(format!("{shown}{range}; {empty}"));
     let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
     let step = if same(l.step[0], l.step[1]) && same(l.step[1], l.step[2]) {
-        format!("{} m", fmt_num(l.step[0], 6))
+        format!("step {} m", fmt_num(l.step[0], 6))
     } else {
         format!(
-            "{} x {} x {} m",
+            "step {} x {} x {} m",
             fmt_num(l.step[0], 6),
             fmt_num(l.step[1], 6),
             fmt_num(l.step[2], 6)
         )
     };
+    // A refined map's points stand for cells of several steps: name both ends.
+    let step = match map.own_cells() {
+        Some(cells) => {
+            let size = |c: &map::Cell| (0..3).map(|a| c[a][1] - c[a][0]).fold(0.0, f64::max);
+            let coarse = cells.iter().map(size).fold(0.0, f64::max);
+            let fine = l.step.iter().copied().fold(f64::INFINITY, f64::min);
+            format!(
+                "refined, steps {} to {} m",
+                fmt_num(coarse, 6),
+                fmt_num(fine, 6)
+            )
+        }
+        None => step,
+    };
     lines.push(format!(
-        "{} of {} points feasible; step {step}; x {}..{}, y {}..{}, z {}..{} m",
+        "{} of {} points feasible; {step}; x {}..{}, y {}..{}, z {}..{} m",
         map.feasible_count(),
         map.len(),
         fmt_num(l.origin[0], 6),
