@@ -69,7 +69,7 @@ pub struct SweepArgs {
     /// Output CSV (`-` for standard output).
     #[arg(short, long, default_value = "-")]
     pub output: PathBuf,
-    /// Worker threads (default: one per core).
+    /// Worker threads, 1 to 1024 (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
 }
@@ -248,13 +248,14 @@ pub struct ConfigArgs {
 pub struct AnalyzeArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
-    /// Output CSV (`-` for standard output).
-    #[arg(short, long, default_value = "-")]
-    pub output: PathBuf,
+    /// Output CSV (`-` for standard output). Without it the CSV goes to standard
+    /// output unless that is a terminal, where `-o -` is needed to print it.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
     /// Also write the run's summary as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     pub summary: Option<PathBuf>,
-    /// Worker threads (default: one per core). The output does not depend on it.
+    /// Worker threads, 1 to 1024 (default: one per core). The output does not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
     /// Print no summary line (warnings and errors are still printed).

@@ -1,5 +1,10 @@
 //! The `cdpr-wfw` binary: parse arguments, call the library, report, set the exit code
 //! (0 success, 1 internal failure, 2 bad input, 130 interrupted).
+//!
+//! Nothing here panics on a write error: standard output is written with its errors
+//! handled (a failed write is exit 2 with a message, a broken pipe is exit 0, as in
+//! ripgrep), and a message that cannot be written to standard error is dropped without
+//! changing the exit code of the run.
 
 mod cli;
 
@@ -7,12 +12,96 @@ use cdpr_wfw::commands::{
     self, AnalyzeOptions, ConfigSource, ExportOptions, PlotOptions, PoseOptions,
 };
 use cdpr_wfw::compare;
-use cdpr_wfw::export::write_json;
+use cdpr_wfw::export::{check_distinct, write_json, RunPath};
 use cdpr_wfw::{Error, Result};
 use clap::Parser;
 use cli::{Cli, Command, ConfigArgs};
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set before `main` when the process started with standard output closed (`>&-`).
+/// NB: the Rust runtime reopens a closed standard output on `/dev/null` before `main`,
+/// so writes to it would succeed and vanish; this is the only moment to tell.
+static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+
+#[cfg(target_os = "linux")]
+#[used]
+#[link_section = ".init_array"]
+static NOTE_CLOSED_STDOUT: extern "C" fn() = {
+    extern "C" fn note() {
+        use std::os::fd::AsFd;
+        // NB: duplicating a closed descriptor fails (EBADF); nothing is opened on it.
+        let closed = std::io::stdout().as_fd().try_clone_to_owned().is_err();
+        STDOUT_CLOSED.store(closed, Ordering::Relaxed);
+    }
+    note
+};
+
+/// Writes a line to standard error. NB: a message that cannot be written (`2>/dev/full`,
+/// a closed descriptor) is dropped: it must not turn a successful run into a failure,
+/// nor a failure into a panic.
+fn say(line: &str) {
+    say_raw(&format!("{line}\n"));
+}
+
+/// Writes `text` as it is to standard error, dropping it on an error like [`say`].
+fn say_raw(text: &str) {
+    let mut err = std::io::stderr().lock();
+    let _ = err.write_all(text.as_bytes()).and_then(|_| err.flush());
+}
+
+/// Writes `text` to standard output: a write error is an error of the run (exit 2),
+/// a reader that went away (broken pipe) is not.
+fn emit(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|_| out.flush())
+        .or_else(|e| {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                Ok(())
+            } else {
+                Err(e)
+            }
+        })
+        .map_err(|e| Error::io("cannot write", Path::new("standard output"), e))
+}
+
+/// True if the command writes to standard output.
+fn uses_stdout(command: &Command) -> bool {
+    let dash = |p: &Path| p == Path::new("-");
+    match command {
+        Command::Analyze(a) => {
+            a.output.as_deref().is_none_or(dash) || a.summary.as_deref().is_some_and(dash)
+        }
+        Command::Sweep(s) => dash(&s.output),
+        Command::Pose(_) | Command::Compare(_) => true,
+        Command::Merge(m) => dash(&m.output),
+        Command::Fit(f) => {
+            f.output.as_deref().is_some_and(dash) || f.report.as_deref().is_some_and(dash)
+        }
+        Command::Dma(d) => d.report.as_deref().is_some_and(dash),
+        Command::Simulate(s) => dash(&s.output),
+        Command::SimulateDma(s) => dash(&s.output),
+        Command::Plot(p) => dash(&p.output),
+        Command::Export(e) => dash(&e.vtk),
+    }
+}
+
+/// The voxel map's destination: `-o`, or standard output when it is not a terminal.
+/// NB: a grid is thousands of CSV rows; on a terminal they bury the summary, so
+/// printing them there takes an explicit `-o -`.
+fn analyze_output(given: Option<PathBuf>) -> Result<PathBuf> {
+    use std::io::IsTerminal;
+    match given {
+        Some(p) => Ok(p),
+        None if std::io::stdout().is_terminal() => Err(Error::Usage(
+            "analyze writes the voxel map as CSV, one row per grid point, and standard output is a terminal: give -o FILE.csv, or -o - to print it here".into(),
+        )),
+        None => Ok(PathBuf::from("-")),
+    }
+}
 
 fn source(c: ConfigArgs) -> ConfigSource {
     let mut sets = c.sets;
@@ -30,14 +119,14 @@ fn source(c: ConfigArgs) -> ConfigSource {
 fn run(cli: Cli) -> Result<u8> {
     match cli.command {
         Command::Analyze(a) => {
-            if a.plot.is_some() && a.output == Path::new("-") {
-                return Err(Error::Usage(
-                    "--plot needs the voxel map in a file: give -o FILE.csv".into(),
-                ));
-            }
+            let output = match (&a.output, &a.plot) {
+                // NB: --plot without -o gets the message about --plot, not the terminal.
+                (None, Some(_)) => PathBuf::from("-"),
+                _ => analyze_output(a.output)?,
+            };
             let opts = AnalyzeOptions {
                 source: source(a.config),
-                output: a.output,
+                output,
                 summary: a.summary,
                 threads: a.threads,
                 cable_columns: a.columns.contains(&cli::ColumnGroup::Cable),
@@ -45,22 +134,20 @@ fn run(cli: Cli) -> Result<u8> {
                 shard: a.shard,
                 progress: !a.quiet,
                 refine: a.refine,
+                plot: a.plot.clone(),
             };
-            let (summary, warnings) = commands::analyze(&opts)?;
-            for w in warnings {
-                eprintln!("warning: {w}");
+            let outcome = commands::analyze(&opts)?;
+            for w in outcome.warnings {
+                say(&format!("warning: {w}"));
             }
             if !a.quiet {
-                eprintln!("{}", summary.line());
-            }
-            if let Some(dir) = &a.plot {
-                let (written, warnings) =
-                    commands::plot_standard_set(&opts.output, dir, Some(&opts.source))?;
-                for w in warnings {
-                    eprintln!("warning: {w}");
-                }
-                if !a.quiet {
-                    eprintln!("wrote {} pictures to {}", written.len(), dir.display());
+                say(&outcome.summary.line());
+                if let Some(dir) = &a.plot {
+                    say(&format!(
+                        "wrote {} pictures to {}",
+                        outcome.pictures.len(),
+                        dir.display()
+                    ));
                 }
             }
         }
@@ -98,12 +185,20 @@ fn run(cli: Cli) -> Result<u8> {
             if p.json {
                 let text = serde_json::to_string_pretty(&report)
                     .map_err(|e| cdpr_wfw::Error::Internal(e.to_string()))?;
-                println!("{text}");
+                emit(&format!("{text}\n"))?;
             } else {
-                print!("{}", report.to_text(p.compare_models));
+                emit(&report.to_text(p.compare_models))?;
             }
         }
         Command::Compare(c) => {
+            let mut paths = vec![
+                RunPath::input("REFERENCE", &c.reference),
+                RunPath::input("NEW", &c.new),
+            ];
+            if let Some(r) = &c.report {
+                paths.push(RunPath::output("--report", r));
+            }
+            check_distinct(&paths)?;
             let opts = compare::CompareOptions {
                 tension_tol: c.tension_tol,
                 rel_tol: c.rel_tol,
@@ -112,14 +207,15 @@ fn run(cli: Cli) -> Result<u8> {
             let report = match compare::compare_files(&c.reference, &c.new, &opts) {
                 Ok(r) => r,
                 Err(e) => {
-                    eprintln!("error: {e}");
+                    say(&format!("error: {e}"));
                     return Ok(e.exit_code() as u8);
                 }
             };
-            let mut stdout = std::io::stdout().lock();
+            let mut table = Vec::new();
             report
-                .write_table(&mut stdout)
-                .map_err(|e| Error::io("cannot write", Path::new("standard output"), e))?;
+                .write_table(&mut table)
+                .map_err(|e| Error::Internal(format!("cannot format the comparison: {e}")))?;
+            emit(&String::from_utf8_lossy(&table))?;
             if let Some(path) = &c.report {
                 write_json(path, &report.to_json())?;
             }
@@ -130,7 +226,7 @@ fn run(cli: Cli) -> Result<u8> {
                 parts: m.parts,
                 output: m.output.clone(),
             })?;
-            eprintln!("merged {rows} rows into {}", m.output.display());
+            say(&format!("merged {rows} rows into {}", m.output.display()));
         }
         Command::Sweep(s) => {
             let rows = commands::sweep(&commands::SweepOptions {
@@ -140,7 +236,7 @@ fn run(cli: Cli) -> Result<u8> {
                 output: s.output,
                 threads: s.threads,
             })?;
-            eprintln!("{rows} sweep rows");
+            say(&format!("{rows} sweep rows"));
         }
         Command::Fit(f) => {
             let out = commands::fit(&commands::FitOptions {
@@ -149,7 +245,7 @@ fn run(cli: Cli) -> Result<u8> {
                 output: f.output,
                 report: f.report,
             })?;
-            eprint!("{}", out.table);
+            say_raw(&out.table);
         }
         Command::Dma(d) => {
             let out = commands::dma(&commands::DmaOptions {
@@ -161,7 +257,7 @@ fn run(cli: Cli) -> Result<u8> {
                 },
                 report: d.report,
             })?;
-            eprint!("{}", out.table);
+            say_raw(&out.table);
         }
         Command::Simulate(s) => {
             let opts = cdpr_wfw::simulate::SimulateOptions {
@@ -191,19 +287,23 @@ const INTERRUPTED: i32 = 130;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if STDOUT_CLOSED.load(Ordering::Relaxed) && uses_stdout(&cli.command) {
+        say("error: standard output is closed, so nothing this command writes to it would be seen: open it, or give -o FILE");
+        return ExitCode::from(2);
+    }
     // NB: a signal ends the process without running destructors: remove the temporary
     // files of unfinished outputs here, so an interrupted run leaves nothing behind.
     if let Err(e) = ctrlc::set_handler(|| {
         cdpr_wfw::export::remove_unfinished();
-        eprintln!("interrupted: unfinished output files removed");
+        say("interrupted: unfinished output files removed");
         std::process::exit(INTERRUPTED);
     }) {
-        eprintln!("warning: cannot handle interruption ({e}); an interrupted run may leave a temporary file");
+        say(&format!("warning: cannot handle interruption ({e}); an interrupted run may leave a temporary file"));
     }
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            eprintln!("error: {e}");
+            say(&format!("error: {e}"));
             ExitCode::from(e.exit_code() as u8)
         }
     }

@@ -1,10 +1,11 @@
 //! `cdpr-wfw analyze`: the wrench-feasible voxel map of a config's grid, as CSV.
 
+use super::plot::{standard_set_paths, StandardSet};
 use super::ConfigSource;
 use crate::cable::TensionModel;
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
 use crate::export::meta::{fnv1a64, sidecar_path, RunMeta};
-use crate::export::{csv, write_json_to, Output};
+use crate::export::{check_distinct, commit_all, csv, write_json_into, Output, RunPath};
 use crate::workspace::{fine_grid, refine, run_points, Shard, MAX_GRID_POINTS, MAX_REFINE_LEVELS};
 use crate::workspace::{Analysis, Summary};
 use std::io::Write;
@@ -32,7 +33,25 @@ pub struct AnalyzeOptions {
     /// Show a progress bar on standard error (when it is a terminal) for runs longer
     /// than about a second.
     pub progress: bool,
+    /// Also draw the standard set of pictures into this directory (see
+    /// [`super::standard_set`]); they are committed with the CSV.
+    pub plot: Option<PathBuf>,
 }
+
+/// What `analyze` did.
+#[derive(Debug)]
+pub struct AnalyzeOutcome {
+    /// The run's summary.
+    pub summary: Summary,
+    /// Warnings to show the user.
+    pub warnings: Vec<String>,
+    /// The pictures written by `plot`.
+    pub pictures: Vec<PathBuf>,
+}
+
+/// The most worker threads `--threads` accepts: more than any machine this runs on
+/// has cores, and each thread costs a stack and a start-up.
+pub const MAX_THREADS: usize = 1024;
 
 /// The hash that identifies a run's rows: the effective config and the options that
 /// change what the rows hold.
@@ -44,8 +63,38 @@ pub fn run_hash(config: &crate::Config, opts: &AnalyzeOptions) -> String {
     format!("{:016x}", fnv1a64(text.as_bytes()))
 }
 
-/// Runs the analysis; returns the summary and the warnings to show the user.
-pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
+/// The paths `analyze` reads and writes, for [`check_distinct`].
+fn run_paths(opts: &AnalyzeOptions) -> Vec<RunPath> {
+    let mut paths = vec![
+        RunPath::input("CONFIG", &opts.source.path),
+        RunPath::output("-o", &opts.output),
+    ];
+    if opts.shard.is_some() {
+        paths.push(RunPath::output(
+            "the sidecar of -o",
+            &sidecar_path(&opts.output),
+        ));
+    }
+    if let Some(p) = &opts.summary {
+        paths.push(RunPath::output("--summary", p));
+    }
+    if let Some(dir) = &opts.plot {
+        for p in standard_set_paths(&opts.output, dir) {
+            paths.push(RunPath::output("--plot", &p));
+        }
+    }
+    paths
+}
+
+/// Runs the analysis: every output is opened before the work and all are committed
+/// together at its end, or none.
+pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
+    check_distinct(&run_paths(opts))?;
+    if opts.plot.is_some() && opts.output == Path::new("-") {
+        return Err(Error::Usage(
+            "--plot needs the voxel map in a file: give -o FILE.csv".into(),
+        ));
+    }
     let config = opts.source.load()?;
     let mut warnings = config.warnings.clone();
     let Some(grid) = config.grid.clone() else {
@@ -107,11 +156,24 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
     };
     // NB: every output is opened before the run, so that an unwritable one fails it
     // before anything is replaced.
-    let summary_out = opts
+    let mut summary_out = opts
         .summary
         .as_ref()
         .map(|p| Output::create(p))
         .transpose()?;
+    let pictures = match &opts.plot {
+        Some(dir) => {
+            if !matches!(out, Output::File { .. }) {
+                return Err(Error::Usage(format!(
+                    "--plot needs the voxel map in a regular file to draw it from; -o {} is not one",
+                    opts.output.display()
+                )));
+            }
+            let frame = crate::plot::Frame::from_config(&config, &file_name(&opts.source.path));
+            Some(StandardSet::open(&opts.output, dir, Some(frame))?)
+        }
+        None => None,
+    };
     let out_name = out.name();
     let io_err = |e: std::io::Error| Error::io("cannot write output", Path::new(&out_name), e);
     let header = csv::header(n, columns);
@@ -159,8 +221,19 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
         summary.refine = Some(stats);
     }
     progress.finish();
-    out.commit()?;
-    if let (Some(shard), Some(mout)) = (opts.shard, meta_out) {
+    let mut drawn = Vec::new();
+    let mut created_dir = None;
+    if let Some(set) = pictures {
+        let staged = out.staged_path()?.ok_or_else(|| {
+            Error::Internal("the voxel map is not staged in a file to draw from".into())
+        })?;
+        let (pics, plot_warnings, dir) = set.draw(&staged)?;
+        warnings.extend(plot_warnings);
+        drawn = pics;
+        created_dir = Some(dir);
+    }
+    let mut outputs = vec![out];
+    if let (Some(shard), Some(mut mout)) = (opts.shard, meta_out) {
         let meta = RunMeta {
             tool: "cdpr-wfw".into(),
             version: env!("CARGO_PKG_VERSION").into(),
@@ -170,18 +243,42 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
             rows: [indices.start, indices.end],
             header: header.trim_end().to_string(),
         };
-        write_json_to(mout, &sidecar_path(&opts.output), &meta)?;
+        write_json_into(&mut mout, &sidecar_path(&opts.output), &meta)?;
+        outputs.push(mout);
     }
-    if let (Some(path), Some(sout)) = (&opts.summary, summary_out) {
-        write_json_to(sout, path, &summary)?;
+    if let (Some(path), Some(sout)) = (&opts.summary, summary_out.as_mut()) {
+        write_json_into(sout, path, &summary)?;
     }
-    Ok((summary, warnings))
+    outputs.extend(summary_out);
+    let pictures: Vec<PathBuf> = drawn.iter().map(|(p, _)| p.clone()).collect();
+    outputs.extend(drawn.into_iter().map(|(_, o)| o));
+    commit_all(outputs)?;
+    if let Some(dir) = created_dir {
+        dir.keep();
+    }
+    Ok(AnalyzeOutcome {
+        summary,
+        warnings,
+        pictures,
+    })
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| p.display().to_string())
 }
 
 /// A rayon pool of `threads` workers (all cores when `None`).
 pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    if threads == Some(0) {
-        return Err(Error::Usage("--threads must be at least 1".into()));
+    match threads {
+        Some(0) => return Err(Error::Usage("--threads must be at least 1".into())),
+        Some(t) if t > MAX_THREADS => {
+            return Err(Error::Usage(format!(
+                "--threads {t}: at most {MAX_THREADS} worker threads (the default is one per core)"
+            )))
+        }
+        _ => {}
     }
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))

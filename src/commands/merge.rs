@@ -3,8 +3,8 @@
 //! config hash, every shard of 1..=N exactly once, contiguous rows.
 
 use crate::error::{Error, Result};
-use crate::export::meta::{read_meta, RunMeta};
-use crate::export::Output;
+use crate::export::meta::{read_meta, sidecar_path, RunMeta};
+use crate::export::{check_distinct, Output, RunPath};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 
@@ -22,6 +22,15 @@ pub fn merge(opts: &MergeOptions) -> Result<u64> {
     if opts.parts.is_empty() {
         return Err(Error::Usage("merge needs at least one part".into()));
     }
+    let mut paths = vec![RunPath::output("-o", &opts.output)];
+    for p in &opts.parts {
+        paths.push(RunPath::input("PART", p));
+        paths.push(RunPath::input(
+            format!("the sidecar of PART {}:", p.display()),
+            &sidecar_path(p),
+        ));
+    }
+    check_distinct(&paths)?;
     let mut parts: Vec<(PathBuf, RunMeta)> = Vec::with_capacity(opts.parts.len());
     for p in &opts.parts {
         parts.push((p.clone(), read_meta(p)?));

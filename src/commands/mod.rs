@@ -8,16 +8,31 @@ mod plot;
 mod pose;
 mod sweep;
 
-pub use analyze::{analyze, run_hash, AnalyzeOptions};
+pub use analyze::{analyze, run_hash, AnalyzeOptions, AnalyzeOutcome, MAX_THREADS};
 pub use fit::{dma, fit, simulate, simulate_dma, DmaOptions, FitOptions};
 pub use merge::{merge, MergeOptions};
-pub use plot::{export, plot, plot_standard_set, standard_set, ExportOptions, PlotOptions};
+pub use plot::{
+    export, plot, standard_set, standard_set_paths, ExportOptions, PlotOptions, StandardSet,
+};
 pub use pose::{pose, PoseOptions};
 pub use sweep::{sweep, SweepOptions, SWEEP_HEADER};
 
 use crate::config::Config;
 use crate::error::{Error, Result};
-use std::path::PathBuf;
+use crate::export::{read_limited, MAX_CONFIG_BYTES};
+use std::path::{Path, PathBuf};
+
+/// Reads a config file's text, refusing one larger than [`MAX_CONFIG_BYTES`].
+pub fn read_config(path: &Path) -> Result<String> {
+    read_limited(path, MAX_CONFIG_BYTES, "config").map_err(|e| match e {
+        Error::Io { path, source, .. } => Error::Io {
+            action: "cannot read config",
+            path,
+            source,
+        },
+        e => e,
+    })
+}
 
 /// How a command gets its config: the file, `--set` overrides, and `--accel`.
 #[derive(Debug, Clone, Default)]
@@ -33,9 +48,12 @@ pub struct ConfigSource {
 }
 
 impl ConfigSource {
-    /// Loads and validates the config, applies `--accel`.
+    /// Loads and validates the config (at most [`MAX_CONFIG_BYTES`] of it), applies
+    /// `--accel`.
     pub fn load(&self) -> Result<Config> {
-        let mut config = Config::load(&self.path, &self.sets)?;
+        let src = read_config(&self.path)?;
+        let mut config =
+            Config::from_str_with_sets(&src, &self.path.display().to_string(), &self.sets)?;
         if self.strict && !config.dma_issues.is_empty() {
             return Err(Error::Config(crate::error::ConfigError {
                 file: self.path.display().to_string(),

@@ -3,11 +3,12 @@
 
 use super::ConfigSource;
 use crate::error::{Error, Result};
-use crate::export::vtk;
+use crate::export::{check_distinct, vtk, CreatedDir, Output, RunPath};
 use crate::plot::{
-    parse_range, parse_size, write_plot, Coloring, Frame, Kind, PlotInfo, PlotSpec, Section, Slice,
-    View, VoxelMap, DEFAULT_SIZE,
+    parse_range, parse_size, render, write_plot, Coloring, Format, Frame, Kind, PlotInfo, PlotSpec,
+    Section, Slice, View, VoxelMap, DEFAULT_SIZE,
 };
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Options of `plot`, as given on the command line.
@@ -85,6 +86,14 @@ fn load_frame(src: &ConfigSource) -> Result<Frame> {
 
 /// Draws the picture `opts` asks for; returns where things landed.
 pub fn plot(opts: &PlotOptions) -> Result<PlotInfo> {
+    let mut paths = vec![
+        RunPath::input("INPUT", &opts.input),
+        RunPath::output("-o", &opts.output),
+    ];
+    if let Some(f) = &opts.frame {
+        paths.push(RunPath::input("--frame", &f.path));
+    }
+    check_distinct(&paths)?;
     let spec = opts.spec()?;
     crate::plot::Format::of(&opts.output)?;
     let map = VoxelMap::read_file(&opts.input)?;
@@ -120,45 +129,109 @@ pub fn standard_set() -> Vec<(&'static str, Kind, Section)> {
     ]
 }
 
-/// Writes the standard set of pictures of the voxel map `csv` into `dir` (created if
-/// missing) as `STEM-front-x.png` and so on, `STEM` the CSV's file stem. The frame is
-/// drawn when `frame` is given. Slices whose plane is not in the grid are skipped
-/// with a warning. Returns the files written and the warnings.
-pub fn plot_standard_set(
-    csv: &Path,
-    dir: &Path,
-    frame: Option<&ConfigSource>,
-) -> Result<(Vec<PathBuf>, Vec<String>)> {
-    let map = VoxelMap::read_file(csv)?;
-    let frame = frame.map(load_frame).transpose()?;
-    std::fs::create_dir_all(dir).map_err(|e| Error::io("cannot create directory", dir, e))?;
-    let stem = csv
-        .file_stem()
+/// The file names of the standard set for the voxel map `csv` in `dir`:
+/// `STEM-front-x.png` and so on, `STEM` the CSV's file stem.
+pub fn standard_set_paths(csv: &Path, dir: &Path) -> Vec<PathBuf> {
+    let stem = csv_stem(csv);
+    standard_set()
+        .iter()
+        .map(|(suffix, _, _)| dir.join(format!("{stem}-{suffix}.png")))
+        .collect()
+}
+
+fn csv_stem(csv: &Path) -> String {
+    csv.file_stem()
         .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "wfw".into());
-    let mut written = Vec::new();
-    let mut warnings = Vec::new();
-    for (suffix, kind, section) in standard_set() {
-        if let Kind::Slice(s) = kind {
-            if map.lattice.plane(s.axis, s.value).is_none() {
-                warnings.push(format!(
-                    "--plot: the grid has no plane z = {} m; {stem}-{suffix}.png is not drawn",
-                    s.value
-                ));
-                continue;
-            }
-        }
-        let spec = PlotSpec {
-            kind,
-            section,
-            frame: frame.clone(),
-            ..PlotSpec::default()
+        .unwrap_or_else(|| "wfw".into())
+}
+
+/// The standard set of pictures of a run, opened before the run's work: the directory
+/// exists (created if missing, removed again if the run fails and leaves it empty)
+/// and every picture has its temporary file in it, so an unusable directory fails
+/// the run before any output is replaced.
+pub struct StandardSet {
+    dir: PathBuf,
+    created: CreatedDir,
+    stem: String,
+    frame: Option<Frame>,
+    pictures: Vec<(PathBuf, Kind, Section, Output)>,
+}
+
+impl StandardSet {
+    /// Opens the pictures of the voxel map `csv` in `dir`; the frame is drawn when
+    /// `frame` is given.
+    pub fn open(csv: &Path, dir: &Path, frame: Option<Frame>) -> Result<StandardSet> {
+        let not_a_dir = |what: &str| {
+            Error::Usage(format!(
+                "--plot {}: {what}; expected a directory for the pictures (created if missing)",
+                dir.display()
+            ))
         };
-        let path = dir.join(format!("{stem}-{suffix}.png"));
-        write_plot(&map, &spec, &path)?;
-        written.push(path);
+        match std::fs::metadata(dir) {
+            Ok(m) if !m.is_dir() => return Err(not_a_dir("exists and is not a directory")),
+            _ => {}
+        }
+        let created = CreatedDir::create(dir).map_err(|e| {
+            not_a_dir(&format!(
+                "cannot create it ({e}); is a part of the path a file?"
+            ))
+        })?;
+        let mut pictures = Vec::new();
+        for ((_, kind, section), path) in
+            standard_set().into_iter().zip(standard_set_paths(csv, dir))
+        {
+            let out = Output::create(&path)?;
+            pictures.push((path, kind, section, out));
+        }
+        Ok(StandardSet {
+            dir: dir.to_path_buf(),
+            created,
+            stem: csv_stem(csv),
+            frame,
+            pictures,
+        })
     }
-    Ok((written, warnings))
+
+    /// The directory the pictures go to.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Draws every picture of the voxel map read from `map_csv` into its output (not
+    /// committed yet). Slices whose plane is not in the grid are skipped with a
+    /// warning. Returns the outputs to commit with their paths, the warnings, and a
+    /// guard to [`CreatedDir::keep`] once they are committed.
+    #[allow(clippy::type_complexity)]
+    pub fn draw(self, map_csv: &Path) -> Result<(Vec<(PathBuf, Output)>, Vec<String>, CreatedDir)> {
+        let map = VoxelMap::read_file(map_csv)?;
+        let mut drawn = Vec::new();
+        let mut warnings = Vec::new();
+        for (path, kind, section, mut out) in self.pictures {
+            if let Kind::Slice(s) = kind {
+                if map.lattice.plane(s.axis, s.value).is_none() {
+                    warnings.push(format!(
+                        "--plot: the grid has no plane z = {} m; {} is not drawn",
+                        s.value,
+                        path.file_name()
+                            .map(|n| n.to_string_lossy().into_owned())
+                            .unwrap_or_else(|| self.stem.clone())
+                    ));
+                    continue;
+                }
+            }
+            let spec = PlotSpec {
+                kind,
+                section,
+                frame: self.frame.clone(),
+                ..PlotSpec::default()
+            };
+            let (bytes, _) = render(&map, &spec, Format::Png)?;
+            out.write_all(&bytes)
+                .map_err(|e| Error::io("cannot write", &path, e))?;
+            drawn.push((path, out));
+        }
+        Ok((drawn, warnings, self.created))
+    }
 }
 
 /// Options of `export`.
@@ -172,6 +245,10 @@ pub struct ExportOptions {
 
 /// Writes the voxel map as VTK; returns the number of points written.
 pub fn export(opts: &ExportOptions) -> Result<usize> {
+    check_distinct(&[
+        RunPath::input("INPUT", &opts.input),
+        RunPath::output("--vtk", &opts.vtk),
+    ])?;
     let format = vtk::VtkFormat::of(&opts.vtk)?;
     let map = VoxelMap::read_file(&opts.input)?;
     vtk::write_vtk(&map, format, &opts.vtk)

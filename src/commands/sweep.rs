@@ -5,7 +5,7 @@ use super::analyze::thread_pool;
 use super::ConfigSource;
 use crate::error::{Error, Result};
 use crate::export::csv::{push_number, push_text};
-use crate::export::Output;
+use crate::export::{check_distinct, Output, RunPath};
 use crate::workspace::{run_grid, Analysis};
 use nalgebra::Vector3;
 use std::io::Write;
@@ -31,6 +31,10 @@ pub const SWEEP_HEADER: &str = "magnitude,ax,ay,az,points,feasible,feasible_frac
 
 /// Runs the sweep; returns the number of rows.
 pub fn sweep(opts: &SweepOptions) -> Result<usize> {
+    check_distinct(&[
+        RunPath::input("CONFIG", &opts.source.path),
+        RunPath::output("-o", &opts.output),
+    ])?;
     let d = Vector3::from(opts.direction);
     if !(d.norm().is_finite() && d.norm() > 0.0) {
         return Err(Error::Usage(format!(

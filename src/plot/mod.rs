@@ -768,17 +768,21 @@ impl Format {
     }
 }
 
+/// Draws `map` as `spec` says, as the bytes of a `format` file.
+pub fn render(map: &VoxelMap, spec: &PlotSpec, format: Format) -> Result<(Vec<u8>, PlotInfo)> {
+    match format {
+        Format::Png => render_png(map, spec),
+        Format::Svg => {
+            let (s, info) = render_svg(map, spec)?;
+            Ok((s.into_bytes(), info))
+        }
+    }
+}
+
 /// Draws `map` as `spec` says and writes it to `path` (PNG or SVG by extension; the
 /// file appears only when complete).
 pub fn write_plot(map: &VoxelMap, spec: &PlotSpec, path: &Path) -> Result<PlotInfo> {
-    let format = Format::of(path)?;
-    let (bytes, info) = match format {
-        Format::Png => render_png(map, spec)?,
-        Format::Svg => {
-            let (s, info) = render_svg(map, spec)?;
-            (s.into_bytes(), info)
-        }
-    };
+    let (bytes, info) = render(map, spec, Format::of(path)?)?;
     let mut out = Output::create(path)?;
     out.write_all(&bytes)
         .map_err(|e| Error::io("cannot write", path, e))?;
