@@ -39,6 +39,8 @@ static NOTE_CLOSED_STDOUT: extern "C" fn() = {
     note
 };
 
+const CLOSED_STDOUT: &str = "error: standard output is closed, so nothing this command writes to it would be seen: open it, or give -o FILE";
+
 /// Writes a line to standard error. NB: a message that cannot be written (`2>/dev/full`,
 /// a closed descriptor) is dropped: it must not turn a successful run into a failure,
 /// nor a failure into a panic.
@@ -285,10 +287,36 @@ fn run(cli: Cli) -> Result<u8> {
 /// Exit code of a run ended by SIGINT, SIGTERM or SIGHUP (128 + SIGINT, as shells do).
 const INTERRUPTED: i32 = 130;
 
+/// Parses the arguments. NB: clap prints `--help` and `--version` itself and ignores a
+/// failed write; off a terminal they are written here, so `--help > /dev/full` fails.
+fn parse_args() -> std::result::Result<Cli, ExitCode> {
+    use std::io::IsTerminal;
+    match Cli::try_parse() {
+        Ok(cli) => Ok(cli),
+        Err(e) if !e.use_stderr() && !std::io::stdout().is_terminal() => {
+            if STDOUT_CLOSED.load(Ordering::Relaxed) {
+                say(CLOSED_STDOUT);
+                return Err(ExitCode::from(2));
+            }
+            match emit(&e.render().to_string()) {
+                Ok(()) => Err(ExitCode::SUCCESS),
+                Err(err) => {
+                    say(&format!("error: {err}"));
+                    Err(ExitCode::from(2))
+                }
+            }
+        }
+        Err(e) => e.exit(),
+    }
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match parse_args() {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
     if STDOUT_CLOSED.load(Ordering::Relaxed) && uses_stdout(&cli.command) {
-        say("error: standard output is closed, so nothing this command writes to it would be seen: open it, or give -o FILE");
+        say(CLOSED_STDOUT);
         return ExitCode::from(2);
     }
     // NB: a signal ends the process without running destructors: remove the temporary

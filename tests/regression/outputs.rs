@@ -330,7 +330,7 @@ fn an_interrupt_never_leaves_the_csv_without_its_pictures() {
     assert!(!listing(d).iter().any(|n| n.ends_with(".tmp")));
 }
 
-/// `pose ... > /dev/full` panicked (exit 101).
+/// `pose ... > /dev/full` panicked (exit 101); `--help > /dev/full` exited 0.
 #[test]
 fn a_full_standard_output_is_an_error_not_a_panic() {
     if !has_dev_full() {
@@ -345,6 +345,7 @@ fn a_full_standard_output_is_an_error_not_a_panic() {
         r#""$CDPR" pose c.toml --at 0,0,0.4 --json > /dev/full"#,
         r#""$CDPR" analyze c.toml -o - -q > /dev/full"#,
         r#""$CDPR" compare w.csv w.csv > /dev/full"#,
+        r#""$CDPR" --help > /dev/full"#,
     ] {
         sh_in(d, script)
             .code(2)
