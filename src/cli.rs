@@ -69,7 +69,7 @@ pub struct SweepArgs {
     /// Output CSV (`-` for standard output).
     #[arg(short, long, default_value = "-")]
     pub output: PathBuf,
-    /// Worker threads, 1 to 1024 (default: one per core).
+    /// Worker threads, 1 to 256 (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
 }
@@ -255,7 +255,7 @@ pub struct AnalyzeArgs {
     /// Also write the run's summary as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     pub summary: Option<PathBuf>,
-    /// Worker threads, 1 to 1024 (default: one per core). The output does not depend on it.
+    /// Worker threads, 1 to 256 (default: one per core). The output does not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
     /// Print no summary line (warnings and errors are still printed).

@@ -49,9 +49,10 @@ pub struct AnalyzeOutcome {
     pub pictures: Vec<PathBuf>,
 }
 
-/// The most worker threads `--threads` accepts: more than any machine this runs on
-/// has cores, and each thread costs a stack and a start-up.
-pub const MAX_THREADS: usize = 1024;
+/// The most worker threads `--threads` accepts. NB: threads beyond the cores only cost:
+/// on 2 cores, the paper's grid at 5 cm (2197 points) takes 0.11 s with 2 threads,
+/// 0.20 s with 256 and 9.2 s with 1024.
+pub const MAX_THREADS: usize = 256;
 
 /// The hash that identifies a run's rows: the effective config and the options that
 /// change what the rows hold.

@@ -448,22 +448,19 @@ fn threads_above_the_limit_are_refused() {
         &["analyze", "c.toml", "-o", "w.csv", "--threads", "100000"],
     )
     .code(2)
-    .says(&["--threads", "1024"]);
+    .says(&["--threads", "at most 256"]);
     assert!(start.elapsed() < Duration::from_secs(10));
     assert!(!d.join("w.csv").exists());
-    run_in(
-        d,
-        &[
-            "analyze",
-            "c.toml",
-            "-o",
-            "w.csv",
-            "-q",
-            "--threads",
-            "1024",
-        ],
-    )
-    .code(0);
+    let at = |t: &str| {
+        run_in(
+            d,
+            &["analyze", "c.toml", "-o", "w.csv", "-q", "--threads", t],
+        )
+    };
+    at("257").code(2);
+    let start = Instant::now();
+    at("256").code(0);
+    assert!(start.elapsed() < Duration::from_secs(10));
 }
 
 /// `analyze /dev/zero` read without a limit (300 MB/s, until memory ran out).
