@@ -184,6 +184,11 @@ fn run(cli: Cli) -> Result<u8> {
                 geometric_stiffness: p.geometric_stiffness,
             };
             let report = commands::pose(&opts)?;
+            if p.compare_models && report.cable_model == "rigid" {
+                return Err(Error::Usage(
+                    "--compare-models compares the commanded lengths of the linear and log cable models, and this config's cable is rigid: give an elastic model, e.g. --set cable.model=log (with cable.modulus or a DMA table)".into(),
+                ));
+            }
             if p.json {
                 let text = serde_json::to_string_pretty(&report)
                     .map_err(|e| cdpr_wfw::Error::Internal(e.to_string()))?;
@@ -231,6 +236,11 @@ fn run(cli: Cli) -> Result<u8> {
             say(&format!("merged {rows} rows into {}", m.output.display()));
         }
         Command::Sweep(s) => {
+            if s.config.accel.is_some() {
+                return Err(Error::Usage(
+                    "sweep takes its accelerations from --accel-along and --magnitudes; --accel would be ignored: drop it".into(),
+                ));
+            }
             let rows = commands::sweep(&commands::SweepOptions {
                 source: source(s.config),
                 direction: s.accel_along,

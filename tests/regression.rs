@@ -2,5 +2,6 @@
 //! the code before the fix. Grouped by what went wrong.
 
 mod inputs;
+mod messages;
 mod numerics;
 mod outputs;

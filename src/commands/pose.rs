@@ -61,8 +61,9 @@ pub struct CableReport {
     pub name: String,
     /// Free length `L_c` (m).
     pub free_length: f64,
-    /// Wrap angle `theta` (rad).
-    pub wrap_angle: f64,
+    /// Wrap angle `theta` (rad); none for a pulley of radius 0, which has no wrap.
+    #[serde(rename = "wrap_angle_rad")]
+    pub wrap_angle: Option<f64>,
     /// Length `L = L_c + r theta` (m).
     pub length: f64,
     /// Unit vector `u`, anchor towards frame.
@@ -95,6 +96,8 @@ pub struct CaseReport {
 pub struct PoseReport {
     /// Platform centre (m).
     pub position: [f64; 3],
+    /// The cable tension model (`rigid`, `linear` or `log`).
+    pub cable_model: &'static str,
     /// Per cable.
     pub cables: Vec<CableReport>,
     /// Per load case.
@@ -121,7 +124,7 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
         .map(|(r, g)| CableReport {
             name: r.name.clone(),
             free_length: g.free_length,
-            wrap_angle: g.wrap_angle,
+            wrap_angle: (r.pulley.radius > 0.0).then_some(g.wrap_angle),
             length: g.length,
             unit: g.unit.into(),
             tangent_point: g.tangent_point.into(),
@@ -221,6 +224,7 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
     let feasible = load_cases.iter().all(|c| c.status == "feasible");
     Ok(PoseReport {
         position: opts.at,
+        cable_model: config.cable_law.model().name(),
         cables,
         load_cases,
         feasible,
@@ -248,12 +252,16 @@ impl PoseReport {
             "cable", "free [m]", "wrap [deg]", "length [m]", "unit vector", "tangent point [m]"
         );
         for c in &self.cables {
+            let wrap = match c.wrap_angle {
+                Some(theta) => format!("{:.4}", theta.to_degrees()),
+                None => "-".into(),
+            };
             let _ = writeln!(
                 s,
-                "{:<8} {:>10.6} {:>10.4} {:>10.6}  ({:>7.4}, {:>7.4}, {:>7.4})  ({:>7.4}, {:>7.4}, {:>7.4})",
+                "{:<8} {:>10.6} {:>10} {:>10.6}  ({:>7.4}, {:>7.4}, {:>7.4})  ({:>7.4}, {:>7.4}, {:>7.4})",
                 c.name,
                 c.free_length,
-                c.wrap_angle.to_degrees(),
+                wrap,
                 c.length,
                 c.unit[0], c.unit[1], c.unit[2],
                 c.tangent_point[0], c.tangent_point[1], c.tangent_point[2]

@@ -180,35 +180,49 @@ pub fn steps_table(declared: (f64, f64), steps: &[Step], unit: &str, scale: f64)
             "-".into()
         }
     };
+    // NB: a step's name grows with its variant and a removal mark: the column takes
+    // the longest, so the numbers stay aligned.
+    let names: Vec<String> = steps
+        .iter()
+        .map(|st| {
+            let mut name = match &st.variant {
+                Some(v) => format!("+{} ({v})", st.effect),
+                None => format!("+{}", st.effect),
+            };
+            if st.removed.is_some() {
+                name.push_str(" [removed]");
+            }
+            name
+        })
+        .collect();
+    let w = names
+        .iter()
+        .map(|n| n.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(18);
     s.push_str(&format!(
-        "{:<18} {:>12} {:>12} {:>10}  parameters\n",
+        "{:<w$} {:>12} {:>12} {:>10}  parameters\n",
         "step",
         format!("rms {unit}"),
         format!("held-out {unit}"),
         "dBIC"
     ));
     s.push_str(&format!(
-        "{:<18} {:>12} {:>12} {:>10}\n",
+        "{:<w$} {:>12} {:>12} {:>10}\n",
         "declared",
         f(declared.0),
         f(declared.1),
         ""
     ));
-    for st in steps {
-        let mut name = match &st.variant {
-            Some(v) => format!("+{} ({v})", st.effect),
-            None => format!("+{}", st.effect),
-        };
-        if st.removed.is_some() {
-            name.push_str(" [removed]");
-        }
+    for (st, name) in steps.iter().zip(&names) {
         let params: Vec<String> = st
             .parameters
             .iter()
             .map(|p| format!("{} = {:.6e} ± {:.1e}", p.name, p.value, p.stderr))
             .collect();
         s.push_str(&format!(
-            "{:<18} {:>12} {:>12} {:>10.1}  {}\n",
+            "{:<w$} {:>12} {:>12} {:>10.1}  {}\n",
             name,
             f(st.rms_after),
             f(st.holdout_rms_after),
