@@ -13,6 +13,21 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, Vector6};
 
+/// The power of two nearest the scale of `w` and of the bounds no tension can avoid
+/// (a positive `t_min`, a negative `t_max`); 1 for a zero problem. Dividing by it is
+/// exact, and the certificate `y` of the scaled problem is one of the original.
+fn problem_scale_pow2(w: &Vector6<f64>, limits: &TensionLimits) -> f64 {
+    let s = w
+        .amax()
+        .max(limits.min.max(0.0))
+        .max((-limits.max).max(0.0));
+    if !(s.is_finite() && s > 0.0) {
+        return 1.0;
+    }
+    // NB: clamped so that 1 / s stays a normal number.
+    2f64.powi((s.log2().round() as i32).clamp(-1000, 1000))
+}
+
 /// Which bound rows a formulation keeps.
 #[derive(Clone)]
 struct Rows {
@@ -90,8 +105,14 @@ impl ClarabelQp {
         let mut colptr = Vec::with_capacity(n + 1);
         let mut rowval = Vec::with_capacity(8 * n);
         let mut nzval = Vec::with_capacity(8 * n);
+        // NB: clarabel solves for t / s, s the power of two nearest the problem's scale
+        // (exact scaling): its gap and residual criteria are absolute below 1, so a
+        // 1e-8 kg platform's optimum would be settled to 1e-8 N, a thousand times its
+        // wrench.
+        let s = problem_scale_pow2(w, limits);
+        let inv = 1.0 / s;
         let mut b = Vec::with_capacity(m);
-        b.extend_from_slice(w.as_slice());
+        b.extend(w.iter().map(|x| x * inv));
         let (mut up_row, mut lo_row) = (6, 6 + n_up);
         let mut up_index = vec![usize::MAX; n];
         let mut lo_index = vec![usize::MAX; n];
@@ -121,8 +142,8 @@ impl ClarabelQp {
             }
         }
         colptr.push(rowval.len());
-        b.extend((0..n).filter(|&j| rows.upper[j]).map(|_| limits.max));
-        b.extend((0..n).filter(|&j| rows.lower[j]).map(|_| -limits.min));
+        b.extend((0..n).filter(|&j| rows.upper[j]).map(|_| limits.max * inv));
+        b.extend((0..n).filter(|&j| rows.lower[j]).map(|_| -limits.min * inv));
         let failed = |status| Attempt {
             status,
             x: vec![f64::NAN; n],
@@ -138,7 +159,7 @@ impl ClarabelQp {
                     let sol = &solver.solution;
                     return Attempt {
                         status: sol.status,
-                        x: sol.x.clone(),
+                        x: sol.x.iter().map(|x| x * s).collect(),
                         y: sol.z[..6].to_vec(),
                     };
                 }
@@ -164,7 +185,7 @@ impl ClarabelQp {
             let sol = &solver.solution;
             Attempt {
                 status: sol.status,
-                x: sol.x.clone(),
+                x: sol.x.iter().map(|x| x * s).collect(),
                 y: sol.z[..6].to_vec(),
             }
         };

@@ -155,11 +155,51 @@ pub struct Solve {
     pub recovered_by: Option<Recovery>,
 }
 
-/// Checks a feasible candidate `t`: the equality residual `|W t - w|_inf` within
-/// `tol * max(1, |w|_inf, |t|_inf)` and every bound within `tol * max(1, |t_max|)`.
-/// On success clamps `t` into the bounds and snaps tensions within `1e-9 t_max` of a
-/// bound onto it (changes far inside the tolerance), so that no reported tension lies
-/// outside its limits and an active bound reads as the bound, not as solver residue.
+/// Relative rounding allowed in `W t` beyond the tolerance on `|w|`: a sum of n
+/// products carries about `n eps` of its terms' magnitudes, far below this.
+const ROUNDING: f64 = 1e-12;
+
+/// The scale of a distribution problem's own numbers: the largest of `|w|_inf`,
+/// `|t|_inf` and the bound magnitudes a tension cannot avoid (a positive `t_min`, a
+/// negative `t_max`). An upper limit that `t` does not reach is no scale of the
+/// problem: tolerances taken from it let a `tension_max` of 1e11 N accept tensions
+/// 10 N off a wrench of 14 N.
+fn problem_scale(w: &Vector6<f64>, limits: &TensionLimits, t: &[f64]) -> f64 {
+    let t_inf = t.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    w.amax()
+        .max(t_inf)
+        .max(limits.min.max(0.0))
+        .max((-limits.max).max(0.0))
+}
+
+/// Whether `|W t - w|_inf <= tol |w|_inf + ROUNDING max_i sum_j |W_ij t_j|`: the
+/// equality within `tol` of the wrench, up to the rounding of the products.
+fn balances(w_mat: &DMatrix<f64>, w: &Vector6<f64>, t: &[f64], tol: f64) -> bool {
+    // NB: over the column-major storage, one column per cable: this check runs for
+    // every solve, and indexing by (row, column) costs it a bounds check per entry.
+    debug_assert_eq!(w_mat.nrows(), 6);
+    let mut r = [-w[0], -w[1], -w[2], -w[3], -w[4], -w[5]];
+    let mut mag = [0.0f64; 6];
+    for (col, tj) in w_mat.as_slice().chunks_exact(6).zip(t.iter()) {
+        for ((ri, mi), a) in r.iter_mut().zip(mag.iter_mut()).zip(col) {
+            *ri += a * tj;
+            *mi += (a * tj).abs();
+        }
+    }
+    let allowed = tol * w.amax() + ROUNDING * mag.iter().fold(0.0f64, |m, x| m.max(*x));
+    // NB: `<=` lets w = 0 with t = 0 pass; a NaN fails.
+    r.iter().all(|ri| ri.abs() <= allowed)
+}
+
+/// Checks a feasible candidate `t` and puts it into the form it is reported in.
+///
+/// Every bound may be missed by at most `tol * s`, with `s` the problem's own scale
+/// (see [`problem_scale`]); `t` is then clamped into the bounds, and tensions within
+/// `1e-9 |w|_inf` of a bound are snapped onto it (an active bound reads as the bound,
+/// not as solver residue; the snap moves `W t` by far less than the tolerance). The
+/// tensions so written must give `|W t - w|_inf <= tol |w|_inf` (up to rounding, see
+/// [`ROUNDING`]): the answer passes the check as it is reported, not as the solver
+/// left it.
 pub fn verify_feasible(
     w_mat: &DMatrix<f64>,
     w: &Vector6<f64>,
@@ -170,27 +210,13 @@ pub fn verify_feasible(
     if t.iter().any(|x| !x.is_finite()) {
         return false;
     }
-    let t_inf = t.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let eq_scale = 1f64.max(w.amax()).max(t_inf);
-    // NB: over the column-major storage, one column per cable: this check runs for
-    // every solve, and indexing by (row, column) costs it a bounds check per entry.
-    debug_assert_eq!(w_mat.nrows(), 6);
-    let mut r = [-w[0], -w[1], -w[2], -w[3], -w[4], -w[5]];
-    for (col, tj) in w_mat.as_slice().chunks_exact(6).zip(t.iter()) {
-        for (ri, a) in r.iter_mut().zip(col) {
-            *ri += a * tj;
-        }
-    }
-    if r.iter().any(|ri| ri.abs() > tol * eq_scale) {
-        return false;
-    }
-    let bound_tol = tol * 1f64.max(limits.max.abs()).max(limits.min.abs());
+    let bound_tol = tol * problem_scale(w, limits, t);
     if t.iter()
         .any(|&x| x < limits.min - bound_tol || x > limits.max + bound_tol)
     {
         return false;
     }
-    let snap = 1e-9 * 1f64.max(limits.max.abs());
+    let snap = 1e-9 * w.amax();
     for x in t.iter_mut() {
         *x = x.clamp(limits.min, limits.max);
         if *x - limits.min < snap {
@@ -199,7 +225,7 @@ pub fn verify_feasible(
             *x = limits.max;
         }
     }
-    true
+    balances(w_mat, w, t, tol)
 }
 
 /// Verifies a Farkas certificate of infeasibility for
@@ -223,21 +249,28 @@ pub fn verify_infeasible(
     }
     let n = w_mat.ncols();
     let yw: f64 = (0..6).map(|i| y[i] * w[i]).sum();
-    let (mut low, mut high, mut scale) = (0.0, 0.0, yw.abs());
+    let yw_mag: f64 = (0..6).map(|i| (y[i] * w[i]).abs()).sum();
+    // NB: each side's margin scales with the terms of its own sum: a cable with
+    // v_j < 0 adds exactly 0 (t_min = 0) to `high` whatever t_max is, so a t_max of
+    // 1e15 must not widen the margin of a proof that never uses it.
+    let (mut low, mut high) = (0.0, 0.0);
+    let (mut low_mag, mut high_mag) = (0.0, 0.0);
     for j in 0..n {
         let v: f64 = (0..6).map(|i| w_mat[(i, j)] * y[i]).sum();
         let (a, b) = (v * limits.min, v * limits.max);
         low += a.min(b);
         high += a.max(b);
-        scale += a.abs().max(b.abs());
+        low_mag += a.min(b).abs();
+        high_mag += a.max(b).abs();
     }
     // NB: demand a margin far above the rounding of these sums.
-    let margin = 1e-9 * scale;
-    scale > 0.0 && (yw < low - margin || yw > high + margin)
+    let (low_margin, high_margin) = (1e-9 * (yw_mag + low_mag), 1e-9 * (yw_mag + high_mag));
+    (yw < low - low_margin && low_margin > 0.0) || (yw > high + high_margin && high_margin > 0.0)
 }
 
 /// Polishes an interior-point answer into the exact optimum by a short active-set
-/// iteration that starts from the bounds active at `t` (within `1e-6 max(1, |t_max|)`):
+/// iteration that starts from the bounds active at `t` (within `1e-6` of the problem's
+/// scale, [`problem_scale`]):
 /// with those bounds held, the other tensions of least norm are `t_F = W_F^T mu` with
 /// `W_F W_F^T mu = w - W_A t_A`; a held bound whose multiplier has the wrong sign is
 /// released, a free tension outside its bounds is held, and so on. The result is
@@ -259,7 +292,9 @@ pub fn polish(
     if n > MAX_CABLES || n != w_mat.ncols() {
         return false;
     }
-    let scale = 1f64.max(limits.max.abs()).max(limits.min.abs());
+    // NB: the problem's own scale, not t_max: with t_max = 1e15 N, 1e-6 t_max would
+    // hold every tension of a 14 N wrench at a bound.
+    let scale = problem_scale(w, limits, t);
     let near = 1e-6 * scale;
     // NB: multipliers and bound violations below this are rounding, not a wrong set.
     let eps = 1e-9 * scale;

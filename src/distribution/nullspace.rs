@@ -68,11 +68,15 @@ const TINY_ROW: f64 = 1e-12;
 // NB: a smaller sine would make the full primal step -s/|d|^2 explode; treating such a
 // constraint as dependent is always safe because the result is certified afterwards.
 const DEP_TOL: f64 = 1e-10;
-/// Violation accepted by the active-set loop, relative to the bound scale.
+/// Violation accepted by the active-set loop, relative to the problem's scale (the
+/// tensions, see `solve_core`).
 // NB: far below the 1e-9 certification tolerance, so that the final clamp onto the
 // bounds changes `W t` by much less than what the equality check allows.
 const VIOL_TOL: f64 = 1e-12;
 /// Relative tolerance of every certification check.
+// NB: every check is relative to the problem's own numbers (the wrench, the tensions
+// found, the bounds they meet), never to a bound no tension reaches: a t_max of 1e15
+// N made 1e-12 t_max a kilonewton.
 const CERT_TOL: f64 = 1e-9;
 
 /// Reusable per-thread workspace for the exact tension distribution: no heap
@@ -264,8 +268,16 @@ impl NullspaceSolver {
         }
         self.particular_and_null(n, w);
 
+        // The problem's scale: the minimum-norm tensions and the bounds no tension can
+        // avoid (the optimum's norm is at least either). Tolerances grow with the
+        // tensions found from here (`active_set`, `certify_feasible`).
+        let mut pscale: f64 = 0.0;
+        for i in 0..n {
+            pscale = fmax(pscale, self.tp[i].abs());
+            pscale = fmax(fmax(pscale, t_min[i]), -t_max[i]);
+        }
         // Bounds in null-space coordinates; constant rows checked directly.
-        let ztol = VIOL_TOL * bscale;
+        let ztol = VIOL_TOL * pscale;
         for i in 0..n {
             let lo = t_min[i] - self.tp[i];
             let hi = t_max[i] - self.tp[i];
@@ -290,8 +302,8 @@ impl NullspaceSolver {
             }
         }
 
-        match self.active_set(n, ztol) {
-            ActiveSet::Optimal => self.certify_feasible(n, w_mat, w, t_min, t_max, bscale),
+        match self.active_set(n, pscale) {
+            ActiveSet::Optimal => self.certify_feasible(n, w_mat, w, t_min, t_max, pscale),
             ActiveSet::Infeasible(p) => {
                 self.a_lo.fill(0.0);
                 self.a_up.fill(0.0);
@@ -516,15 +528,17 @@ impl NullspaceSolver {
         w: &[f64; 6],
         t_min: &[f64],
         t_max: &[f64],
-        bscale: f64,
+        pscale: f64,
     ) -> NullspaceOutcome {
         let r = n - 6;
-        let btol = CERT_TOL * bscale;
+        let mut tfound: f64 = 0.0;
         for i in 0..n {
             let row = &self.urow[i * r..(i + 1) * r];
             let s: f64 = (0..r).map(|k| row[k] * self.z[k]).sum();
             self.t[i] = self.tp[i] + s;
+            tfound = fmax(tfound, self.t[i].abs());
         }
+        let btol = CERT_TOL * fmax(pscale, tfound);
         self.lam_lo.fill(0.0);
         self.lam_up.fill(0.0);
         for k in 0..self.nact {
@@ -583,7 +597,7 @@ impl NullspaceSolver {
                 acc[j] += col[j] * ti;
             }
         }
-        let etol = CERT_TOL * fmax(fmax(winf, tinf * wmax), 1.0);
+        let etol = CERT_TOL * fmax(winf, tinf * wmax);
         if !acc.iter().all(|r| r.abs() <= etol) {
             return NullspaceOutcome::Uncertified("equality residual");
         }
@@ -606,7 +620,7 @@ impl NullspaceSolver {
         // NB: mu first from the semi-normal equations R^T R mu = W g (cheap, no sweep
         // through the reflections); only if that misses the tolerance, which needs an
         // ill-conditioned W, from the orthogonal factors.
-        let kscale = fmax(fmax(tinf, lmax), 1.0);
+        let kscale = fmax(tinf, lmax);
         self.mu = self.seminormal(n, w_mat);
         if !self.kkt_ok(n, w_mat, kscale) {
             self.mu = self.range_coeffs(n);
@@ -617,8 +631,8 @@ impl NullspaceSolver {
         NullspaceOutcome::Feasible
     }
 
-    /// Normalises the Farkas weights in `a_lo`, `a_up`, recovers `y` and checks
-    /// `W^T y = a_up - a_lo` and a positive gap, all in the original coordinates.
+    /// Normalises the Farkas weights in `a_lo`, `a_up`, recovers `y` and checks it
+    /// against the box of bounds in the original coordinates (see `farkas_ok`).
     fn certify_infeasible(
         &mut self,
         n: usize,
@@ -631,29 +645,34 @@ impl NullspaceSolver {
         if !(s > 0.0 && s.is_finite()) {
             return NullspaceOutcome::Uncertified("infeasibility certificate failed");
         }
-        let mut tbox: f64 = 0.0;
         for i in 0..n {
             self.a_lo[i] /= s;
             self.a_up[i] /= s;
             self.work[i] = self.a_up[i] - self.a_lo[i];
-            tbox = fmax(fmax(tbox, t_min[i].abs()), t_max[i].abs());
         }
         self.y = self.seminormal(n, w_mat);
-        if self.farkas_ok(n, w_mat, w, t_min, t_max, tbox) {
+        if self.farkas_ok(n, w_mat, w, t_min, t_max) {
             return NullspaceOutcome::Infeasible;
         }
         for i in 0..n {
             self.work[i] = self.a_up[i] - self.a_lo[i];
         }
         self.y = self.range_coeffs(n);
-        if self.farkas_ok(n, w_mat, w, t_min, t_max, tbox) {
+        if self.farkas_ok(n, w_mat, w, t_min, t_max) {
             NullspaceOutcome::Infeasible
         } else {
             NullspaceOutcome::Uncertified("infeasibility certificate failed")
         }
     }
 
-    /// Checks `W^T y = a_up - a_lo` and the Farkas gap for the current `y`.
+    /// Checks that the current `y` proves infeasibility: with `v = W^T y`, every `t`
+    /// in the box has `y.(W t) = v.t <= sum_i max(v_i t_min_i, v_i t_max_i)`, so `y.w`
+    /// above that sum (by a margin over the rounding of the sum's own terms) leaves no
+    /// `t` with `W t = w`.
+    // NB: the box is evaluated exactly for the `v` computed here, instead of bounding
+    // `|v - (a_up - a_lo)|_1 max|t|`: that term multiplied rounding by t_max, so a
+    // t_max of 1e15 N rejected every proof. A bound a term does not use (v_i < 0 at
+    // t_max) contributes nothing, whatever its size.
     #[inline(always)]
     fn farkas_ok(
         &self,
@@ -662,28 +681,24 @@ impl NullspaceSolver {
         w: &[f64; 6],
         t_min: &[f64],
         t_max: &[f64],
-        tbox: f64,
     ) -> bool {
-        // NB: for any t in the box, y.w = (W^T y).t <= a_up.t_max - a_lo.t_min
-        // + |W^T y - (a_up - a_lo)|_1 * max|t|, so a gap above that residual term is a
-        // proof of infeasibility; the extra margin covers rounding of the gap itself.
-        let mut res1 = 0.0;
-        let mut gap = 0.0;
+        let mut high = 0.0;
+        let mut mag = 0.0;
         for i in 0..n {
             let col = &w_mat[i * 6..i * 6 + 6];
-            let wty = dot(col, &self.y);
-            res1 += (wty - (self.a_up[i] - self.a_lo[i])).abs();
-            gap += self.a_lo[i] * t_min[i] - self.a_up[i] * t_max[i];
+            let v = dot(col, &self.y);
+            let term = fmax(v * t_min[i], v * t_max[i]);
+            high += term;
+            mag += term.abs();
         }
-        let mut y1 = 0.0;
-        let mut winf: f64 = 0.0;
+        let mut yw = 0.0;
         for j in 0..6 {
-            gap += self.y[j] * w[j];
-            y1 += self.y[j].abs();
-            winf = fmax(winf, w[j].abs());
+            yw += self.y[j] * w[j];
+            mag += (self.y[j] * w[j]).abs();
         }
-        let margin = CERT_TOL * fmax(tbox, 1.0) + 1e-12 * y1 * winf;
-        gap > res1 * tbox + margin
+        let margin = CERT_TOL * mag;
+        // NB: a zero margin means a zero y and weights: no proof.
+        margin > 0.0 && yw - high > margin
     }
 
     /// Checks stationarity `W^T mu = t + lambda_up - lambda_lo` for the current `mu`.
@@ -734,8 +749,11 @@ impl NullspaceSolver {
 
     /// Dual active-set (Goldfarb-Idnani) method for `min 1/2 |z|^2` subject to
     /// `zlo_i <= n_i . z <= zhi_i`.
+    ///
+    /// `pscale` is the problem's scale; the violation accepted grows with `|z|`,
+    /// which bounds how far the tensions have moved from `t_p`.
     #[inline(always)]
-    fn active_set(&mut self, n: usize, ztol: f64) -> ActiveSet {
+    fn active_set(&mut self, n: usize, pscale: f64) -> ActiveSet {
         let r = n - 6;
         self.z.fill(0.0);
         self.is_act.fill(false);
@@ -743,9 +761,12 @@ impl NullspaceSolver {
         let cap = 8 * n + 32;
         let mut iter = 0usize;
         loop {
-            // Step 1: the most violated constraint (violation in newtons).
+            // Step 1: the most violated constraint (violation in newtons), beyond
+            // rounding of the tensions so far (|n_i . z| <= |z|: rows of an
+            // orthonormal basis).
+            let znorm = self.z.iter().map(|v| v * v).sum::<f64>().sqrt();
             let mut p = usize::MAX;
-            let mut smin = -ztol;
+            let mut smin = -VIOL_TOL * (pscale + znorm);
             for i in 0..n {
                 let row = &self.urow[i * r..(i + 1) * r];
                 let s: f64 = (0..r).map(|k| row[k] * self.z[k]).sum();

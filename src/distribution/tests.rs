@@ -297,3 +297,111 @@ fn degenerate_structure_matrix_falls_back_to_clarabel() {
     let up: f64 = (0..8).map(|i| t[i] * w_mat[(2, i)]).sum();
     assert!((up - 9.81).abs() < 1e-6);
 }
+
+/// Cases of the scale property test: 48 in `cargo test`, more with
+/// `PROPTEST_CASES=20000 cargo test --release --lib large_ratio`.
+fn scale_cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(48)
+}
+
+/// KKT of `min |t|^2, W t = w, lo <= t <= hi` at a feasible `t`, every tolerance
+/// relative to the problem's own numbers (|t|, |w|), not to the bounds: `mu` from the
+/// free tensions (least squares), then `t - W^T mu` must vanish on free cables and
+/// have the sign of a bound multiplier on held ones. `None` if fewer than six free
+/// tensions of full rank determine `mu`.
+fn kkt_violation_relative(
+    w_mat: &DMatrix<f64>,
+    w: &Vector6<f64>,
+    t: &[f64],
+    lo: f64,
+    hi: f64,
+) -> Option<f64> {
+    let n = t.len();
+    let scale = t.iter().fold(w.amax(), |m, x| m.max(x.abs()));
+    // NB: a held bound is met exactly (solvers and the snap put it there).
+    let free: Vec<usize> = (0..n).filter(|&i| t[i] > lo && t[i] < hi).collect();
+    if free.len() < 6 {
+        return None;
+    }
+    let a = DMatrix::from_fn(free.len(), 6, |r, c| w_mat[(c, free[r])]);
+    let b = DVector::from_iterator(free.len(), free.iter().map(|&i| t[i]));
+    let svd = a.svd(true, true);
+    if svd.singular_values.min() < 1e-6 * svd.singular_values.max() {
+        return None;
+    }
+    let mu = svd.solve(&b, 0.0).ok()?;
+    let wt_mu = w_mat.transpose() * &mu;
+    let mut worst = 0.0f64;
+    for i in 0..n {
+        let g = t[i] - wt_mu[i];
+        let v = if free.contains(&i) {
+            g.abs()
+        } else if t[i] == lo {
+            (-g).max(0.0)
+        } else {
+            g.max(0.0)
+        };
+        worst = worst.max(v / scale);
+    }
+    Some(worst)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(scale_cases()))]
+
+    /// Tolerances follow the problem, not `tension_max`: for `tension_max / |w|` from 1
+    /// to 1e15 (and platforms from 1e-8 to 100 kg), every method gives the same
+    /// verdict; each feasible answer, as returned, balances the wrench to 1e-6 |w|,
+    /// lies within its limits and is the optimum (KKT); the three answers agree.
+    #[test]
+    fn large_ratio_of_tension_max_to_wrench_keeps_answers_exact(
+        x in -0.3..0.3f64, y in -0.3..0.3f64, z in 0.1..0.7f64,
+        ax in -100.0..100.0f64, ay in -100.0..100.0f64, az in -100.0..100.0f64,
+        log_mass in -8.0..2.0f64,
+        log_ratio in 0.0..15.0f64,
+        tmin_fraction in prop_oneof![Just(0.0), 0.0..0.2f64],
+    ) {
+        let config = paper();
+        let w_mat = matrix_at(&config, Vector3::new(x, y, z)).unwrap();
+        let mut platform = config.platform.clone();
+        platform.mass = 10f64.powf(log_mass);
+        let case = LoadCase::acceleration("c", Vector3::new(ax, ay, az));
+        let w = required_wrench(&platform, &Rotation3::identity(), &config.gravity, &case);
+        let limits = TensionLimits {
+            min: tmin_fraction * w.amax(),
+            max: 10f64.powf(log_ratio) * w.amax(),
+        };
+        let mut answers = Vec::new();
+        for method in SolverMethod::ALL {
+            let settings = SolverSettings { method, ..SolverSettings::default() };
+            let mut d = TensionDistributor::new(8, limits, settings);
+            let mut t = vec![0.0; 8];
+            let s = d.solve(&w_mat, &w, &mut t);
+            prop_assert!(!matches!(s.outcome, Outcome::SolverError(_)), "{:?}: {:?}", method, s);
+            if s.outcome == Outcome::Feasible {
+                let tv = DVector::from_column_slice(&t);
+                let r = (&w_mat * &tv - DVector::from_column_slice(w.as_slice())).amax();
+                prop_assert!(r <= 1e-6 * w.amax(), "{:?}: |Wt - w| = {} of {}", method, r, w.amax());
+                prop_assert!(t.iter().all(|&v| v >= limits.min && v <= limits.max), "{:?}: {:?}", method, t);
+                if let Some(v) = kkt_violation_relative(&w_mat, &w, &t, limits.min, limits.max) {
+                    prop_assert!(v < 1e-6, "{:?}: KKT violation {}", method, v);
+                }
+            }
+            answers.push((method, s.outcome, t));
+        }
+        let (_, o0, t0) = &answers[1];
+        for (method, o, t) in &answers {
+            prop_assert_eq!(o, o0, "{:?} against nullspace", method);
+            if *o == Outcome::Feasible {
+                let scale = t0.iter().fold(w.amax(), |m, x| m.max(x.abs()));
+                for i in 0..8 {
+                    prop_assert!((t[i] - t0[i]).abs() <= 1e-6 * scale,
+                        "{:?} t{}: {} against {}", method, i + 1, t[i], t0[i]);
+                }
+            }
+        }
+    }
+}
