@@ -149,9 +149,13 @@ impl ClarabelQp {
             x: vec![f64::NAN; n],
             y: vec![0.0; 6],
         };
-        // NB: a reused solver keeps the equilibration of the data it was built with;
-        // every answer is checked and polished whatever the scaling, so only the
-        // iteration count can suffer, and the recovery chain builds afresh.
+        // NB: a reused solver keeps the equilibration of the data it was built with,
+        // which made a point's answer depend on the first point its thread saw (the
+        // last digits wherever the polish cannot finish, as for a rank-deficient W).
+        // The reused solver is therefore built without equilibration: its state after
+        // an update is this point's data alone, and a fresh build gives the same bits.
+        // (The data is well scaled anyway: unit columns, identity bound rows, and b
+        // divided by the problem's scale.) The recovery chain builds afresh.
         if reuse {
             if let Some(solver) = self.primary.as_mut() {
                 if solver.update_A(&nzval).is_ok() && solver.update_b(&b).is_ok() {
@@ -175,6 +179,7 @@ impl ClarabelQp {
         if reuse {
             // NB: data updates are refused while presolve is on.
             settings.presolve_enable = false;
+            settings.equilibrate_enable = false;
         }
         let mut solver = match DefaultSolver::new(&self.p, &self.q, &a, &b, &cones, settings) {
             Ok(s) => s,

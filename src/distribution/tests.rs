@@ -405,3 +405,73 @@ proptest! {
         }
     }
 }
+
+/// A point's answer does not depend on what the reused clarabel solver saw before:
+/// the same bits from a fresh distributor and from one that solved other points
+/// first, on the normal clarabel path and on the fallback of a rank-deficient W.
+#[test]
+fn reused_clarabel_solver_carries_no_state_between_points() {
+    let config = paper();
+    let positions = [
+        Vector3::new(0.1, -0.05, 0.35),
+        Vector3::new(-0.2, 0.15, 0.55),
+        Vector3::new(0.25, 0.2, 0.15),
+        Vector3::new(0.0, 0.0, 0.4),
+        Vector3::new(-0.3, -0.3, 0.1),
+    ];
+    let wrenches = [
+        Vector6::new(100.0, 0.0, 9.81, 0.0, 0.0, 0.0),
+        Vector6::new(0.0, -50.0, 30.0, 0.0, 0.0, 0.0),
+        Vector6::new(3.0, 2.0, 9.81, 0.0, 0.0, 0.0),
+    ];
+    for concurrent in [false, true] {
+        let problems: Vec<(DMatrix<f64>, Vector6<f64>)> = positions
+            .iter()
+            .flat_map(|p| {
+                let mut m = matrix_at(&config, *p).unwrap();
+                if concurrent {
+                    // Every cable at the platform centre: rank 3, no polish.
+                    m.rows_mut(3, 3).fill(0.0);
+                }
+                wrenches.iter().map(move |w| (m.clone(), *w))
+            })
+            .collect();
+        for method in [SolverMethod::Clarabel, SolverMethod::Auto] {
+            let settings = SolverSettings {
+                method,
+                ..SolverSettings::default()
+            };
+            let fresh: Vec<(Solve, Vec<f64>)> = problems
+                .iter()
+                .map(|(m, w)| {
+                    let mut d = TensionDistributor::new(8, config.limits, settings.clone());
+                    let mut t = vec![0.0; 8];
+                    (d.solve(m, w, &mut t), t)
+                })
+                .collect();
+            // One distributor, the problems in two different orders.
+            for order in [false, true] {
+                let mut d = TensionDistributor::new(8, config.limits, settings.clone());
+                let mut idx: Vec<usize> = (0..problems.len()).collect();
+                if order {
+                    idx.reverse();
+                }
+                for i in idx {
+                    let (m, w) = &problems[i];
+                    let mut t = vec![0.0; 8];
+                    let s = d.solve(m, w, &mut t);
+                    assert_eq!(s, fresh[i].0, "{method:?} problem {i}");
+                    let same = t
+                        .iter()
+                        .zip(&fresh[i].1)
+                        .all(|(a, b)| a.to_bits() == b.to_bits());
+                    assert!(
+                        same,
+                        "{method:?} concurrent={concurrent} problem {i}: {t:?} against {:?}",
+                        fresh[i].1
+                    );
+                }
+            }
+        }
+    }
+}

@@ -6,6 +6,7 @@ use cdpr_wfw::kinematics::{structure_matrix_only, Pose};
 use cdpr_wfw::wrench::{required_wrench, LoadCase};
 use cdpr_wfw::Config;
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+use std::path::Path;
 
 /// The paper robot with `--set` overrides, its structure matrix at (0, 0, 0.4) and the
 /// wrench of 10 m/s^2 along X (F = m (10, 0, 9.81)).
@@ -110,4 +111,81 @@ fn large_tension_max_keeps_wrench_balance() {
     for tmax in ["1e9", "1e11"] {
         assert_eq!(tensions(tmax), shipped, "tension_max = {tmax}");
     }
+}
+
+/// The paper robot with every platform anchor at the centre: the moment rows of W
+/// vanish, the exact method cannot certify (rank 3), and every point goes through
+/// clarabel (`clarabel_fallback`).
+fn concurrent_anchor_config(dir: &Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(config("paper.toml")).unwrap();
+    let text: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("anchor = ") {
+                "anchor = [0.0, 0.0, 0.0]"
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let path = dir.join("concurrent.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// One reused clarabel solver per thread kept the equilibration of the first point
+/// it saw: answers depended on the schedule (runs, threads and shards gave different
+/// last digits, and summaries named different cables).
+#[test]
+fn clarabel_fallback_output_independent_of_threads_and_shards() {
+    let dir = tempdir();
+    let d = dir.path();
+    let cfg = concurrent_anchor_config(d);
+    let run = |name: &str, extra: &[&str]| {
+        let out = d.join(name);
+        let mut args = vec![
+            "analyze".to_string(),
+            cfg.display().to_string(),
+            "-o".into(),
+            out.display().to_string(),
+        ];
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let o = cdpr(&args);
+        o.code(0);
+        // The summary without its timing: what it says about the workspace.
+        let summary = o
+            .stderr
+            .lines()
+            .find(|l| l.contains("points, "))
+            .map(|l| l.split("; recovered").next().unwrap().to_string())
+            .unwrap_or_else(|| panic!("no summary:\n{}", o.stderr));
+        (std::fs::read(&out).unwrap(), summary)
+    };
+    let (one, one_summary) = run("one.csv", &["--threads", "1"]);
+    let text = String::from_utf8_lossy(&one);
+    assert!(
+        text.lines()
+            .skip(1)
+            .all(|l| l.contains("clarabel_fallback")),
+        "every point should need clarabel"
+    );
+    for k in 0..3 {
+        let (two, summary) = run(&format!("two-{k}.csv"), &["--threads", "2"]);
+        assert!(two == one, "run {k} with 2 threads differs from 1 thread");
+        assert_eq!(summary, one_summary, "run {k}");
+    }
+    let mut args = vec!["merge".to_string()];
+    for k in 1..=3 {
+        let name = format!("part-{k}.csv");
+        run(&name, &["--threads", "2", "--shard", &format!("{k}/3")]);
+        args.push(d.join(name).display().to_string());
+    }
+    let merged = d.join("merged.csv");
+    args.extend(["-o".into(), merged.display().to_string()]);
+    cdpr(&args).code(0);
+    assert!(
+        std::fs::read(&merged).unwrap() == one,
+        "3 shards merged differ from the unsharded run"
+    );
 }
