@@ -179,16 +179,25 @@ fn balances(w_mat: &DMatrix<f64>, w: &Vector6<f64>, t: &[f64], tol: f64) -> bool
     // every solve, and indexing by (row, column) costs it a bounds check per entry.
     debug_assert_eq!(w_mat.nrows(), 6);
     let mut r = [-w[0], -w[1], -w[2], -w[3], -w[4], -w[5]];
+    for (col, tj) in w_mat.as_slice().chunks_exact(6).zip(t.iter()) {
+        for (ri, a) in r.iter_mut().zip(col) {
+            *ri += a * tj;
+        }
+    }
+    let r_inf = r.iter().fold(0.0f64, |m, ri| m.max(ri.abs()));
+    // NB: `<=` lets w = 0 with t = 0 pass; a NaN fails. The rounding allowance is
+    // computed only where it can matter (tensions far above the wrench).
+    let within = tol * w.amax();
+    if r_inf <= within {
+        return true;
+    }
     let mut mag = [0.0f64; 6];
     for (col, tj) in w_mat.as_slice().chunks_exact(6).zip(t.iter()) {
-        for ((ri, mi), a) in r.iter_mut().zip(mag.iter_mut()).zip(col) {
-            *ri += a * tj;
+        for (mi, a) in mag.iter_mut().zip(col) {
             *mi += (a * tj).abs();
         }
     }
-    let allowed = tol * w.amax() + ROUNDING * mag.iter().fold(0.0f64, |m, x| m.max(*x));
-    // NB: `<=` lets w = 0 with t = 0 pass; a NaN fails.
-    r.iter().all(|ri| ri.abs() <= allowed)
+    r_inf <= within + ROUNDING * mag.iter().fold(0.0f64, |m, x| m.max(*x))
 }
 
 /// Checks a feasible candidate `t` and puts it into the form it is reported in.

@@ -750,7 +750,7 @@ impl NullspaceSolver {
     /// Dual active-set (Goldfarb-Idnani) method for `min 1/2 |z|^2` subject to
     /// `zlo_i <= n_i . z <= zhi_i`.
     ///
-    /// `pscale` is the problem's scale; the violation accepted grows with `|z|`,
+    /// `pscale` is the problem's scale; the violation accepted grows with `|z|_1`,
     /// which bounds how far the tensions have moved from `t_p`.
     #[inline(always)]
     fn active_set(&mut self, n: usize, pscale: f64) -> ActiveSet {
@@ -762,9 +762,9 @@ impl NullspaceSolver {
         let mut iter = 0usize;
         loop {
             // Step 1: the most violated constraint (violation in newtons), beyond
-            // rounding of the tensions so far (|n_i . z| <= |z|: rows of an
-            // orthonormal basis).
-            let znorm = self.z.iter().map(|v| v * v).sum::<f64>().sqrt();
+            // rounding of the tensions so far (|n_i . z| <= |z|_2 <= |z|_1: rows of
+            // an orthonormal basis; the 1-norm needs no square root).
+            let znorm = self.z.iter().fold(0.0, |m, v| m + v.abs());
             let mut p = usize::MAX;
             let mut smin = -VIOL_TOL * (pscale + znorm);
             for i in 0..n {
