@@ -81,7 +81,7 @@ impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings {
             // NB: the exact method agrees with clarabel on every reference grid and on
-            // 3x10^6 random cases of three robots (README, "Solver methods").
+            // 3x10^6 random cases of three robots (docs/solvers.md).
             method: SolverMethod::Auto,
             // NB: clarabel's own tolerances (1e-8) leave tensions off by ~3e-5 relative
             // where a bound is barely active; the active-set polish below restores the
