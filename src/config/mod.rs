@@ -1,7 +1,8 @@
-//! Loading a robot and analysis from TOML: parse into raw structs (unknown keys are an
-//! error), apply `--set` overrides, then validate into a [`Config`] whose numbers are
-//! finite, axes unit, limits ordered. Every problem is collected and reported at once,
-//! each with its dotted key and, where the file has it, its line.
+//! Loading a robot and analysis from TOML: parse into raw structs (unknown keys and
+//! arrays of the wrong length are errors), apply `--set` overrides, then validate into a
+//! [`Config`] whose numbers are finite, axes unit, limits ordered. Every problem is
+//! collected and reported at once (unknown keys are set aside so that the values of the
+//! rest are still checked), each with its dotted key and, where the file has it, its line.
 
 mod raw;
 mod set;
@@ -17,6 +18,7 @@ use crate::workspace::{Grid, MAX_GRID_POINTS};
 use crate::wrench::{box_vertices, LoadCase, Platform};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3, Vector6};
 use raw::*;
+use serde::Deserialize;
 use std::path::Path;
 
 /// Largest magnitude accepted for any number in a config (SI units). Far beyond any
@@ -80,19 +82,43 @@ impl Config {
                 issues,
             })
         };
-        let raw: RawConfig = toml::from_str(src).map_err(|e| {
-            config_error(vec![ConfigIssue {
-                key: e
-                    .span()
-                    .and_then(|s| path_at_offset(src, s.start))
-                    .unwrap_or_default(),
-                line: e.span().map(|s| line_of_offset(src, s.start)),
-                message: explain_parse_message(e.message()),
-            }])
-        })?;
-        let mut set_keys = Vec::new();
+        let parse_issue = |e: &toml::de::Error| ConfigIssue {
+            key: e
+                .span()
+                .and_then(|s| path_at_offset(src, s.start))
+                .unwrap_or_default(),
+            line: e.span().map(|s| line_of_offset(src, s.start)),
+            message: explain_parse_message(e.message()),
+        };
+        let mut doc =
+            toml::de::DeTable::parse(src).map_err(|e| config_error(vec![parse_issue(&e)]))?;
         let mut table: toml::Table =
-            toml::from_str(src).map_err(|e| Error::Internal(e.to_string()))?;
+            toml::from_str(src).map_err(|e| config_error(vec![parse_issue(&e)]))?;
+        // Unknown keys are reported and removed, so that the values of the rest are still
+        // checked and every problem of the file is reported at once.
+        let mut issues = Vec::new();
+        let raw = loop {
+            let e = match RawConfig::deserialize(toml::de::Deserializer::from(doc.clone())) {
+                Ok(raw) => break raw,
+                Err(e) => e,
+            };
+            issues.push(parse_issue(&e));
+            let removed = match e.span() {
+                Some(span)
+                    if e.message().starts_with("unknown field")
+                        && issues.len() <= MAX_UNKNOWN_KEYS =>
+                {
+                    remove_key_at(doc.get_mut(), span.start)
+                }
+                _ => None,
+            };
+            match removed {
+                Some(path) => remove_path(&mut table, &path),
+                None => return Err(config_error(issues)),
+            }
+        };
+        issues.sort_by_key(|i: &ConfigIssue| i.line);
+        let mut set_keys = Vec::new();
         let mut raw = raw;
         for s in sets {
             let (key, value) = parse_set(s).map_err(Error::Usage)?;
@@ -111,7 +137,7 @@ impl Config {
         let canonical = toml::to_string(&table).map_err(|e| Error::Internal(e.to_string()))?;
         let mut v = Validator {
             src,
-            issues: Vec::new(),
+            issues,
             set_keys,
         };
         let mut config = v.config(&raw);
@@ -137,6 +163,17 @@ impl Config {
         )];
         self.canonical
             .push_str(&format!("\n# --accel {},{},{}\n", a.x, a.y, a.z));
+    }
+}
+
+/// A point count for a message: exact while a float holds it exactly, else rounded.
+fn approx_count(n: f64) -> String {
+    if n < 2f64.powi(53) {
+        format!("{n:.0}")
+    } else if n.is_finite() {
+        format!("about {n:.2e}")
+    } else {
+        "more than 1e308".into()
     }
 }
 
@@ -197,6 +234,80 @@ fn line_of_offset(src: &str, offset: usize) -> usize {
         .filter(|&&b| b == b'\n')
         .count()
         + 1
+}
+
+/// Unknown keys listed before the rest of the file is given up (each costs a parse).
+const MAX_UNKNOWN_KEYS: usize = 100;
+
+/// One step of a key path in a parsed document, owned.
+#[derive(Debug, Clone, PartialEq)]
+enum PathStep {
+    Key(String),
+    Index(usize),
+}
+
+/// Removes the entry whose key contains `offset` (the span of an "unknown field" error)
+/// from `t`; returns its path, or `None` if no key is there.
+fn remove_key_at(t: &mut toml::de::DeTable, offset: usize) -> Option<Vec<PathStep>> {
+    use toml::de::DeValue;
+    fn in_value(v: &mut DeValue, offset: usize) -> Option<Vec<PathStep>> {
+        match v {
+            DeValue::Table(t) => remove_key_at(t, offset),
+            DeValue::Array(a) => a.iter_mut().enumerate().find_map(|(i, item)| {
+                let mut path = in_value(item.get_mut(), offset)?;
+                path.insert(0, PathStep::Index(i));
+                Some(path)
+            }),
+            _ => None,
+        }
+    }
+    if let Some(key) = t
+        .keys()
+        .find(|k| k.span().contains(&offset))
+        .map(|k| k.get_ref().to_string())
+    {
+        t.remove(key.as_str());
+        return Some(vec![PathStep::Key(key)]);
+    }
+    // NB: as in `path_at_offset`, a `[header]` table's span need not cover its body.
+    t.iter_mut().find_map(|(k, v)| {
+        let mut path = in_value(v.get_mut(), offset)?;
+        path.insert(0, PathStep::Key(k.get_ref().to_string()));
+        Some(path)
+    })
+}
+
+/// Removes the value at `path` from `table`, if it is there.
+fn remove_path(table: &mut toml::Table, path: &[PathStep]) {
+    let Some((PathStep::Key(first), rest)) = path.split_first() else {
+        return;
+    };
+    if rest.is_empty() {
+        table.remove(first);
+        return;
+    }
+    let mut value = match table.get_mut(first) {
+        Some(v) => v,
+        None => return,
+    };
+    for (i, step) in rest.iter().enumerate() {
+        let last = i + 1 == rest.len();
+        value = match (step, value) {
+            (PathStep::Key(k), toml::Value::Table(t)) if last => {
+                t.remove(k);
+                return;
+            }
+            (PathStep::Key(k), toml::Value::Table(t)) => match t.get_mut(k) {
+                Some(v) => v,
+                None => return,
+            },
+            (PathStep::Index(j), toml::Value::Array(a)) if !last => match a.get_mut(*j) {
+                Some(v) => v,
+                None => return,
+            },
+            _ => return,
+        };
+    }
 }
 
 /// One step of a key path: a table key or an array index.
@@ -307,24 +418,41 @@ impl Validator<'_> {
         }
     }
 
+    /// A direction: any finite non-zero vector, normalised.
     fn axis(&mut self, path: &[Seg], v: [f64; 3]) -> Unit<Vector3<f64>> {
         let a = Vector3::from(v);
-        if self.finite(path, &v) && a.norm() < 1e-12 {
-            self.issue(path, format!("must be a non-zero vector, got {v:?}"));
+        if !self.finite(path, &v) {
+            return Vector3::z_axis();
         }
-        Unit::try_new(a, 1e-12).unwrap_or(Vector3::z_axis())
+        // NB: scaled by its largest component first, so that the norm of a tiny vector
+        // such as [0, 0, 1e-300] does not underflow to zero.
+        let scale = a.amax();
+        if scale == 0.0 {
+            self.issue(path, format!("must be a non-zero vector, got {v:?}"));
+            return Vector3::z_axis();
+        }
+        Unit::new_normalize(a / scale)
+    }
+
+    /// True if `dotted` (for example `cable.tension_min`) was given by `--set`.
+    fn given_by_set(&self, dotted: &str) -> bool {
+        self.set_keys.iter().any(|k| k == dotted)
     }
 
     fn config(&mut self, raw: &RawConfig) -> Config {
         use Seg::{Index, Key};
-        let gravity = self.vec3(&[Key("gravity")], raw.gravity, [0.0, 0.0, -9.81]);
+        let gravity = self.vec3(
+            &[Key("gravity")],
+            raw.gravity.map(|v| v.0),
+            [0.0, 0.0, -9.81],
+        );
 
         // [platform]
         let p = &raw.platform;
         self.positive(&[Key("platform"), Key("mass")], p.mass);
         let inertia = match p.inertia {
-            RawInertia::Principal(d) => Matrix3::from_diagonal(&Vector3::from(d)),
-            RawInertia::Matrix(m) => Matrix3::from_fn(|i, j| m[i][j]),
+            RawInertia::Principal(d) => Matrix3::from_diagonal(&Vector3::from(d.0)),
+            RawInertia::Matrix(m) => Matrix3::from_fn(|i, j| m.0[i].0[j]),
         };
         let ipath = [Key("platform"), Key("inertia")];
         if self.finite(&ipath, inertia.as_slice()) {
@@ -338,11 +466,11 @@ impl Validator<'_> {
                 );
             }
         }
-        let rpy = p.orientation.unwrap_or([0.0; 3]);
+        let rpy = p.orientation.map_or([0.0; 3], |v| v.0);
         self.finite(&[Key("platform"), Key("orientation")], &rpy);
         // NB: from_euler_angles(roll, pitch, yaw) is R = Rz(yaw) Ry(pitch) Rx(roll).
         let orientation = Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
-        let com = self.vec3(&[Key("platform"), Key("com")], p.com, [0.0; 3]);
+        let com = self.vec3(&[Key("platform"), Key("com")], p.com.map(|v| v.0), [0.0; 3]);
         let platform = Platform {
             mass: p.mass,
             inertia,
@@ -363,10 +491,26 @@ impl Validator<'_> {
                 );
             }
             if tmin >= tmax {
-                self.issue(
-                    &[Key("cable"), Key("tension_max")],
-                    format!("must be greater than tension_min ({tmin}), got {tmax}"),
+                // NB: blame the value that came from --set, and say so: the file's line
+                // alone would point at a value the user did not change.
+                let (min_set, max_set) = (
+                    self.given_by_set("cable.tension_min"),
+                    self.given_by_set("cable.tension_max"),
                 );
+                if min_set && !max_set {
+                    self.issue(
+                        &[Key("cable"), Key("tension_min")],
+                        format!(
+                            "must be less than tension_max ({tmax}, from the file), got {tmin}"
+                        ),
+                    );
+                } else {
+                    let from = if min_set { ", from --set" } else { "" };
+                    self.issue(
+                        &[Key("cable"), Key("tension_max")],
+                        format!("must be greater than tension_min ({tmin}{from}), got {tmax}"),
+                    );
+                }
             }
         }
         let model = match c.model.as_deref().unwrap_or("rigid") {
@@ -459,7 +603,7 @@ impl Validator<'_> {
             .pulley
             .as_ref()
             .and_then(|p| p.axis)
-            .unwrap_or([0.0, 0.0, 1.0]);
+            .map_or([0.0, 0.0, 1.0], |v| v.0);
         if raw.pulley.as_ref().is_some_and(|p| p.radius.is_some()) {
             self.radius(&[Key("pulley"), Key("radius")], default_radius);
         }
@@ -474,16 +618,17 @@ impl Validator<'_> {
             self.issue(&[Key("cables")], "at least one [[cables]] entry is needed");
         }
         let mut routes = Vec::with_capacity(raw.cables.len());
+        let mut names = std::collections::HashSet::new();
         for (i, e) in raw.cables.iter().enumerate() {
             let base = [Key("cables"), Index(i)];
             let at = |k| [base[0], base[1], Key(k)];
             if e.name.trim().is_empty() {
                 self.issue(&at("name"), "must not be empty");
-            } else if raw.cables[..i].iter().any(|o| o.name == e.name) {
+            } else if !names.insert(e.name.as_str()) {
                 self.issue(&at("name"), format!("duplicate cable name \"{}\"", e.name));
             }
-            self.finite(&at("pulley"), &e.pulley);
-            self.finite(&at("anchor"), &e.anchor);
+            self.finite(&at("pulley"), &e.pulley.0);
+            self.finite(&at("anchor"), &e.anchor.0);
             let radius = match e.radius {
                 Some(r) => {
                     self.radius(&at("radius"), r);
@@ -492,42 +637,47 @@ impl Validator<'_> {
                 None => default_radius,
             };
             let axis = match e.axis {
-                Some(a) => self.axis(&at("axis"), a),
+                Some(a) => self.axis(&at("axis"), a.0),
                 None => default_axis_unit,
             };
             routes.push(CableRoute {
                 name: e.name.clone(),
                 pulley: Pulley {
-                    point: Vector3::from(e.pulley),
+                    point: Vector3::from(e.pulley.0),
                     radius,
                     axis,
                 },
-                anchor: Vector3::from(e.anchor),
+                anchor: Vector3::from(e.anchor.0),
             });
         }
 
         // [[load_cases]]
         let mut load_cases = Vec::new();
+        // NB: a set, not a scan of the earlier names: 200k cases took quadratic time.
+        let mut names = std::collections::HashSet::new();
         for (i, lc) in raw.load_cases.iter().enumerate() {
             let base = [Key("load_cases"), Index(i)];
             let at = |k| [base[0], base[1], Key(k)];
             if lc.name.trim().is_empty() {
                 self.issue(&at("name"), "must not be empty");
-            } else if raw.load_cases[..i].iter().any(|o| o.name == lc.name) {
+            } else if !names.insert(lc.name.as_str()) {
                 self.issue(
                     &at("name"),
                     format!("duplicate load case name \"{}\"", lc.name),
                 );
             }
-            let acceleration = self.vec3(&at("acceleration"), Some(lc.acceleration), [0.0; 3]);
+            let acceleration = self.vec3(&at("acceleration"), Some(lc.acceleration.0), [0.0; 3]);
             let angular_acceleration = self.vec3(
                 &at("angular_acceleration"),
-                lc.angular_acceleration,
+                lc.angular_acceleration.map(|v| v.0),
                 [0.0; 3],
             );
-            let angular_velocity =
-                self.vec3(&at("angular_velocity"), lc.angular_velocity, [0.0; 3]);
-            let wrench = lc.wrench.unwrap_or([0.0; 6]);
+            let angular_velocity = self.vec3(
+                &at("angular_velocity"),
+                lc.angular_velocity.map(|v| v.0),
+                [0.0; 3],
+            );
+            let wrench = lc.wrench.map_or([0.0; 6], |v| v.0);
             self.finite(&at("wrench"), &wrench);
             let case = LoadCase {
                 name: lc.name.clone(),
@@ -536,7 +686,7 @@ impl Validator<'_> {
                 angular_velocity,
                 external_wrench: Vector6::from_column_slice(&wrench),
             };
-            match lc.accel_box {
+            match lc.accel_box.map(|v| v.0) {
                 Some(b) => {
                     if self.finite(&at("accel_box"), &b) && b.iter().any(|&x| x < 0.0) {
                         self.issue(
@@ -694,7 +844,7 @@ impl Validator<'_> {
         use Seg::Key;
         let steps = match g.step {
             RawStep::Uniform(s) => [s; 3],
-            RawStep::PerAxis(s) => s,
+            RawStep::PerAxis(s) => s.0,
         };
         let mut ok = true;
         for s in steps {
@@ -707,7 +857,8 @@ impl Validator<'_> {
                 break;
             }
         }
-        let ranges = [g.x, g.y, g.z];
+        ok = ok && self.finite(&[Key("grid"), Key("step")], &steps);
+        let ranges = [g.x.0, g.y.0, g.z.0];
         for (axis, r) in ["x", "y", "z"].iter().zip(ranges) {
             let path = [Key("grid"), Key(axis)];
             if !self.finite(&path, &r) {
@@ -721,6 +872,26 @@ impl Validator<'_> {
             }
         }
         if !ok {
+            return None;
+        }
+        // NB: counted in floating point first: an integer count saturates (it printed
+        // 18446744073709551615) and a step of 1e-300 has about 1e300 points.
+        let counts: Vec<f64> = (0..3)
+            .map(|a| ((ranges[a][1] - ranges[a][0]) / steps[a]).round() + 1.0)
+            .collect();
+        let total: f64 = counts.iter().product();
+        if total.is_nan() || total > MAX_GRID_POINTS as f64 {
+            self.issue(
+                &[Key("grid")],
+                format!(
+                    "{} points ({} x {} x {}) is more than the limit of {}: use a coarser step or a smaller box",
+                    approx_count(total),
+                    approx_count(counts[0]),
+                    approx_count(counts[1]),
+                    approx_count(counts[2]),
+                    MAX_GRID_POINTS
+                ),
+            );
             return None;
         }
         match Grid::new(ranges, steps) {

@@ -1,14 +1,50 @@
 //! The config file as written: serde structs that mirror the TOML keys exactly. Unknown
-//! keys are an error; values are checked afterwards, in `validate`.
+//! keys are an error; values are checked afterwards, by the `Validator` in `mod.rs`.
+//! Fixed-length arrays are [`Exact`]: the TOML reader would otherwise drop the values
+//! past the length without a word.
 
+use serde::de::{Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
+use std::fmt;
+use std::marker::PhantomData;
+
+/// An array of exactly `N` values: fewer or more is an error naming both lengths.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Exact<T, const N: usize>(pub [T; N]);
+
+/// Three numbers, such as a point or an axis.
+pub type V3 = Exact<f64, 3>;
+
+impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Exact<T, N> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T, const N: usize>(PhantomData<T>);
+        impl<'de, T: Deserialize<'de>, const N: usize> Visitor<'de> for V<T, N> {
+            type Value = Exact<T, N>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "an array of length {N}")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut items = Vec::with_capacity(N);
+                while let Some(item) = seq.next_element()? {
+                    items.push(item);
+                }
+                let len = items.len();
+                items
+                    .try_into()
+                    .map(Exact)
+                    .map_err(|_| serde::de::Error::invalid_length(len, &self))
+            }
+        }
+        d.deserialize_seq(V::<T, N>(PhantomData))
+    }
+}
 
 /// Top level of a config file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawConfig {
     pub name: Option<String>,
-    pub gravity: Option<[f64; 3]>,
+    pub gravity: Option<V3>,
     pub platform: RawPlatform,
     pub cable: RawCable,
     pub pulley: Option<RawPulley>,
@@ -26,16 +62,16 @@ pub struct RawConfig {
 pub struct RawPlatform {
     pub mass: f64,
     pub inertia: RawInertia,
-    pub orientation: Option<[f64; 3]>,
-    pub com: Option<[f64; 3]>,
+    pub orientation: Option<V3>,
+    pub com: Option<V3>,
 }
 
 /// Inertia as 3 principal values or a full 3x3 matrix.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(untagged)]
 pub enum RawInertia {
-    Principal([f64; 3]),
-    Matrix([[f64; 3]; 3]),
+    Principal(V3),
+    Matrix(Exact<V3, 3>),
 }
 
 /// `[cable]`.
@@ -58,7 +94,7 @@ pub struct RawCable {
 #[serde(deny_unknown_fields)]
 pub struct RawPulley {
     pub radius: Option<f64>,
-    pub axis: Option<[f64; 3]>,
+    pub axis: Option<V3>,
 }
 
 /// One `[[cables]]` entry.
@@ -66,10 +102,10 @@ pub struct RawPulley {
 #[serde(deny_unknown_fields)]
 pub struct RawCableEntry {
     pub name: String,
-    pub pulley: [f64; 3],
-    pub anchor: [f64; 3],
+    pub pulley: V3,
+    pub anchor: V3,
     pub radius: Option<f64>,
-    pub axis: Option<[f64; 3]>,
+    pub axis: Option<V3>,
 }
 
 /// One `[[load_cases]]` entry.
@@ -77,11 +113,11 @@ pub struct RawCableEntry {
 #[serde(deny_unknown_fields)]
 pub struct RawLoadCase {
     pub name: String,
-    pub acceleration: [f64; 3],
-    pub angular_acceleration: Option<[f64; 3]>,
-    pub angular_velocity: Option<[f64; 3]>,
-    pub wrench: Option<[f64; 6]>,
-    pub accel_box: Option<[f64; 3]>,
+    pub acceleration: V3,
+    pub angular_acceleration: Option<V3>,
+    pub angular_velocity: Option<V3>,
+    pub wrench: Option<Exact<f64, 6>>,
+    pub accel_box: Option<V3>,
 }
 
 /// `[solver]`.
@@ -100,9 +136,9 @@ pub struct RawSolver {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawGrid {
-    pub x: [f64; 2],
-    pub y: [f64; 2],
-    pub z: [f64; 2],
+    pub x: Exact<f64, 2>,
+    pub y: Exact<f64, 2>,
+    pub z: Exact<f64, 2>,
     pub step: RawStep,
 }
 
@@ -111,5 +147,5 @@ pub struct RawGrid {
 #[serde(untagged)]
 pub enum RawStep {
     Uniform(f64),
-    PerAxis([f64; 3]),
+    PerAxis(V3),
 }

@@ -1,1 +1,227 @@
 //! Inputs accepted that should have been refused, and messages that mislead.
+
+use crate::cli::common::{analyze, analyze_ok, fixture, tempdir, Outcome};
+use std::path::{Path, PathBuf};
+
+/// `tests/fixtures/small.toml` with `edit` applied to its text, written into `dir`.
+fn small_with(dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(fixture("small.toml")).unwrap();
+    let path = dir.join("edited.toml");
+    std::fs::write(&path, edit(text)).unwrap();
+    path
+}
+
+/// Runs `analyze` on `config` and asserts a config refusal naming every needle.
+#[track_caller]
+fn refused(config: &Path, extra: &[&str], needles: &[&str]) -> Outcome {
+    let (out, csv) = analyze(config, extra);
+    out.code(2).stderr_has(needles);
+    assert!(csv.is_none(), "an output file was written");
+    out
+}
+
+/// A three-value range in the file was read as its first two values.
+#[test]
+fn too_long_grid_range_in_the_file_is_refused() {
+    let dir = tempdir();
+    let cfg = small_with(dir.path(), |t| {
+        t.replace("x = [-0.3, 0.3]", "x = [-0.3, 0.0, 0.3]")
+    });
+    refused(
+        &cfg,
+        &[],
+        &["edited.toml:68", "`grid.x`", "invalid length 3", "length 2"],
+    );
+}
+
+/// A pulley point of four values was accepted with the fourth dropped.
+#[test]
+fn too_long_pulley_point_in_the_file_is_refused() {
+    let dir = tempdir();
+    let cfg = small_with(dir.path(), |t| {
+        t.replace(
+            "pulley = [0.540, -0.455, 0.072]",
+            "pulley = [0.540, -0.455, 0.072, 7.0]",
+        )
+    });
+    refused(
+        &cfg,
+        &[],
+        &[
+            "edited.toml:56",
+            "`cables[7].pulley`",
+            "invalid length 4",
+            "length 3",
+        ],
+    );
+}
+
+/// Every other fixed-length array of the schema is checked the same way.
+#[test]
+fn too_long_arrays_anywhere_in_the_file_are_refused() {
+    let cases: [(&str, &str, &str); 6] = [
+        (
+            "gravity = [0.0, 0.0, -9.81]",
+            "gravity = [0.0, 0.0, -9.81, 1.0]",
+            "`gravity`",
+        ),
+        (
+            "inertia = [0.011267, 0.011267, 0.011267]",
+            "inertia = [[0.011267, 0, 0, 0], [0, 0.011267, 0], [0, 0, 0.011267]]",
+            "`platform.inertia`",
+        ),
+        (
+            "axis = [0.0, 0.0, 1.0]",
+            "axis = [0.0, 0.0, 1.0, 0.0]",
+            "`pulley.axis`",
+        ),
+        (
+            "anchor = [-0.13, 0.13, -0.13]",
+            "anchor = [-0.13, 0.13, -0.13, 1.0]",
+            "`cables[0].anchor`",
+        ),
+        (
+            "acceleration = [100.0, 0.0, 0.0]",
+            "acceleration = [100.0, 0.0, 0.0]\nwrench = [0, 0, 0, 0, 0, 0, 1]",
+            "`load_cases[0].wrench`",
+        ),
+        ("step = 0.3", "step = [0.3, 0.3, 0.3, 0.3]", "`grid.step`"),
+    ];
+    for (from, to, key) in cases {
+        let dir = tempdir();
+        let cfg = small_with(dir.path(), |t| t.replacen(from, to, 1));
+        refused(&cfg, &[], &[key]);
+    }
+}
+
+/// An unknown key was the only problem reported: the value errors of the same file
+/// were hidden ("1 problem").
+#[test]
+fn unknown_key_does_not_hide_value_errors() {
+    let dir = tempdir();
+    let text = std::fs::read_to_string(fixture("many-errors.toml")).unwrap();
+    let cfg = dir.path().join("unknown-and-values.toml");
+    std::fs::write(
+        &cfg,
+        text.replace("mass = -1.0", "mass = -1.0\nmasss = 2.0"),
+    )
+    .unwrap();
+    refused(
+        &cfg,
+        &[],
+        &[
+            "5 problems",
+            "unknown-and-values.toml:8: `platform.masss`: unknown field",
+            "unknown-and-values.toml:7: `platform.mass`: must be > 0",
+            "`cable.tension_max`",
+            "`cables[1].axis`",
+            "`grid.step`",
+        ],
+    );
+}
+
+/// A step of 1e-12 reported the saturated integer 18446744073709551615 as its count.
+#[test]
+fn tiny_grid_step_reports_the_real_point_count() {
+    let out = refused(
+        &fixture("small.toml"),
+        &["--set", "grid.step=1e-12"],
+        &["about 2.16e35 points", "600000000001 x"],
+    );
+    assert!(
+        !out.stderr.contains("18446744073709551615"),
+        "{}",
+        out.stderr
+    );
+}
+
+/// A step of 1e-300 printed a number of some 300 digits.
+#[test]
+fn subnormal_grid_step_gives_a_short_message() {
+    let out = refused(
+        &fixture("small.toml"),
+        &["--set", "grid.step=1e-300"],
+        &["more than the limit"],
+    );
+    assert!(
+        out.stderr.len() < 400,
+        "{} bytes: {}",
+        out.stderr.len(),
+        out.stderr
+    );
+}
+
+/// `grid.step = 2e15` escaped the 1e15 rule that every other number obeys.
+#[test]
+fn huge_grid_step_obeys_the_magnitude_limit() {
+    refused(
+        &fixture("small.toml"),
+        &["--set", "grid.step=2e15"],
+        &["`grid.step`", "at most 1e15"],
+    );
+}
+
+/// `--set cable.tension_min=5000` blamed the file's `tension_max` line without saying
+/// that the conflicting value came from `--set`.
+#[test]
+fn tension_conflict_from_set_names_the_set_value() {
+    refused(
+        &fixture("small.toml"),
+        &["--set", "cable.tension_min=5000"],
+        &[
+            "`cable.tension_min`",
+            "tension_max (4000",
+            "(value from --set)",
+        ],
+    );
+}
+
+/// `axis = [0, 0, 1e-300]` was refused as "not non-zero": its norm underflowed.
+#[test]
+fn tiny_non_zero_axis_is_a_direction() {
+    let (_, plain) = analyze_ok(&fixture("small.toml"), &[]);
+    let (_, tiny) = analyze_ok(
+        &fixture("small.toml"),
+        &["--set", "pulley.axis=[0,0,1e-300]"],
+    );
+    assert_eq!(
+        plain, tiny,
+        "the axis [0, 0, 1e-300] is the direction [0, 0, 1]"
+    );
+}
+
+/// 200k load cases on one point did not finish in 120 s: duplicate names were searched
+/// for by a scan of every earlier name.
+#[test]
+fn many_load_cases_are_checked_in_linear_time() {
+    let dir = tempdir();
+    let cfg = small_with(dir.path(), |t| {
+        let mut s = t.split("[[load_cases]]").next().unwrap().to_string();
+        for i in 0..200_000 {
+            s.push_str(&format!(
+                "[[load_cases]]\nname = \"c{i}\"\nacceleration = [0.0, 0.0, {}]\n",
+                (i % 100) as f64 / 10.0
+            ));
+        }
+        s + "[grid]\nx = [0.0, 0.0]\ny = [0.0, 0.0]\nz = [0.4, 0.4]\nstep = 0.1\n"
+    });
+    let out = dir.path().join("out.csv");
+    let started = std::time::Instant::now();
+    let status = assert_cmd::Command::cargo_bin("cdpr-wfw")
+        .unwrap()
+        .args([
+            "analyze".as_ref(),
+            cfg.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+        ])
+        .timeout(std::time::Duration::from_secs(60))
+        .output()
+        .unwrap()
+        .status;
+    assert!(
+        status.success(),
+        "{status:?} after {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
+}
