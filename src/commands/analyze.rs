@@ -5,7 +5,9 @@ use crate::cable::TensionModel;
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
 use crate::export::meta::{fnv1a64, sidecar_path, RunMeta};
 use crate::export::{csv, write_json_to, Output};
-use crate::workspace::{fine_grid, refine, run_points, Shard, MAX_GRID_POINTS, MAX_REFINE_LEVELS};
+use crate::workspace::{
+    fine_grid, refine, run_points, RowsChecksum, Shard, MAX_GRID_POINTS, MAX_REFINE_LEVELS,
+};
 use crate::workspace::{Analysis, Summary};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -137,6 +139,7 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
         }
     };
     let progress = Progress::new(opts.progress, count);
+    let mut checksum = RowsChecksum::default();
     let mut summary = pool.install(|| {
         run_points(
             &analysis,
@@ -146,7 +149,10 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
             |records, text| {
                 progress.advance(records.len());
                 text.iter()
-                    .try_for_each(|t| out.write_all(t.as_bytes()))
+                    .try_for_each(|t| {
+                        checksum.update(t.as_bytes());
+                        out.write_all(t.as_bytes())
+                    })
                     .map_err(io_err)
             },
         )
@@ -169,6 +175,7 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<(Summary, Vec<String>)> {
             shard,
             rows: [indices.start, indices.end],
             header: header.trim_end().to_string(),
+            rows_checksum: checksum.hex(),
         };
         write_json_to(mout, &sidecar_path(&opts.output), &meta)?;
     }

@@ -1,11 +1,13 @@
 //! `cdpr-wfw merge`: joins the parts of a sharded run into the CSV an unsharded run
 //! writes, byte for byte, after checking that they fit together: one tool version and
-//! config hash, every shard of 1..=N exactly once, contiguous rows.
+//! config hash, every shard of 1..=N exactly once, contiguous rows, and in each part the
+//! record count and rows checksum its sidecar gives.
 
 use crate::error::{Error, Result};
 use crate::export::meta::{read_meta, RunMeta};
 use crate::export::Output;
-use std::io::{BufRead, BufReader, Write};
+use crate::workspace::RowsChecksum;
+use std::io::{BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 
 /// Options of `merge`.
@@ -115,27 +117,59 @@ pub fn merge(opts: &MergeOptions) -> Result<u64> {
     Ok(rows)
 }
 
-/// Copies a part's data rows after checking its header and row count.
+/// Copies a part's data rows after checking its header, its record count (CSV records,
+/// read by the csv reader: a quoted field may hold a newline) and the checksum of its
+/// rows against its sidecar. The bytes are copied as they are.
 fn copy_rows(path: &Path, meta: &RunMeta, out: &mut Output) -> Result<u64> {
-    let file = std::fs::File::open(path).map_err(|e| Error::io("cannot read", path, e))?;
-    let mut lines = BufReader::new(file).lines();
-    let header = lines
-        .next()
-        .transpose()
-        .map_err(|e| Error::io("cannot read", path, e))?
-        .unwrap_or_default();
-    if header != meta.header {
+    let rerr = |e| Error::io("cannot read", path, e);
+    let file = std::fs::File::open(path).map_err(rerr)?;
+    let mut reader = BufReader::new(file);
+    let mut header = Vec::new();
+    reader.read_until(b'\n', &mut header).map_err(rerr)?;
+    let header = String::from_utf8_lossy(&header);
+    if header.trim_end_matches(['\n', '\r']) != meta.header {
         return Err(Error::Usage(format!(
             "{}: its header does not match its sidecar",
             path.display()
         )));
     }
+    let mut tee = Tee {
+        inner: reader,
+        out,
+        checksum: RowsChecksum::default(),
+        write_error: None,
+    };
+    let mut records = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(&mut tee);
+    let mut record = csv::ByteRecord::new();
     let mut n = 0u64;
-    for line in lines {
-        let line = line.map_err(|e| Error::io("cannot read", path, e))?;
-        writeln!(out, "{line}")
-            .map_err(|e| Error::io("cannot write output", Path::new(&out.name()), e))?;
-        n += 1;
+    loop {
+        match records.read_byte_record(&mut record) {
+            Ok(true) => n += 1,
+            Ok(false) => break,
+            Err(e) => {
+                if let Some(e) = tee.write_error.take() {
+                    return Err(Error::io(
+                        "cannot write output",
+                        Path::new(&tee.out.name()),
+                        e,
+                    ));
+                }
+                return Err(Error::Usage(format!(
+                    "{}: not a valid voxel map: {e}",
+                    path.display()
+                )));
+            }
+        }
+    }
+    drop(records);
+    if let Some(e) = tee.write_error.take() {
+        return Err(Error::io(
+            "cannot write output",
+            Path::new(&tee.out.name()),
+            e,
+        ));
     }
     let expected = meta.rows[1] - meta.rows[0];
     if n != expected {
@@ -144,5 +178,35 @@ fn copy_rows(path: &Path, meta: &RunMeta, out: &mut Output) -> Result<u64> {
             path.display()
         )));
     }
+    let checksum = tee.checksum.hex();
+    if checksum != meta.rows_checksum {
+        return Err(Error::Usage(format!(
+            "{}: the checksum of its rows is {checksum}, its sidecar says {}: the rows were edited or reordered",
+            path.display(),
+            meta.rows_checksum
+        )));
+    }
     Ok(n)
+}
+
+/// Passes what it reads to the merged output and the checksum.
+struct Tee<'a, R> {
+    inner: R,
+    out: &'a mut Output,
+    checksum: RowsChecksum,
+    /// The first failed write; reading stops with it.
+    write_error: Option<std::io::Error>,
+}
+
+impl<R: Read> Read for Tee<'_, R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.checksum.update(&buf[..n]);
+        if let Err(e) = self.out.write_all(&buf[..n]) {
+            let kind = e.kind();
+            self.write_error = Some(e);
+            return Err(std::io::Error::new(kind, "cannot write output"));
+        }
+        Ok(n)
+    }
 }

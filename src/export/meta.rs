@@ -24,6 +24,8 @@ pub struct RunMeta {
     pub rows: [u64; 2],
     /// The CSV header line, without newline.
     pub header: String,
+    /// FNV-1a 64 (hex) of the bytes after the header line: the data rows as written.
+    pub rows_checksum: String,
 }
 
 /// The sidecar path of a CSV: `OUT.csv` -> `OUT.csv.meta.json`.

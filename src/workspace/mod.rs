@@ -10,7 +10,7 @@ mod shard;
 
 pub use grid::{Grid, COORDINATE_RESOLUTION, MAX_GRID_POINTS};
 pub use refine::{fine_grid, refine, RefineStats, MAX_REFINE_LEVELS};
-pub use shard::Shard;
+pub use shard::{RowsChecksum, Shard};
 
 use crate::cable::response::CableResponse;
 use crate::cable::stiffness::{

@@ -34,6 +34,32 @@ impl Shard {
     }
 }
 
+/// FNV-1a 64 over the bytes of a part's data rows as written (after the header line),
+/// fed in pieces: what a part's sidecar records and `merge` checks, so that rows that
+/// were edited, reordered or cut are found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RowsChecksum(u64);
+
+impl Default for RowsChecksum {
+    fn default() -> Self {
+        RowsChecksum(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl RowsChecksum {
+    /// Adds `bytes` to the checksum.
+    pub fn update(&mut self, bytes: &[u8]) {
+        self.0 = bytes.iter().fold(self.0, |h, &b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        });
+    }
+
+    /// The checksum as 16 hex digits, as the sidecar stores it.
+    pub fn hex(&self) -> String {
+        format!("{:016x}", self.0)
+    }
+}
+
 impl fmt::Display for Shard {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}/{}", self.index, self.count)
@@ -61,6 +87,22 @@ mod tests {
                 assert!(hi - lo <= 1, "{sizes:?}");
             }
         }
+    }
+
+    #[test]
+    fn rows_checksum_is_fnv1a64_in_pieces() {
+        let mut c = RowsChecksum::default();
+        c.update(b"foo");
+        c.update(b"");
+        c.update(b"bar");
+        assert_eq!(c.hex(), "85944171f73967e8");
+        assert_eq!(
+            c.hex(),
+            format!("{:016x}", crate::export::meta::fnv1a64(b"foobar"))
+        );
+        let mut swapped = RowsChecksum::default();
+        swapped.update(b"barfoo");
+        assert_ne!(swapped, c, "the order of the rows counts");
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! Inputs accepted that should have been refused, and messages that mislead.
 
-use crate::cli::common::{analyze, analyze_ok, fixture, tempdir, Outcome};
+use crate::cli::common::{analyze, analyze_ok, cdpr, fixture, tempdir, Outcome};
 use std::path::{Path, PathBuf};
 
 /// `tests/fixtures/small.toml` with `edit` applied to its text, written into `dir`.
@@ -224,4 +224,91 @@ fn many_load_cases_are_checked_in_linear_time() {
         "{status:?} after {:.1} s",
         started.elapsed().as_secs_f64()
     );
+}
+
+/// Runs `analyze --shard k/2` for k = 1, 2 and the unsharded run of `config` in `dir`;
+/// returns the two parts and the unsharded CSV's path.
+fn two_parts(dir: &Path, config: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    let part = |k: u32| dir.join(format!("p{k}.csv"));
+    for k in 1..=2 {
+        let shard = format!("{k}/2");
+        cdpr([
+            "analyze".as_ref(),
+            config.as_os_str(),
+            "--shard".as_ref(),
+            shard.as_ref(),
+            "-o".as_ref(),
+            part(k).as_os_str(),
+        ])
+        .code(0);
+    }
+    let all = dir.join("all.csv");
+    cdpr([
+        "analyze".as_ref(),
+        config.as_os_str(),
+        "-o".as_ref(),
+        all.as_os_str(),
+    ])
+    .code(0);
+    (part(1), part(2), all)
+}
+
+/// Runs `merge p1 p2 -o dir/merged.csv`.
+fn merge(dir: &Path, p1: &Path, p2: &Path) -> (Outcome, PathBuf) {
+    let merged = dir.join("merged.csv");
+    let out = cdpr([
+        "merge".as_ref(),
+        p1.as_os_str(),
+        p2.as_os_str(),
+        "-o".as_ref(),
+        merged.as_os_str(),
+    ]);
+    (out, merged)
+}
+
+/// A load-case name holding a newline made valid parts "incomplete": merge counted
+/// lines, not CSV records.
+#[test]
+fn merge_counts_csv_records_not_lines() {
+    let dir = tempdir();
+    let cfg = small_with(dir.path(), |t| {
+        t.replace("name = \"x100\"", "name = \"x\\n100\"")
+    });
+    let (p1, p2, all) = two_parts(dir.path(), &cfg);
+    let (out, merged) = merge(dir.path(), &p1, &p2);
+    out.code(0);
+    assert_eq!(
+        std::fs::read(&merged).unwrap(),
+        std::fs::read(&all).unwrap(),
+        "the merged parts are the unsharded run, byte for byte"
+    );
+}
+
+/// Two data rows of a part swapped: merge accepted the part and wrote the rows out of
+/// grid order.
+#[test]
+fn merge_refuses_reordered_rows() {
+    let dir = tempdir();
+    let (p1, p2, _) = two_parts(dir.path(), &fixture("small.toml"));
+    let text = std::fs::read_to_string(&p1).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.swap(1, 2);
+    std::fs::write(&p1, lines.join("\n") + "\n").unwrap();
+    let (out, merged) = merge(dir.path(), &p1, &p2);
+    out.code(2).stderr_has(&["p1.csv", "checksum", "reordered"]);
+    assert!(!merged.exists(), "nothing is written");
+}
+
+/// A number changed in a part: merge accepted it as the analysis's answer.
+#[test]
+fn merge_refuses_edited_rows() {
+    let dir = tempdir();
+    let (p1, p2, _) = two_parts(dir.path(), &fixture("small.toml"));
+    let text = std::fs::read_to_string(&p2).unwrap();
+    let edited = text.replacen(",true,feasible,", ",false,feasible,", 1);
+    assert_ne!(edited, text, "the part has a feasible row to edit");
+    std::fs::write(&p2, edited).unwrap();
+    let (out, merged) = merge(dir.path(), &p1, &p2);
+    out.code(2).stderr_has(&["p2.csv", "checksum", "edited"]);
+    assert!(!merged.exists(), "nothing is written");
 }
