@@ -565,6 +565,12 @@ pub fn simulate_dma(
     if noise_force < 0.0 || noise_elongation < 0.0 {
         return Err(Error::Usage("noise levels must be >= 0".into()));
     }
+    if !(0.0..90.0).contains(&truth.phase_deg) {
+        return Err(Error::Usage(format!(
+            "phase_deg must be in [0, 90) degrees, got {}: the strain of a cable lags the stress by less than a quarter period (E' = E* cos delta > 0, E'' = E* sin delta >= 0)",
+            truth.phase_deg
+        )));
+    }
     let area = std::f64::consts::PI * truth.diameter.powi(2) / 4.0;
     let compliance = truth.sample_length / (area * truth.complex_modulus);
     let delta = truth.phase_deg.to_radians();

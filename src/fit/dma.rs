@@ -283,6 +283,45 @@ pub struct DmaOutcome {
     pub final_: Moduli,
 }
 
+/// Refuses a series the sinusoid cannot be fitted to: times that do not increase
+/// strictly (all `time = 0` gave "± NaN"), and a test frequency at or above the Nyquist
+/// limit of the sampling (1 MHz on 50 Hz samples gave a negative E' and delta = 180°).
+pub fn check_sampling(series: &DmaSeries, frequency: f64) -> Result<()> {
+    let t = &series.time;
+    for (i, w) in t.windows(2).enumerate() {
+        if w[1] <= w[0] {
+            return Err(Error::Usage(format!(
+                "{}: column `time`: sample {} (t = {} s) is not after sample {} (t = {} s): the times must increase strictly",
+                series.file,
+                i + 2,
+                w[1],
+                i + 1,
+                w[0]
+            )));
+        }
+    }
+    let n = t.len();
+    if n < 2 {
+        return Err(Error::Usage(format!(
+            "{}: {n} samples: a sinusoid needs at least 16",
+            series.file
+        )));
+    }
+    let span = t[n - 1] - t[0];
+    let interval = span / (n - 1) as f64;
+    let nyquist = 0.5 / interval;
+    if frequency >= nyquist {
+        return Err(Error::Usage(format!(
+            "--frequency {frequency} Hz is at or above the Nyquist limit of {:.4} Hz of {}: {n} samples over {:.4} s, one every {:.3e} s on average, cannot resolve it",
+            nyquist,
+            series.file,
+            span,
+            interval
+        )));
+    }
+    Ok(())
+}
+
 /// Fits the series: force sinusoid, naive elongation sinusoid, then the selection.
 pub fn run_dma(series: &DmaSeries, settings: &DmaSettings) -> Result<DmaOutcome> {
     for (name, v) in [
@@ -296,6 +335,7 @@ pub fn run_dma(series: &DmaSeries, settings: &DmaSettings) -> Result<DmaOutcome>
             )));
         }
     }
+    check_sampling(series, settings.frequency)?;
     let model = DmaModel::new(series, settings.frequency);
     // Force: the same sinusoid, fitted on its own.
     let force_series = DmaSeries {

@@ -62,6 +62,21 @@ fn read_table(path: &Path) -> Result<Table> {
         .iter()
         .map(|h| h.to_string())
         .collect();
+    // NB: a repeated name would be read from its first column only, silently.
+    for (i, h) in header.iter().enumerate() {
+        if let Some(j) = header[..i].iter().position(|o| o == h) {
+            return Err(bad(
+                &file,
+                1,
+                h,
+                format!(
+                    "appears twice in the header (fields {} and {})",
+                    j + 1,
+                    i + 1
+                ),
+            ));
+        }
+    }
     let mut rows = Vec::new();
     for rec in reader.records() {
         let rec = rec.map_err(|e| {
@@ -77,7 +92,69 @@ fn read_table(path: &Path) -> Result<Table> {
     Ok(Table { file, header, rows })
 }
 
+/// Most samples `fit` reads: its Jacobians hold every residual for every parameter
+/// (about 10 ms of CPU and 5 kB per sample for 8 cables: 2000 samples take 19 s, 10^6
+/// took 5.3 GB and printed nothing for minutes).
+pub const MAX_FIT_SAMPLES: usize = 20_000;
+
 impl Table {
+    /// The columns `{prefix}1..{prefix}n`, one per cable; `None` if there is none
+    /// (`required` false only). A gap or an extra one is named.
+    fn numbered_columns(
+        &self,
+        prefix: &str,
+        n: usize,
+        why: &str,
+        required: bool,
+    ) -> Result<Option<Vec<usize>>> {
+        let numbered: Vec<&String> = self
+            .header
+            .iter()
+            .filter(|h| {
+                h.len() > prefix.len()
+                    && h.starts_with(prefix)
+                    && h[prefix.len()..].chars().all(|c| c.is_ascii_digit())
+            })
+            .collect();
+        if numbered.is_empty() && !required {
+            return Ok(None);
+        }
+        let mut cols = Vec::with_capacity(n);
+        for i in 1..=n {
+            let name = format!("{prefix}{i}");
+            match self.col(&name) {
+                Some(c) => cols.push(c),
+                None => {
+                    return Err(bad(
+                        &self.file,
+                        1,
+                        &name,
+                        format!(
+                            "missing ({why}; the config has {n} cables, so {prefix}1..{prefix}{n} are needed; the header has: {})",
+                            self.header.join(",")
+                        ),
+                    ))
+                }
+            }
+        }
+        if let Some(extra) = numbered
+            .iter()
+            .find(|h| !cols.iter().any(|&c| &self.header[c] == **h))
+        {
+            return Err(bad(
+                &self.file,
+                1,
+                extra,
+                format!("the config has {n} cables, so only {prefix}1..{prefix}{n} are expected"),
+            ));
+        }
+        Ok(Some(cols))
+    }
+
+    fn numbered(&self, prefix: &str, n: usize, why: &str) -> Result<Option<Vec<usize>>> {
+        self.numbered_columns(prefix, n, why, prefix == "l")
+    }
+
     fn col(&self, name: &str) -> Option<usize> {
         self.header.iter().position(|h| h == name)
     }
@@ -116,45 +193,21 @@ pub fn read_measurements(path: &Path, n_cables: usize) -> Result<Measurements> {
     ];
     let rpy = [t.col("roll"), t.col("pitch"), t.col("yaw")];
     let time = t.col("time");
-    let count = |prefix: char| {
-        t.header
-            .iter()
-            .filter(|h| {
-                h.len() > 1 && h.starts_with(prefix) && h[1..].chars().all(|c| c.is_ascii_digit())
-            })
-            .count()
-    };
-    let nl = count('l');
-    if nl != n_cables {
+    if t.rows.len() > MAX_FIT_SAMPLES {
         return Err(bad(
             &t.file,
             1,
-            &format!("l{}", n_cables.min(nl) + 1),
-            format!("the config has {n_cables} cables but the file has {nl} length columns l1..lN"),
-        ));
-    }
-    let lc: Vec<usize> = (1..=n_cables)
-        .map(|i| t.need(&format!("l{i}"), "a measured cable length"))
-        .collect::<Result<_>>()?;
-    let nf = count('f');
-    let fc: Option<Vec<usize>> = if nf == 0 {
-        None
-    } else if nf != n_cables {
-        return Err(bad(
-            &t.file,
-            1,
-            &format!("f{}", n_cables.min(nf) + 1),
+            "",
             format!(
-                "the config has {n_cables} cables but the file has {nf} tension columns f1..fN"
+                "{} samples is more than the limit of {MAX_FIT_SAMPLES} for fit (its Jacobians grow with the samples times the parameters); subsample the file, for example every 10th row with `awk 'NR == 1 || NR % 10 == 2' FILE`",
+                t.rows.len()
             ),
         ));
-    } else {
-        Some(
-            (1..=n_cables)
-                .map(|i| t.need(&format!("f{i}"), "a measured tension"))
-                .collect::<Result<_>>()?,
-        )
-    };
+    }
+    let lc = t
+        .numbered("l", n_cables, "a measured cable length")?
+        .expect("numbered columns are required");
+    let fc = t.numbered("f", n_cables, "a measured tension")?;
     let mut samples = Vec::with_capacity(t.rows.len());
     for (line, rec) in &t.rows {
         let line = *line;

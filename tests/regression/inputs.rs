@@ -312,3 +312,148 @@ fn merge_refuses_edited_rows() {
     out.code(2).stderr_has(&["p2.csv", "checksum", "edited"]);
     assert!(!merged.exists(), "nothing is written");
 }
+
+/// Runs `fit configs/paper.toml MEAS` on a measurement file holding `text`, with a
+/// time limit (the old code could run for minutes).
+fn fit_on(dir: &Path, text: &str) -> Outcome {
+    let meas = dir.join("meas.csv");
+    std::fs::write(&meas, text).unwrap();
+    let output = assert_cmd::Command::cargo_bin("cdpr-wfw")
+        .unwrap()
+        .arg("fit")
+        .arg(crate::cli::common::config("paper.toml"))
+        .arg(&meas)
+        .timeout(std::time::Duration::from_secs(60))
+        .output()
+        .unwrap();
+    Outcome {
+        code: output.status.code(),
+        stdout: String::from_utf8_lossy(&output.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&output.stderr).into_owned(),
+    }
+}
+
+/// A measurement file with two `x` columns was read from the first, silently; the
+/// other readers refuse a repeated column.
+#[test]
+fn fit_refuses_a_duplicate_column() {
+    let dir = tempdir();
+    let out = fit_on(
+        dir.path(),
+        "x,y,z,x,l1,l2,l3,l4,l5,l6,l7,l8\n0,0,0.4,9,1,1,1,1,1,1,1,1\n",
+    );
+    out.code(2)
+        .stderr_has(&["meas.csv:1", "column `x`", "twice", "fields 1 and 4"]);
+}
+
+/// A file without `l3` was reported as a problem with `l8`.
+#[test]
+fn fit_names_the_missing_length_column() {
+    let dir = tempdir();
+    let out = fit_on(
+        dir.path(),
+        "x,y,z,l1,l2,l4,l5,l6,l7,l8\n0,0,0.4,1,1,1,1,1,1,1\n",
+    );
+    out.code(2)
+        .stderr_has(&["meas.csv:1", "column `l3`", "missing"]);
+    assert!(!out.stderr.contains("`l8`"), "{}", out.stderr);
+}
+
+/// 10^6 samples took 5.3 GB and printed nothing for 5 minutes: past the documented
+/// limit, fit refuses at once and says how to subsample.
+#[test]
+fn fit_refuses_more_samples_than_its_limit() {
+    let dir = tempdir();
+    let n = cdpr_wfw::fit::measurements::MAX_FIT_SAMPLES + 1;
+    let mut text = String::from("x,y,z,l1,l2,l3,l4,l5,l6,l7,l8\n");
+    for i in 0..n {
+        text.push_str(&format!("0,0,{},1,1,1,1,1,1,1,1\n", 0.3 + 1e-6 * i as f64));
+    }
+    let out = fit_on(dir.path(), &text);
+    out.code(2)
+        .stderr_has(&[&format!("{n} samples"), "limit", "subsample"]);
+}
+
+/// The DMA truth of the README's example, without creep.
+const DMA_TRUTH: &str = "frequency = 1.0\nsample_length = 0.2\ndiameter = 0.006\n\
+    complex_modulus = 100e9\nphase_deg = 7.0\nforce_mean = 1500.0\nforce_amplitude = 1000.0\n\
+    duration = 20.0\nsample_rate = 50.0\n";
+
+/// Writes `truth` and runs `simulate-dma` on it into `dir/dma.csv`.
+fn simulate_dma(dir: &Path, truth: &str) -> (Outcome, PathBuf) {
+    let truth_path = dir.join("truth.toml");
+    std::fs::write(&truth_path, truth).unwrap();
+    let csv = dir.join("dma.csv");
+    let out = cdpr([
+        "simulate-dma".as_ref(),
+        truth_path.as_os_str(),
+        "--seed".as_ref(),
+        "3".as_ref(),
+        "--noise-force".as_ref(),
+        "1".as_ref(),
+        "-o".as_ref(),
+        csv.as_os_str(),
+    ]);
+    (out, csv)
+}
+
+/// Runs `dma SERIES --frequency F` with the README's sample length and diameter.
+fn dma(series: &Path, frequency: &str) -> Outcome {
+    cdpr([
+        "dma".as_ref(),
+        series.as_os_str(),
+        "--frequency".as_ref(),
+        frequency.as_ref(),
+        "--sample-length".as_ref(),
+        "0.2".as_ref(),
+        "--diameter".as_ref(),
+        "0.006".as_ref(),
+    ])
+}
+
+/// A series whose times are all 0 gave "± NaN" and nulls in the JSON, exit 0.
+#[test]
+fn dma_refuses_times_that_do_not_increase() {
+    let dir = tempdir();
+    let (sim, csv) = simulate_dma(dir.path(), DMA_TRUTH);
+    sim.code(0);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let zeroed: String = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| match (i, l.split_once(',')) {
+            (0, _) | (_, None) => format!("{l}\n"),
+            (_, Some((_, rest))) => format!("0,{rest}\n"),
+        })
+        .collect();
+    std::fs::write(&csv, zeroed).unwrap();
+    let out = dma(&csv, "1");
+    out.code(2)
+        .stderr_has(&["dma.csv", "column `time`", "increase"]);
+    assert!(!out.stdout.contains("NaN") && !out.stderr.contains("NaN"));
+}
+
+/// `--frequency 1e6` on 50 samples a second gave E' = -5.9e11 Pa and delta = 180°.
+#[test]
+fn dma_refuses_a_frequency_above_the_nyquist_limit() {
+    let dir = tempdir();
+    let (sim, csv) = simulate_dma(dir.path(), DMA_TRUTH);
+    sim.code(0);
+    dma(&csv, "1e6")
+        .code(2)
+        .stderr_has(&["--frequency", "Nyquist limit of 25.0000 Hz", "dma.csv"]);
+    // Below the limit the series is still fitted.
+    dma(&csv, "1").code(0);
+}
+
+/// `simulate-dma` with `phase_deg = 200` wrote a series no cable can give.
+#[test]
+fn simulate_dma_refuses_a_phase_outside_0_to_90_degrees() {
+    for phase in ["200", "-5", "90"] {
+        let dir = tempdir();
+        let truth = DMA_TRUTH.replace("phase_deg = 7.0", &format!("phase_deg = {phase}"));
+        let (out, csv) = simulate_dma(dir.path(), &truth);
+        out.code(2).stderr_has(&["phase_deg", "[0, 90)", phase]);
+        assert!(!csv.exists(), "phase {phase}: a series was written");
+    }
+}
