@@ -83,11 +83,31 @@ fn load_frame(src: &ConfigSource) -> Result<Frame> {
     Ok(Frame::from_config(&config, &name))
 }
 
+/// Refuses a frame of another robot: its cable count differs from the map's `t1..tN`
+/// (a 3-cable config drawn over an 8-cable map was accepted).
+fn check_frame(map: &VoxelMap, frame: Option<&Frame>) -> Result<()> {
+    let Some(frame) = frame else { return Ok(()) };
+    if frame.pulleys.len() == map.cables {
+        return Ok(());
+    }
+    let names: Vec<&str> = frame.pulleys.iter().map(|(n, _)| n.as_str()).collect();
+    Err(Error::Usage(format!(
+        "--frame {}: its robot has {} cables ({}), but {} has {} (t1..t{}): the frame is not the robot of this map",
+        frame.source,
+        names.len(),
+        names.join(", "),
+        map.source,
+        map.cables,
+        map.cables
+    )))
+}
+
 /// Draws the picture `opts` asks for; returns where things landed.
 pub fn plot(opts: &PlotOptions) -> Result<PlotInfo> {
     let spec = opts.spec()?;
     crate::plot::Format::of(&opts.output)?;
     let map = VoxelMap::read_file(&opts.input)?;
+    check_frame(&map, spec.frame.as_ref())?;
     write_plot(&map, &spec, &opts.output)
 }
 
@@ -131,6 +151,7 @@ pub fn plot_standard_set(
 ) -> Result<(Vec<PathBuf>, Vec<String>)> {
     let map = VoxelMap::read_file(csv)?;
     let frame = frame.map(load_frame).transpose()?;
+    check_frame(&map, frame.as_ref())?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io("cannot create directory", dir, e))?;
     let stem = csv
         .file_stem()

@@ -3,6 +3,7 @@
 
 use super::analyze::thread_pool;
 use super::ConfigSource;
+use crate::config::MAX_MAGNITUDE;
 use crate::error::{Error, Result};
 use crate::export::csv::{push_number, push_text};
 use crate::export::Output;
@@ -43,6 +44,12 @@ pub fn sweep(opts: &SweepOptions) -> Result<usize> {
         return Err(Error::Usage(
             "--magnitudes: give one or more finite numbers, e.g. 0,10,20,50,100".into(),
         ));
+    }
+    // NB: the rule every config number obeys, so that the wrench stays finite.
+    if let Some(m) = opts.magnitudes.iter().find(|m| m.abs() > MAX_MAGNITUDE) {
+        return Err(Error::Usage(format!(
+            "--magnitudes: {m:e} m/s^2 is more than {MAX_MAGNITUDE:e} in magnitude, the limit of every number in a config"
+        )));
     }
     let base = opts.source.load()?;
     let Some(grid) = base.grid.clone() else {

@@ -457,3 +457,56 @@ fn simulate_dma_refuses_a_phase_outside_0_to_90_degrees() {
         assert!(!csv.exists(), "phase {phase}: a series was written");
     }
 }
+
+/// `sweep --magnitudes 1e308` escaped the 1e15 rule of the config and wrote a row.
+#[test]
+fn sweep_magnitudes_obey_the_magnitude_limit() {
+    let dir = tempdir();
+    let out_csv = dir.path().join("sweep.csv");
+    let out = cdpr([
+        "sweep".as_ref(),
+        fixture("small.toml").as_os_str(),
+        "--accel-along".as_ref(),
+        "x".as_ref(),
+        "--magnitudes".as_ref(),
+        "0,1e308".as_ref(),
+        "-o".as_ref(),
+        out_csv.as_os_str(),
+    ]);
+    out.code(2).stderr_has(&["--magnitudes", "1e308", "1e15"]);
+    assert!(!out_csv.exists(), "no sweep is written");
+}
+
+/// `plot --frame` drew a 3-cable config over an 8-cable map.
+#[test]
+fn plot_refuses_a_frame_of_another_robot() {
+    let dir = tempdir();
+    let three = small_with(dir.path(), |t| {
+        let cables: Vec<&str> = t.split("[[cables]]").collect();
+        let cases = &t[t.find("[[load_cases]]").unwrap()..];
+        let mut s = cables[0].to_string();
+        for c in &cables[1..4] {
+            s.push_str("[[cables]]");
+            s.push_str(c);
+        }
+        s + cases
+    });
+    let (_, map) = analyze_ok(&fixture("small.toml"), &[]);
+    let map_path = dir.path().join("map.csv");
+    std::fs::write(&map_path, map).unwrap();
+    let png = dir.path().join("pic.png");
+    let out = cdpr([
+        "plot".as_ref(),
+        map_path.as_os_str(),
+        "-o".as_ref(),
+        png.as_os_str(),
+        "--frame".as_ref(),
+        three.as_os_str(),
+    ]);
+    out.code(2).stderr_has(&[
+        "--frame edited.toml",
+        "3 cables (P1, P2, P3)",
+        "map.csv has 8 (t1..t8)",
+    ]);
+    assert!(!png.exists(), "no picture is drawn");
+}
