@@ -20,7 +20,8 @@ pub struct ConfigIssue {
 pub struct ConfigError {
     /// The file the configuration came from.
     pub file: String,
-    /// Every issue found, in the order the keys appear in the schema.
+    /// Every issue found: unknown keys first (by line), then the values in the order
+    /// their keys appear in the schema.
     pub issues: Vec<ConfigIssue>,
 }
 
