@@ -217,19 +217,9 @@ impl Output {
                 .flush()
                 .or_else(ignore_broken_pipe)
                 .map_err(|e| Error::io("cannot write", Path::new("standard output"), e)),
-            Output::File {
-                writer,
-                target,
-                unfinished,
-            } => {
-                let tmp = writer
-                    .into_inner()
-                    .map_err(|e| Error::io("cannot write output", &target, e.into_error()))?;
-                tmp.persist(&target)
-                    .map_err(|e| Error::io("cannot write output", &target, e.error))?;
-                drop(unfinished);
-                Ok(())
-            }
+            // NB: one file is a run of one output: the same staging and rename under
+            // the signal handler's lock.
+            file @ Output::File { .. } => commit_all(vec![file]),
             Output::Stream { mut writer, target } => writer
                 .flush()
                 .or_else(ignore_broken_pipe)
