@@ -157,14 +157,14 @@ pub struct Solve {
 
 /// Relative rounding allowed in `W t` beyond the tolerance on `|w|`: a sum of n
 /// products carries about `n eps` of its terms' magnitudes, far below this.
-const ROUNDING: f64 = 1e-12;
+pub const ROUNDING: f64 = 1e-12;
 
 /// The scale of a distribution problem's own numbers: the largest of `|w|_inf`,
 /// `|t|_inf` and the bound magnitudes a tension cannot avoid (a positive `t_min`, a
 /// negative `t_max`). An upper limit that `t` does not reach is no scale of the
 /// problem: tolerances taken from it let a `tension_max` of 1e11 N accept tensions
 /// 10 N off a wrench of 14 N.
-fn problem_scale(w: &Vector6<f64>, limits: &TensionLimits, t: &[f64]) -> f64 {
+pub fn problem_scale(w: &Vector6<f64>, limits: &TensionLimits, t: &[f64]) -> f64 {
     let t_inf = t.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     w.amax()
         .max(t_inf)
