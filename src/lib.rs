@@ -15,6 +15,7 @@
 //! - [`distribution`]: the tension QP and the checks of its verdicts (5);
 //! - [`cable`]: tension models (6);
 //! - [`workspace`]: the grid and its parallel, ordered evaluation (8);
+//! - [`voxel_map`]: the voxel-map CSV: its columns, writer, checked reader and lattice;
 //! - [`compare`]: regression checks between two voxel maps;
 //! - [`plot`]: pictures of a voxel map (3D views, sections, slices);
 //! - [`fit`], [`simulate`]: the model checked against measurement, and measurements of a known truth;
@@ -31,6 +32,7 @@ pub mod fit;
 pub mod kinematics;
 pub mod plot;
 pub mod simulate;
+pub mod voxel_map;
 pub mod workspace;
 pub mod wrench;
 

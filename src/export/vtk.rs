@@ -15,10 +15,9 @@
 //!   are not feasible (the tensions) that mask is `feasible`; any other column with
 //!   empty fields gets its own `NAME_valid` (UInt8, 1 where the field has a value).
 
-use crate::compare::PointStatus;
 use crate::error::{Error, Result};
 use crate::export::Output;
-use crate::plot::VoxelMap;
+use crate::voxel_map::{PointStatus, VoxelMap};
 use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;

@@ -6,17 +6,16 @@
 //! Text uses the embedded DejaVu Sans font, so pictures render alike on any machine.
 
 pub mod color;
-pub mod map;
 mod slice;
 mod view3d;
 
-pub use map::{Column, Lattice, VoxelMap};
+pub use crate::voxel_map::{Column, Lattice, VoxelMap};
 
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::export::Output;
+use crate::voxel_map::axis_name;
 use color::{colormap, BACKGROUND, FEASIBLE, INFEASIBLE, INK, INVALID};
-use map::axis_name;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::io::Write;
@@ -763,7 +762,8 @@ fn legend_lines(map: &VoxelMap, spec: &PlotSpec, paint: &Paint) -> Vec<String> {
     // A refined map's points stand for cells of several steps: name both ends.
     let step = match map.own_cells() {
         Some(cells) => {
-            let size = |c: &map::Cell| (0..3).map(|a| c[a][1] - c[a][0]).fold(0.0, f64::max);
+            let size =
+                |c: &crate::voxel_map::Cell| (0..3).map(|a| c[a][1] - c[a][0]).fold(0.0, f64::max);
             let coarse = cells.iter().map(size).fold(0.0, f64::max);
             let fine = l.step.iter().copied().fold(f64::INFINITY, f64::min);
             format!(

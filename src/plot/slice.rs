@@ -3,10 +3,9 @@
 //! each point fills its own cell (see [`VoxelMap::own_cells`]), the coarse ones first.
 
 use super::color::{GRID, INFEASIBLE, INVALID};
-use super::map::axis_name;
 use super::{draw_err, fmt_num, font, PlotInfo, Rect, Slice, VoxelMap, TEXT_FONT};
-use crate::compare::PointStatus;
 use crate::error::{Error, Result};
+use crate::voxel_map::{axis_name, PointStatus};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

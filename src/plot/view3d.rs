@@ -4,12 +4,12 @@
 //! for equal cubes on a grid). The frame's edges and pulleys are drawn when known.
 
 use super::color::{shade, FLOOR, FRAME, FRAME_BACK, INK, PULLEY};
-use super::map::{axis_name, Cell};
 use super::{
     draw_err, fmt_num, font, nice_ticks, Frame, PixelBox, PlotInfo, PlotSpec, Rect, Section, View,
     VoxelMap, TEXT_FONT,
 };
 use crate::error::Result;
+use crate::voxel_map::{axis_name, Cell};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

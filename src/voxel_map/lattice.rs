@@ -1,8 +1,9 @@
-//! A voxel map read back from its CSV, placed on the regular lattice its positions
-//! lie on (origin, step and point count per axis, inferred from the positions).
+//! A voxel map read back from its CSV (for the pictures and the VTK export), placed
+//! on the regular lattice its positions lie on (origin, step and point count per
+//! axis, inferred from the positions).
 
-use crate::compare::read::read_map;
-use crate::compare::{CompareError, PointStatus};
+use super::read::Table;
+use super::{MapError, PointStatus};
 use crate::error::{Error, Result};
 use std::collections::HashMap;
 use std::fs::File;
@@ -90,9 +91,9 @@ pub struct VoxelMap {
     lookup: HashMap<[usize; 3], usize>,
 }
 
-fn read_error(e: CompareError) -> Error {
+fn read_error(e: MapError) -> Error {
     match e {
-        CompareError::Io { file, source } => Error::Io {
+        MapError::Io { file, source } => Error::Io {
             action: "cannot read",
             path: file,
             source,
@@ -110,17 +111,21 @@ impl VoxelMap {
 
     /// Reads a voxel-map CSV from `input`; `name` is used in messages.
     pub fn read(name: &str, input: impl Read) -> Result<VoxelMap> {
-        let parsed = read_map(name, input).map_err(read_error)?;
+        let parsed = Table::read(name, input).map_err(read_error)?;
         let rows = parsed.positions.len();
         if rows == 0 {
             return Err(Error::Usage(format!(
                 "{name}: the voxel map has a header but no rows: expected one row per grid point"
             )));
         }
+        // `max_tension` and `t1..tN` are checked numbers; a further column is numeric
+        // when every non-empty field is a number.
+        let mut numeric = vec![true; 1 + parsed.cables];
+        numeric.extend(&parsed.extra_numeric);
         let stride = parsed.value_names.len();
         let mut columns = Vec::new();
         for (k, col_name) in parsed.value_names.iter().enumerate() {
-            if !parsed.numeric[k] {
+            if !numeric[k] {
                 continue;
             }
             let values: Vec<f64> = (0..rows).map(|r| parsed.values[r * stride + k]).collect();

@@ -1,0 +1,56 @@
+//! The voxel map: the CSV `analyze` writes, one row per grid point in grid order, and
+//! everything that reads it back. This module owns its column list ([`schema`]), the
+//! writer ([`mod@write`]), the checked reader shared by `compare`, `plot` and `export`
+//! ([`MapError`] for what it refuses), the lattice a map's positions lie on
+//! ([`VoxelMap`]) and the point status of its `status` column.
+//!
+//! Columns: `x,y,z,feasible,status,max_tension,worst_case,t1..tN,min_tension,
+//! failed_case,cause,detail`. With the cable columns (an elastic tension model)
+//! `l1..lN` (commanded lengths, m), `dl1..dlN` (elongations, m), `k1..kN` (axial
+//! stiffness, N/m) under the worst case's tensions, then `k_min` (the smallest
+//! eigenvalue of the platform stiffness) and its direction
+//! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow.
+
+mod lattice;
+mod read;
+pub mod schema;
+pub mod write;
+
+pub use crate::workspace::PointStatus;
+pub use lattice::{axis_name, Cell, Column, Lattice, VoxelMap, FALLBACK_STEP};
+pub(crate) use read::Table;
+pub use read::{MapError, Position, REQUIRED_COLUMNS};
+pub use write::{format_record, header, push_number, push_text, CsvWriter};
+
+/// Which optional column groups a CSV has.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Columns {
+    /// The cable-model columns (`l`, `dl`, `k`, `k_min` and its direction).
+    pub cable: bool,
+}
+
+impl Columns {
+    /// Whether a file of these columns has the columns of `group`.
+    pub fn has(self, group: schema::Group) -> bool {
+        match group {
+            schema::Group::Base => true,
+            schema::Group::Cable => self.cable,
+        }
+    }
+}
+
+/// Every point status, in the order of the `status` column's documentation.
+pub const STATUSES: [PointStatus; 4] = [
+    PointStatus::Feasible,
+    PointStatus::Infeasible,
+    PointStatus::InvalidPose,
+    PointStatus::SolverError,
+];
+
+/// The status whose name ([`PointStatus::name`]) is `s`.
+pub fn parse_status(s: &str) -> Option<PointStatus> {
+    STATUSES.into_iter().find(|p| p.name() == s)
+}
+
+#[cfg(test)]
+mod tests;

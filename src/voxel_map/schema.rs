@@ -1,0 +1,109 @@
+//! The columns of the voxel-map CSV, in order: the one list from which the writer
+//! builds both the header and every row. A new column is one entry here and one arm
+//! in the writer's `push_field`.
+
+/// A group of columns, present in a file or not as a whole.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Group {
+    /// In every voxel map.
+    Base,
+    /// With `Columns::cable`: the cable response under an elastic tension model.
+    Cable,
+}
+
+/// The value a column holds, for the writer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Field {
+    /// Platform position along axis 0, 1 or 2 (m).
+    Coordinate(usize),
+    /// `true` or `false`.
+    Feasible,
+    /// The point's status name.
+    Status,
+    /// The largest tension (N), feasible points.
+    MaxTension,
+    /// The load case of the largest tension, feasible points.
+    WorstCase,
+    /// The worst case's tension of a cable (N), feasible points.
+    Tension,
+    /// The smallest tension (N), feasible points.
+    MinTension,
+    /// The load case that made the point infeasible or failed.
+    FailedCase,
+    /// Why the point is infeasible.
+    Cause,
+    /// Reason for `invalid_pose` or `solver_error`.
+    Detail,
+    /// Commanded (unstretched) length of a cable (m).
+    Unstretched,
+    /// Elongation of a cable (m).
+    Elongation,
+    /// Axial stiffness of a cable (N/m).
+    AxialStiffness,
+    /// Smallest eigenvalue of the platform stiffness.
+    KMin,
+    /// Component 0..6 of its eigenvector (translation, rotation).
+    KMinDirection(usize),
+}
+
+/// One column, or one per cable (`name` followed by the cable number from 1).
+#[derive(Debug, Clone, Copy)]
+pub struct Column {
+    /// The header name (the prefix of a per-cable column).
+    pub name: &'static str,
+    /// One column per cable: `t1..tN`.
+    pub per_cable: bool,
+    /// The group the column belongs to.
+    pub group: Group,
+    /// What it holds.
+    pub field: Field,
+}
+
+const fn base(name: &'static str, field: Field) -> Column {
+    Column {
+        name,
+        per_cable: false,
+        group: Group::Base,
+        field,
+    }
+}
+
+const fn cable(name: &'static str, per_cable: bool, field: Field) -> Column {
+    Column {
+        name,
+        per_cable,
+        group: Group::Cable,
+        field,
+    }
+}
+
+/// Every column of the voxel map, in file order.
+pub const COLUMNS: &[Column] = &[
+    base("x", Field::Coordinate(0)),
+    base("y", Field::Coordinate(1)),
+    base("z", Field::Coordinate(2)),
+    base("feasible", Field::Feasible),
+    base("status", Field::Status),
+    base("max_tension", Field::MaxTension),
+    base("worst_case", Field::WorstCase),
+    Column {
+        name: "t",
+        per_cable: true,
+        group: Group::Base,
+        field: Field::Tension,
+    },
+    base("min_tension", Field::MinTension),
+    base("failed_case", Field::FailedCase),
+    base("cause", Field::Cause),
+    base("detail", Field::Detail),
+    cable("l", true, Field::Unstretched),
+    cable("dl", true, Field::Elongation),
+    cable("k", true, Field::AxialStiffness),
+    cable("k_min", false, Field::KMin),
+    cable("k_min_x", false, Field::KMinDirection(0)),
+    cable("k_min_y", false, Field::KMinDirection(1)),
+    cable("k_min_z", false, Field::KMinDirection(2)),
+    cable("k_min_rx", false, Field::KMinDirection(3)),
+    cable("k_min_ry", false, Field::KMinDirection(4)),
+    cable("k_min_rz", false, Field::KMinDirection(5)),
+];
