@@ -239,7 +239,9 @@ pub struct ConfigArgs {
     #[arg(long)]
     pub strict: bool,
     /// Tension-distribution method (same as --set solver.method=...).
-    #[arg(long, value_parser = ["clarabel", "nullspace", "auto"])]
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(
+        cdpr_wfw::distribution::SolverMethod::ALL.map(cdpr_wfw::distribution::SolverMethod::name)
+    ))]
     pub solver: Option<String>,
 }
 

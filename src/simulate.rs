@@ -26,10 +26,12 @@
 //! time_lag = 0.03                           # s: encoders read the length of 30 ms earlier
 //! ```
 
+use crate::cable::TensionModel;
 use crate::config::Config;
 use crate::distribution::TensionDistributor;
 use crate::error::{Error, Result};
 use crate::export::Output;
+use crate::fit::robot::{elasticity_law, ELASTICITY_LAWS};
 use crate::fit::sag::catenary_length;
 use crate::kinematics::{cable_geometry, CableRoute, Pose};
 use nalgebra::{Rotation3, Vector3};
@@ -227,10 +229,13 @@ pub fn truth_from_str(src: &str, file: &str) -> Result<(Config, TruthEffects)> {
                 "{file}: effects.elasticity.EA must be > 0"
             )));
         }
-        if !matches!(e.model.as_deref(), None | Some("log") | Some("linear")) {
-            return Err(Error::Usage(format!(
-                "{file}: effects.elasticity.model must be \"log\" or \"linear\""
-            )));
+        if let Some(name) = e.model.as_deref() {
+            if elasticity_law(Some(name)).is_none() {
+                return Err(Error::Usage(format!(
+                    "{file}: effects.elasticity.model must be {}",
+                    crate::config::one_of(&ELASTICITY_LAWS.map(TensionModel::name))
+                )));
+            }
         }
     }
     if effects
@@ -322,10 +327,7 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
         .collect();
     let law = match &effects.elasticity {
         Some(e) => {
-            let model = match e.model.as_deref() {
-                Some("linear") => crate::cable::TensionModel::Linear,
-                _ => crate::cable::TensionModel::Log,
-            };
+            let model = elasticity_law(e.model.as_deref()).unwrap_or(TensionModel::Log);
             let d = config.cable.diameter;
             let area = std::f64::consts::PI * d * d / 4.0;
             crate::cable::CableLaw::new(model, e.ea / area, d, config.cable.reference_tension)

@@ -238,8 +238,6 @@ pub struct DmaIssue {
     pub table_value: f64,
     /// Invalid value, or disagreement with the implied value.
     pub kind: DmaIssueKind,
-    /// A human-readable description (rows numbered from 1).
-    pub message: String,
 }
 
 /// Per row: the phase as given and as implied by the other columns, and which
@@ -382,11 +380,6 @@ impl DmaCheck {
         };
         Some(format!("cable.dma {}{hint}", parts.join("; ")))
     }
-
-    /// The issues of one row (0-based).
-    pub fn issues_in_row(&self, row: usize) -> impl Iterator<Item = &DmaIssue> {
-        self.issues.iter().filter(move |i| i.row == row)
-    }
 }
 
 /// Errors of the DMA table.
@@ -519,11 +512,6 @@ pub fn check_dma_rows(rows: &[DmaRow], tolerance: f64) -> Result<DmaCheck, DmaEr
                 column: c,
                 table_value: c.value(row),
                 kind: DmaIssueKind::InvalidValue,
-                message: format!(
-                    "{label}: {c} = {}{} is out of range",
-                    c.value(row),
-                    c.unit()
-                ),
             });
         }
         let mut failing = Vec::new();
@@ -538,7 +526,6 @@ pub fn check_dma_rows(rows: &[DmaRow], tolerance: f64) -> Result<DmaCheck, DmaEr
             // NB: a NaN (from an overflow) fails too.
             if rel.is_nan() || rel > tolerance {
                 failing.push(relation);
-                let unit = column.unit();
                 issues.push(DmaIssue {
                     row: i,
                     frequency: row.frequency,
@@ -550,13 +537,6 @@ pub fn check_dma_rows(rows: &[DmaRow], tolerance: f64) -> Result<DmaCheck, DmaEr
                         implied_value,
                         relative_difference: rel,
                     },
-                    message: format!(
-                        "{label}: {column} = {table_value:.6e}{unit}, but {} gives \
-                         {implied_value:.6e}{unit} ({:.2} % apart, tolerance {:.2} %)",
-                        relation.implied_by(),
-                        100.0 * rel,
-                        100.0 * tolerance
-                    ),
                 });
             }
         }
@@ -888,7 +868,6 @@ mod tests {
                     assert_eq!(issue.row, row);
                     assert_eq!(issue.frequency, rows[row].frequency);
                     assert!(issue.columns.contains(&column), "{column}: {issue:?}");
-                    assert!(issue.message.contains(issue.column.name()));
                 }
                 let suspects = &check.rows[row].suspects;
                 assert!(

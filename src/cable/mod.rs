@@ -25,13 +25,94 @@ pub enum TensionModel {
     Log,
 }
 
+// NB: every per-model formula lives in this impl, each a match without a wildcard arm,
+// so a new model is one variant here plus its arms (and a config name in `name`).
 impl TensionModel {
+    /// Every model, in the order of their names in messages.
+    pub const ALL: [TensionModel; 3] =
+        [TensionModel::Rigid, TensionModel::Linear, TensionModel::Log];
+
     /// The name used in configs.
     pub fn name(self) -> &'static str {
         match self {
             TensionModel::Rigid => "rigid",
             TensionModel::Linear => "linear",
             TensionModel::Log => "log",
+        }
+    }
+
+    /// The model of a config name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// Whether the cable stretches (has an unstretched length and an axial rigidity).
+    pub fn is_elastic(self) -> bool {
+        match self {
+            TensionModel::Rigid => false,
+            TensionModel::Linear | TensionModel::Log => true,
+        }
+    }
+
+    /// The strain `x = (t - T_0) / (E A_c)` at and below which the law has no
+    /// unstretched length (excluded), if any.
+    pub fn strain_floor(self) -> Option<f64> {
+        match self {
+            TensionModel::Linear => Some(-1.0),
+            TensionModel::Rigid | TensionModel::Log => None,
+        }
+    }
+
+    /// Unstretched length `l` (m) of geometric length `L` at strain `x`: log
+    /// `L e^-x`, linear `L / (1 + x)`; `None` for a rigid cable.
+    pub fn unstretched_at_strain(self, length: f64, x: f64) -> Option<f64> {
+        match self {
+            TensionModel::Rigid => None,
+            TensionModel::Log => Some(length * (-x).exp()),
+            TensionModel::Linear => Some(length / (1.0 + x)),
+        }
+    }
+
+    /// Elongation `L - l` (m) at strain `x`; `None` for a rigid cable.
+    pub fn elongation_at_strain(self, length: f64, x: f64) -> Option<f64> {
+        // NB: computed without forming L - l, which cancels at the strains of
+        // interest (~1e-3): log L (1 - e^-x) = -L expm1(-x), linear L x / (1 + x).
+        match self {
+            TensionModel::Rigid => None,
+            TensionModel::Log => Some(-length * (-x).exp_m1()),
+            TensionModel::Linear => Some(length * x / (1.0 + x)),
+        }
+    }
+
+    /// Axial stiffness `dt/dL` (N/m) at strain `x` for axial rigidity `ea`: log
+    /// `E A_c / L`, linear `E A_c / l`; `None` for a rigid cable.
+    pub fn stiffness_at_strain(self, ea: f64, length: f64, x: f64) -> Option<f64> {
+        match self {
+            TensionModel::Rigid => None,
+            TensionModel::Log => Some(ea / length),
+            // NB: E A_c / l with l = L / (1 + x), written without the division by l.
+            TensionModel::Linear => Some(ea * (1.0 + x) / length),
+        }
+    }
+
+    /// Axial stiffness `dt/dL` (N/m) at geometric length `L` and unstretched length
+    /// `l`; `None` for a rigid cable.
+    pub fn stiffness_at_lengths(self, ea: f64, length: f64, l: f64) -> Option<f64> {
+        match self {
+            TensionModel::Rigid => None,
+            TensionModel::Log => Some(ea / length),
+            TensionModel::Linear => Some(ea / l),
+        }
+    }
+
+    /// Tension (N) at geometric length `L` and unstretched length `l` with reference
+    /// tension `t0`; `None` for a rigid cable.
+    pub fn tension_at_lengths(self, t0: f64, ea: f64, length: f64, l: f64) -> Option<f64> {
+        match self {
+            TensionModel::Rigid => None,
+            // NB: ln(L / l) rather than ln L - ln l: one rounding, no cancellation.
+            TensionModel::Log => Some(t0 + ea * (length / l).ln()),
+            TensionModel::Linear => Some(t0 + ea * (length - l) / l),
         }
     }
 }
@@ -166,7 +247,7 @@ impl CableLaw {
         diameter: f64,
         reference_tension: f64,
     ) -> Result<Self, CableError> {
-        if model != TensionModel::Rigid {
+        if model.is_elastic() {
             let positive = |name, value: f64| {
                 if value.is_finite() && value > 0.0 {
                     Ok(())
@@ -206,12 +287,17 @@ impl CableLaw {
 
     /// The law of configured cable properties; an elastic model needs a modulus.
     pub fn from_properties(properties: &CableProperties) -> Result<Self, CableError> {
-        match (properties.model, properties.modulus) {
-            (TensionModel::Rigid, _) => Ok(Self::rigid()),
-            (model, Some(e)) => {
-                Self::new(model, e, properties.diameter, properties.reference_tension)
-            }
-            (model, None) => Err(CableError::MissingModulus { model }),
+        match (properties.model.is_elastic(), properties.modulus) {
+            (false, _) => Ok(Self::rigid()),
+            (true, Some(e)) => Self::new(
+                properties.model,
+                e,
+                properties.diameter,
+                properties.reference_tension,
+            ),
+            (true, None) => Err(CableError::MissingModulus {
+                model: properties.model,
+            }),
         }
     }
 
@@ -252,10 +338,9 @@ impl CableLaw {
 
     /// Axial rigidity `E A_c` (N); `None` for a rigid cable.
     pub fn axial_rigidity(&self) -> Option<f64> {
-        match self.model {
-            TensionModel::Rigid => None,
-            _ => Some(self.youngs_modulus * self.cross_section_area()),
-        }
+        self.model
+            .is_elastic()
+            .then(|| self.youngs_modulus * self.cross_section_area())
     }
 
     /// Strain measure `x = (t - T_0) / (E A_c)` (log: true strain, linear:
@@ -266,7 +351,7 @@ impl CableLaw {
             return Ok(None);
         };
         let x = finite("strain", (tension - self.reference_tension) / ea)?;
-        if self.model == TensionModel::Linear && x <= -1.0 {
+        if self.model.strain_floor().is_some_and(|floor| x <= floor) {
             return Err(CableError::TensionBelowLinearLimit {
                 tension,
                 limit: self.reference_tension - ea,
@@ -286,9 +371,8 @@ impl CableLaw {
         let Some((x, _)) = self.strain(tension)? else {
             return Ok(None);
         };
-        let l = match self.model {
-            TensionModel::Log => length * (-x).exp(),
-            _ => length / (1.0 + x),
+        let Some(l) = self.model.unstretched_at_strain(length, x) else {
+            return Ok(None);
         };
         if !(l.is_finite() && l > 0.0) {
             return Err(CableError::NonFinite {
@@ -309,11 +393,8 @@ impl CableLaw {
         let Some((x, _)) = self.strain(tension)? else {
             return Ok(None);
         };
-        // NB: computed without forming L - l, which cancels at the strains of
-        // interest (~1e-3): log L (1 - e^-x) = -L expm1(-x), linear L x / (1 + x).
-        let e = match self.model {
-            TensionModel::Log => -length * (-x).exp_m1(),
-            _ => length * x / (1.0 + x),
+        let Some(e) = self.model.elongation_at_strain(length, x) else {
+            return Ok(None);
         };
         finite("elongation", e).map(Some)
     }
@@ -330,10 +411,8 @@ impl CableLaw {
         let Some((x, ea)) = self.strain(tension)? else {
             return Ok(None);
         };
-        let k = match self.model {
-            TensionModel::Log => ea / length,
-            // NB: E A_c / l with l = L / (1 + x), written without the division by l.
-            _ => ea * (1.0 + x) / length,
+        let Some(k) = self.model.stiffness_at_strain(ea, length, x) else {
+            return Ok(None);
         };
         finite("axial stiffness", k).map(Some)
     }
@@ -350,9 +429,8 @@ impl CableLaw {
         let Some(ea) = self.axial_rigidity() else {
             return Ok(None);
         };
-        let k = match self.model {
-            TensionModel::Log => ea / length,
-            _ => ea / l,
+        let Some(k) = self.model.stiffness_at_lengths(ea, length, l) else {
+            return Ok(None);
         };
         finite("axial stiffness", k).map(Some)
     }
@@ -369,10 +447,11 @@ impl CableLaw {
         let Some(ea) = self.axial_rigidity() else {
             return Ok(None);
         };
-        let t = match self.model {
-            // NB: ln(L / l) rather than ln L - ln l: one rounding, no cancellation.
-            TensionModel::Log => self.reference_tension + ea * (length / l).ln(),
-            _ => self.reference_tension + ea * (length - l) / l,
+        let Some(t) = self
+            .model
+            .tension_at_lengths(self.reference_tension, ea, length, l)
+        else {
+            return Ok(None);
         };
         finite("tension", t).map(Some)
     }

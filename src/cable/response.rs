@@ -7,7 +7,7 @@ use super::stiffness::{
     compliance_displacement, platform_stiffness, CableStiffnessInput, GeometricStiffness,
     PulleySwivel, DEFAULT_SINGULAR_TOLERANCE,
 };
-use super::{CableLaw, CableState, TensionModel};
+use super::{CableLaw, CableState};
 use crate::kinematics::{CableGeometry, CableRoute, Pose};
 use nalgebra::{Matrix6, Vector6};
 
@@ -31,7 +31,7 @@ impl CableResponse {
         geometric: GeometricStiffness,
     ) -> Result<Option<CableResponse>, String> {
         // NB: before any allocation: the rigid law is the grid's hot path.
-        if law.model() == TensionModel::Rigid {
+        if !law.model().is_elastic() {
             return Ok(None);
         }
         let mut states = Vec::with_capacity(routes.len());

@@ -177,6 +177,16 @@ fn approx_count(n: f64) -> String {
     }
 }
 
+/// Names for a message: `"a"`, `"a" or "b"`, `"a", "b" or "c"`.
+pub(crate) fn one_of(names: &[&str]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+    match quoted.split_last() {
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
+}
+
 /// Makes serde's messages about untagged enums say what is expected.
 fn explain_parse_message(message: &str) -> String {
     let m = message.trim();
@@ -513,18 +523,17 @@ impl Validator<'_> {
                 }
             }
         }
-        let model = match c.model.as_deref().unwrap_or("rigid") {
-            "rigid" => TensionModel::Rigid,
-            "linear" => TensionModel::Linear,
-            "log" => TensionModel::Log,
-            other => {
-                self.issue(
-                    &[Key("cable"), Key("model")],
-                    format!("must be \"rigid\", \"linear\" or \"log\", got \"{other}\""),
-                );
-                TensionModel::Rigid
-            }
-        };
+        let name = c.model.as_deref().unwrap_or(TensionModel::Rigid.name());
+        let model = TensionModel::from_name(name).unwrap_or_else(|| {
+            self.issue(
+                &[Key("cable"), Key("model")],
+                format!(
+                    "must be {}, got \"{name}\"",
+                    one_of(&TensionModel::ALL.map(TensionModel::name))
+                ),
+            );
+            TensionModel::Rigid
+        });
         let mut warnings = Vec::new();
         let mut dma_issues = Vec::new();
         let mut modulus_source = None;
@@ -553,14 +562,14 @@ impl Validator<'_> {
                 self.dma(
                     rows,
                     c.frequency,
-                    (tol, model != TensionModel::Rigid, known),
+                    (tol, model.is_elastic(), known),
                     &mut warnings,
                     &mut dma_issues,
                     &mut modulus_source,
                 )
             }
             (None, None) => {
-                if model != TensionModel::Rigid {
+                if model.is_elastic() {
                     self.issue(
                         &[Key("cable"), Key("model")],
                         format!(
@@ -839,7 +848,10 @@ impl Validator<'_> {
                 Some(m) => s.method = m,
                 None => self.issue(
                     &[Key("solver"), Key("method")],
-                    format!("must be \"clarabel\", \"nullspace\" or \"auto\", got \"{name}\""),
+                    format!(
+                        "must be {}, got \"{name}\"",
+                        one_of(&SolverMethod::ALL.map(SolverMethod::name))
+                    ),
                 ),
             }
         }

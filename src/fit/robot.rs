@@ -27,22 +27,16 @@ use crate::kinematics::{cable_geometry, structure_matrix, CableRoute, Pose, Pull
 use crate::wrench::{required_wrench, LoadCase};
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 
-/// The cable law of the `elasticity` effect.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Law {
-    /// `t = T_0 + EA ln(L / l)` (paper Eq. 18).
-    Log,
-    /// Hooke: `t = T_0 + EA (L - l) / l`.
-    Linear,
-}
+/// The cable laws the `elasticity` effect tries, in order (the config's
+/// `cable.model` names).
+pub const ELASTICITY_LAWS: [TensionModel; 2] = [TensionModel::Log, TensionModel::Linear];
 
-impl Law {
-    /// The config's `cable.model` value.
-    pub fn name(self) -> &'static str {
-        match self {
-            Law::Log => "log",
-            Law::Linear => "linear",
-        }
+/// The elasticity law of a name (`None`: the first, log); `None` for a name that is
+/// not an elastic law.
+pub fn elasticity_law(name: Option<&str>) -> Option<TensionModel> {
+    match name {
+        None => Some(ELASTICITY_LAWS[0]),
+        Some(n) => ELASTICITY_LAWS.into_iter().find(|m| m.name() == n),
     }
 }
 
@@ -54,7 +48,7 @@ pub enum Effect {
     /// One radius per pulley (the same effect, for data that supports it).
     PulleyRadii,
     /// Cable stretch with axial rigidity EA under the given law (MODEL.md 6).
-    Elasticity(Law),
+    Elasticity(TensionModel),
     /// Offsets of the pulley points (3 per cable).
     PulleyPosition,
     /// A constant encoder offset per cable.
@@ -76,8 +70,8 @@ impl Effect {
     pub const ALL: [Effect; 11] = [
         Effect::PulleyRadius,
         Effect::PulleyRadii,
-        Effect::Elasticity(Law::Log),
-        Effect::Elasticity(Law::Linear),
+        Effect::Elasticity(ELASTICITY_LAWS[0]),
+        Effect::Elasticity(ELASTICITY_LAWS[1]),
         Effect::PulleyPosition,
         Effect::LengthOffset,
         Effect::CableSag,
@@ -330,13 +324,12 @@ impl<'a> RobotModel<'a> {
                     len += super::sag::sag_lengthening(1.0, t, h, geo.free_length) * w2;
                 }
                 let l = match law {
-                    Some((Law::Log, c)) => len * (-(t - t0) * c).exp(),
-                    Some((Law::Linear, c)) => {
-                        let x = 1.0 + (t - t0) * c;
-                        if x <= 0.0 {
+                    Some((model, c)) => {
+                        let x = (t - t0) * c;
+                        if model.strain_floor().is_some_and(|floor| x <= floor) {
                             return false;
                         }
-                        len / x
+                        model.unstretched_at_strain(len, x).unwrap_or(len)
                     }
                     None => match declared.unstretched_length(len, t) {
                         Ok(Some(l)) => l,
@@ -760,9 +753,4 @@ pub fn fitted_config(
     }
     let body = toml::to_string(&table).map_err(|e| e.to_string())?;
     Ok(format!("{}\n\n{body}", comments.join("\n")))
-}
-
-/// Whether `config`'s law is elastic.
-pub fn is_elastic(config: &Config) -> bool {
-    config.cable.model != TensionModel::Rigid
 }
