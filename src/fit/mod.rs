@@ -8,6 +8,7 @@
 //! order) is held out of every fit and used only to judge it.
 
 pub mod dma;
+pub mod effects;
 pub mod lm;
 pub mod measurements;
 pub mod report;

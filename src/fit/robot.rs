@@ -16,6 +16,7 @@
 //! model at the measured pose (fewer than 7 cables: the least-squares tensions that
 //! best balance the weight; otherwise the config's tension distribution).
 
+use super::effects::{self, Contribution, FitEffect};
 use super::measurements::Measurements;
 use super::selection::{Layout, Model};
 use super::structure::{findings, Finding};
@@ -40,59 +41,53 @@ pub fn elasticity_law(name: Option<&str>) -> Option<TensionModel> {
     }
 }
 
-/// An effect of the library.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Effect {
-    /// A common pulley radius (MODEL.md 2).
-    PulleyRadius,
-    /// One radius per pulley (the same effect, for data that supports it).
-    PulleyRadii,
-    /// Cable stretch with axial rigidity EA under the given law (MODEL.md 6).
-    Elasticity(TensionModel),
-    /// Offsets of the pulley points (3 per cable).
-    PulleyPosition,
-    /// A constant encoder offset per cable.
-    LengthOffset,
-    /// Sag of a cable of mass per length rho (first order in rho^2).
-    CableSag,
-    /// A scale error per cable (drum radius).
-    LengthScale,
-    /// A rigid transform from the measurement frame to the robot frame.
-    FrameOffset,
-    /// A length change growing linearly with time, per cable.
-    Drift,
-    /// A time offset between the encoder and the pose measurement (s).
-    TimeLag,
-}
+/// An effect of the library: a handle on its one implementation in [`super::effects`].
+#[derive(Clone, Copy)]
+pub struct Effect(&'static dyn FitEffect);
 
 impl Effect {
     /// Every effect of the library, in the order they are tried.
     pub const ALL: [Effect; 11] = [
-        Effect::PulleyRadius,
-        Effect::PulleyRadii,
-        Effect::Elasticity(ELASTICITY_LAWS[0]),
-        Effect::Elasticity(ELASTICITY_LAWS[1]),
-        Effect::PulleyPosition,
-        Effect::LengthOffset,
-        Effect::CableSag,
-        Effect::LengthScale,
-        Effect::FrameOffset,
-        Effect::Drift,
-        Effect::TimeLag,
+        Effect(&effects::PulleyRadius),
+        Effect(&effects::PulleyRadii),
+        Effect(&effects::Elasticity(ELASTICITY_LAWS[0])),
+        Effect(&effects::Elasticity(ELASTICITY_LAWS[1])),
+        Effect(&effects::PulleyPosition),
+        Effect(&effects::LengthOffset),
+        Effect(&effects::CableSag),
+        Effect(&effects::LengthScale),
+        Effect(&effects::FrameOffset),
+        Effect(&effects::Drift),
+        Effect(&effects::TimeLag),
     ];
 
     /// The name in the report.
     pub fn name(self) -> &'static str {
-        match self {
-            Effect::PulleyRadius | Effect::PulleyRadii => "pulley_radius",
-            Effect::Elasticity(_) => "elasticity",
-            Effect::PulleyPosition => "pulley_position",
-            Effect::LengthOffset => "length_offset",
-            Effect::CableSag => "cable_sag",
-            Effect::LengthScale => "length_scale",
-            Effect::FrameOffset => "frame_offset",
-            Effect::Drift => "drift",
-            Effect::TimeLag => "time_lag",
+        self.0.name()
+    }
+
+    /// The variant, for effects with alternative forms.
+    pub fn variant(self) -> Option<&'static str> {
+        self.0.variant()
+    }
+
+    /// The implementation.
+    pub fn imp(self) -> &'static dyn FitEffect {
+        self.0
+    }
+}
+
+impl PartialEq for Effect {
+    fn eq(&self, other: &Self) -> bool {
+        self.name() == other.name() && self.variant() == other.variant()
+    }
+}
+
+impl std::fmt::Debug for Effect {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.variant() {
+            Some(v) => write!(f, "{}({v})", self.name()),
+            None => f.write_str(self.name()),
         }
     }
 }
@@ -257,27 +252,22 @@ impl<'a> RobotModel<'a> {
     /// cannot be evaluated.
     pub fn predict(&self, effects: &[(Effect, &[f64])], out: &mut [f64]) -> bool {
         let n = self.n();
-        let mut radius = None;
-        let mut radii: Option<&[f64]> = None;
-        let mut law = None;
-        let (mut dpos, mut offset, mut scale, mut drift, mut frame) =
-            (None, None, None, None, None);
-        let mut q = 0.0;
-        let mut lag = None;
+        let mut c = Contribution::default();
         for (e, p) in effects {
-            match e {
-                Effect::PulleyRadius => radius = Some(p[0].max(0.0)),
-                Effect::PulleyRadii => radii = Some(*p),
-                Effect::Elasticity(l) => law = Some((*l, p[0])),
-                Effect::PulleyPosition => dpos = Some(*p),
-                Effect::LengthOffset => offset = Some(*p),
-                Effect::CableSag => q = p[0],
-                Effect::LengthScale => scale = Some(*p),
-                Effect::FrameOffset => frame = Some(*p),
-                Effect::Drift => drift = Some(*p),
-                Effect::TimeLag => lag = Some(p[0]),
-            }
+            e.imp().contribute(p, &mut c);
         }
+        let Contribution {
+            radius,
+            radii,
+            law,
+            pulley_offsets: dpos,
+            offset,
+            scale,
+            drift,
+            frame,
+            sag: q,
+            lag,
+        } = c;
         let declared = self.config.cable_law;
         let t0 = self.config.cable.reference_tension;
         let routes: Vec<Pulley> = self
@@ -469,7 +459,7 @@ impl Model for RobotModel<'_> {
         Effect::ALL
             .iter()
             .copied()
-            .filter(|e| !matches!(e, Effect::Drift | Effect::TimeLag) || self.meas.has_time)
+            .filter(|e| !e.imp().needs_time() || self.meas.has_time)
             .collect()
     }
 
@@ -478,103 +468,11 @@ impl Model for RobotModel<'_> {
     }
 
     fn variant(&self, e: Effect) -> Option<&'static str> {
-        match e {
-            Effect::Elasticity(l) => Some(l.name()),
-            Effect::PulleyRadius => Some("common"),
-            Effect::PulleyRadii => Some("per_pulley"),
-            _ => None,
-        }
+        e.variant()
     }
 
-    // NB: forward-difference steps of ~1e-6 of each parameter's natural scale (m, rad,
-    // relative); the lengths are nearly linear in every parameter, so the truncation
-    // error of the difference stays far below the rounding of metre-sized lengths.
     fn layout(&self, e: Effect) -> Layout {
-        let names: Vec<String> = self.config.routes.iter().map(|r| r.name.clone()).collect();
-        let n = names.len();
-        let per = |suffix: &str| {
-            names
-                .iter()
-                .map(|c| format!("{c}{suffix}"))
-                .collect::<Vec<_>>()
-        };
-        match e {
-            Effect::PulleyRadius => {
-                let r0 = self
-                    .config
-                    .routes
-                    .iter()
-                    .map(|r| r.pulley.radius)
-                    .sum::<f64>()
-                    / n as f64;
-                Layout {
-                    names: vec!["radius".into()],
-                    initial: vec![r0],
-                    steps: vec![1e-6],
-                }
-            }
-            Effect::PulleyRadii => Layout {
-                names: per(".radius"),
-                initial: self.config.routes.iter().map(|r| r.pulley.radius).collect(),
-                steps: vec![1e-6; n],
-            },
-            Effect::Elasticity(_) => {
-                let c0 = self
-                    .config
-                    .cable_law
-                    .axial_rigidity()
-                    .map(|ea| 1.0 / ea)
-                    .unwrap_or(0.0);
-                Layout {
-                    names: vec!["1/EA".into()],
-                    initial: vec![c0],
-                    steps: vec![1e-10],
-                }
-            }
-            Effect::PulleyPosition => {
-                let names = names
-                    .iter()
-                    .flat_map(|c| ["x", "y", "z"].map(|a| format!("{c}.{a}")))
-                    .collect();
-                Layout {
-                    names,
-                    initial: vec![0.0; 3 * n],
-                    steps: vec![1e-6; 3 * n],
-                }
-            }
-            Effect::LengthOffset => Layout {
-                names: per(""),
-                initial: vec![0.0; n],
-                steps: vec![1e-6; n],
-            },
-            Effect::CableSag => Layout {
-                names: vec!["rho^2".into()],
-                initial: vec![0.0],
-                steps: vec![1e-6],
-            },
-            Effect::LengthScale => Layout {
-                names: per(""),
-                initial: vec![0.0; n],
-                steps: vec![1e-7; n],
-            },
-            Effect::FrameOffset => Layout {
-                names: ["rx", "ry", "rz", "tx", "ty", "tz"]
-                    .map(String::from)
-                    .to_vec(),
-                initial: vec![0.0; 6],
-                steps: vec![1e-7; 6],
-            },
-            Effect::Drift => Layout {
-                names: per(""),
-                initial: vec![0.0; n],
-                steps: vec![1e-9; n],
-            },
-            Effect::TimeLag => Layout {
-                names: vec!["tau".into()],
-                initial: vec![0.0],
-                steps: vec![1e-4],
-            },
-        }
+        e.imp().layout(self.config)
     }
 
     fn n_residuals(&self) -> usize {
@@ -599,55 +497,7 @@ impl Model for RobotModel<'_> {
     }
 
     fn report_params(&self, e: Effect, v: &[f64], se: &[f64]) -> Vec<Param> {
-        let names: Vec<&str> = self.config.routes.iter().map(|r| r.name.as_str()).collect();
-        match e {
-            // NB: the model uses max(r, 0); a radius at the bound is reported as 0.
-            Effect::PulleyRadius => vec![Param::new("radius", v[0].max(0.0), se[0])],
-            Effect::PulleyRadii => names
-                .iter()
-                .enumerate()
-                .map(|(i, c)| Param::new(format!("radius.{c}"), v[i].max(0.0), se[i]))
-                .collect(),
-            Effect::Elasticity(_) => {
-                let ea = 1.0 / v[0];
-                vec![Param::new("EA", ea, se[0] / (v[0] * v[0]))]
-            }
-            Effect::PulleyPosition => names
-                .iter()
-                .enumerate()
-                .flat_map(|(i, c)| {
-                    ["x", "y", "z"]
-                        .iter()
-                        .enumerate()
-                        .map(move |(a, ax)| (i * 3 + a, format!("{c}.{ax}")))
-                })
-                .map(|(j, name)| Param::new(name, v[j], se[j]))
-                .collect(),
-            Effect::LengthOffset | Effect::LengthScale | Effect::Drift => names
-                .iter()
-                .enumerate()
-                .map(|(i, c)| Param::new(*c, v[i], se[i]))
-                .collect(),
-            Effect::CableSag => {
-                let q = v[0];
-                let (rho, srho) = if q > 0.0 {
-                    (q.sqrt(), se[0] / (2.0 * q.sqrt()))
-                } else {
-                    (0.0, se[0].sqrt())
-                };
-                vec![
-                    Param::new("rho", rho, srho),
-                    Param::new("rho^2", q, se[0]),
-                    Param::new("weight_per_length", rho * self.g, srho * self.g),
-                ]
-            }
-            Effect::TimeLag => vec![Param::new("tau", v[0], se[0])],
-            Effect::FrameOffset => ["rx", "ry", "rz", "tx", "ty", "tz"]
-                .iter()
-                .enumerate()
-                .map(|(j, name)| Param::new(*name, v[j], se[j]))
-                .collect(),
-        }
+        e.imp().report(self.config, self.g, v, se)
     }
 }
 
@@ -668,82 +518,11 @@ pub fn fitted_config(
         "# `analyze`.".to_string(),
     ];
     for (e, p, _) in blocks {
-        match e {
-            Effect::PulleyRadius => {
-                let r = p[0].max(0.0);
-                let pulley = table
-                    .entry("pulley")
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-                if let Some(t) = pulley.as_table_mut() {
-                    t.insert("radius".into(), toml::Value::Float(r));
-                }
-                if let Some(cables) = table.get_mut("cables").and_then(|c| c.as_array_mut()) {
-                    for c in cables.iter_mut().filter_map(|c| c.as_table_mut()) {
-                        c.remove("radius");
-                    }
-                }
-            }
-            Effect::PulleyRadii => {
-                if let Some(cables) = table.get_mut("cables").and_then(|c| c.as_array_mut()) {
-                    for (i, c) in cables.iter_mut().enumerate() {
-                        if let Some(t) = c.as_table_mut() {
-                            t.insert("radius".into(), toml::Value::Float(p[i].max(0.0)));
-                        }
-                    }
-                }
-            }
-            Effect::Elasticity(law) => {
-                let ea = 1.0 / p[0];
-                let area = std::f64::consts::PI * config.cable.diameter.powi(2) / 4.0;
-                if let Some(c) = table.get_mut("cable").and_then(|c| c.as_table_mut()) {
-                    c.insert("model".into(), toml::Value::String(law.name().into()));
-                    c.insert("modulus".into(), toml::Value::Float(ea / area));
-                    for k in [
-                        "dma",
-                        "frequency",
-                        "dma_tolerance",
-                        "dma_known_inconsistent",
-                    ] {
-                        if c.remove(k).is_some() {
-                            comments.push(format!("# elasticity: `cable.{k}` removed: the fitted modulus replaces the DMA table."));
-                        }
-                    }
-                }
-                comments.push(format!(
-                    "# elasticity ({}): EA = {ea:.6e} N, modulus = EA / (pi d^2 / 4) = {:.6e} Pa.",
-                    law.name(),
-                    ea / area
-                ));
-            }
-            Effect::PulleyPosition => {
-                if let Some(cables) = table.get_mut("cables").and_then(|c| c.as_array_mut()) {
-                    for (i, c) in cables.iter_mut().enumerate() {
-                        let pt = config.routes[i].pulley.point;
-                        if let Some(t) = c.as_table_mut() {
-                            t.insert(
-                                "pulley".into(),
-                                toml::Value::Array(
-                                    (0..3)
-                                        .map(|a| toml::Value::Float(pt[a] + p[3 * i + a]))
-                                        .collect(),
-                                ),
-                            );
-                        }
-                    }
-                }
-            }
-            _ => {}
-        }
+        e.imp().write_back(&mut table, config, p, &mut comments);
     }
     for (e, ps) in params {
-        let what = match e {
-            Effect::LengthOffset => "length_offset (m, added to the encoder length)",
-            Effect::LengthScale => "length_scale (relative, encoder length x (1 + s))",
-            Effect::Drift => "drift (m/s, encoder length + d time)",
-            Effect::TimeLag => "time_lag (s, the encoder reads the length of tau seconds earlier)",
-            Effect::CableSag => "cable_sag (the config has no sag model)",
-            Effect::FrameOffset => "frame_offset (measurement frame -> robot frame: rotation vector rad, translation m)",
-            _ => continue,
+        let Some(what) = e.imp().comment() else {
+            continue;
         };
         let list: Vec<String> = ps
             .iter()

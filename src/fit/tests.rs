@@ -537,3 +537,46 @@ fn fit_command_writes_a_config_that_analyze_reads() {
     let ea_back = back.cable_law.axial_rigidity().unwrap();
     assert!((ea_back / ea - 1.0).abs() < 1e-9, "{ea_back} vs {ea}");
 }
+
+/// Every effect of the library is a key of the truth file's `[effects]`, so `simulate`
+/// can produce data with it: a wrong value is refused as a bad value, not as an
+/// unknown key.
+#[test]
+fn every_fit_effect_is_a_truth_key() {
+    for e in super::robot::Effect::ALL {
+        let src = format!("{}= \"not a value\"", e.name());
+        let err = toml::from_str::<crate::simulate::TruthEffects>(&src)
+            .expect_err("a string is no effect's value");
+        assert!(
+            !err.message().contains("unknown field"),
+            "{}: {}",
+            e.name(),
+            err.message()
+        );
+    }
+    let err = toml::from_str::<crate::simulate::TruthEffects>("no_such_effect = 1").unwrap_err();
+    assert!(err.message().contains("unknown field"), "{}", err.message());
+}
+
+/// The effects of the library are distinct, and each one's parameter layout and report
+/// are consistent in size.
+#[test]
+fn effect_implementations_are_consistent() {
+    let config = Config::from_str_with_sets(ROBOT, "test_robot.toml", &[]).unwrap();
+    let all = super::robot::Effect::ALL;
+    for (i, a) in all.iter().enumerate() {
+        for b in &all[i + 1..] {
+            assert_ne!(a, b);
+        }
+        let layout = a.imp().layout(&config);
+        let k = layout.names.len();
+        assert!(k > 0, "{a:?}");
+        assert_eq!(layout.initial.len(), k, "{a:?}");
+        assert_eq!(layout.steps.len(), k, "{a:?}");
+        assert!(layout.steps.iter().all(|s| *s > 0.0), "{a:?}");
+        let v = vec![0.25; k];
+        let params = a.imp().report(&config, 9.81, &v, &vec![0.01; k]);
+        assert!(!params.is_empty(), "{a:?}");
+        assert!(params.iter().all(|p| p.value.is_finite()), "{a:?}");
+    }
+}

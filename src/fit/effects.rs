@@ -1,0 +1,453 @@
+//! The effect library of `fit`, one implementation per effect: its name, parameters,
+//! contribution to the predicted lengths, report and write-back into the config.
+//!
+//! A new effect is a type here implementing [`FitEffect`], its entry in
+//! [`super::robot::Effect::ALL`], and, when it needs a new kind of term in the
+//! prediction, a slot of [`Contribution`] used by [`super::robot::RobotModel::predict`].
+
+use super::selection::Layout;
+use super::Param;
+use crate::cable::TensionModel;
+use crate::config::Config;
+
+/// What the effects of a model contribute to one prediction; absent ones stay `None`.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Contribution<'p> {
+    /// A common pulley radius (m).
+    pub radius: Option<f64>,
+    /// One radius per pulley (m).
+    pub radii: Option<&'p [f64]>,
+    /// The elastic law and `1 / EA` (1/N).
+    pub law: Option<(TensionModel, f64)>,
+    /// Pulley point offsets, 3 per cable (m).
+    pub pulley_offsets: Option<&'p [f64]>,
+    /// Encoder offsets per cable (m).
+    pub offset: Option<&'p [f64]>,
+    /// Encoder scale errors per cable.
+    pub scale: Option<&'p [f64]>,
+    /// Encoder drift per cable (m/s).
+    pub drift: Option<&'p [f64]>,
+    /// The frame offset: rotation vector (rad) then translation (m).
+    pub frame: Option<&'p [f64]>,
+    /// The sag coefficient `rho^2` ((kg/m)^2), 0 without sag.
+    pub sag: f64,
+    /// The time lag (s).
+    pub lag: Option<f64>,
+}
+
+/// One effect of the library.
+pub trait FitEffect: Sync {
+    /// The name in the report (and the key of the truth file's `[effects]`).
+    fn name(&self) -> &'static str;
+    /// The variant, for effects with alternative forms.
+    fn variant(&self) -> Option<&'static str> {
+        None
+    }
+    /// Whether the effect needs the measurements' time column.
+    fn needs_time(&self) -> bool {
+        false
+    }
+    /// Parameter names, initial values and difference steps.
+    fn layout(&self, config: &Config) -> Layout;
+    /// Its part of a prediction with parameters `p`.
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>);
+    /// The reported parameters from the fitted values `v` and standard errors `se`
+    /// (`g`: the magnitude of gravity).
+    fn report(&self, config: &Config, g: f64, v: &[f64], se: &[f64]) -> Vec<Param>;
+    /// Writes the fitted parameters `p` into the config table; effects the config
+    /// cannot express leave it alone and say so in [`FitEffect::comment`].
+    fn write_back(
+        &self,
+        _table: &mut toml::Table,
+        _config: &Config,
+        _p: &[f64],
+        _comments: &mut Vec<String>,
+    ) {
+    }
+    /// What the fitted config's comment says about the effect's parameters, for an
+    /// effect the config cannot express.
+    fn comment(&self) -> Option<&'static str> {
+        None
+    }
+}
+
+// NB: forward-difference steps of ~1e-6 of each parameter's natural scale (m, rad,
+// relative); the lengths are nearly linear in every parameter, so the truncation
+// error of the difference stays far below the rounding of metre-sized lengths.
+
+fn cable_names(config: &Config) -> Vec<&str> {
+    config.routes.iter().map(|r| r.name.as_str()).collect()
+}
+
+fn per_cable(config: &Config, suffix: &str, initial: f64, step: f64) -> Layout {
+    let n = config.cable_count();
+    Layout {
+        names: cable_names(config)
+            .iter()
+            .map(|c| format!("{c}{suffix}"))
+            .collect(),
+        initial: vec![initial; n],
+        steps: vec![step; n],
+    }
+}
+
+fn report_per_cable(config: &Config, v: &[f64], se: &[f64]) -> Vec<Param> {
+    cable_names(config)
+        .iter()
+        .enumerate()
+        .map(|(i, c)| Param::new(*c, v[i], se[i]))
+        .collect()
+}
+
+fn cables_mut(table: &mut toml::Table) -> impl Iterator<Item = (usize, &mut toml::Table)> {
+    table
+        .get_mut("cables")
+        .and_then(|c| c.as_array_mut())
+        .into_iter()
+        .flat_map(|a| a.iter_mut().enumerate())
+        .filter_map(|(i, c)| c.as_table_mut().map(|t| (i, t)))
+}
+
+/// A common pulley radius (MODEL.md 2).
+pub struct PulleyRadius;
+
+impl FitEffect for PulleyRadius {
+    fn name(&self) -> &'static str {
+        "pulley_radius"
+    }
+    fn variant(&self) -> Option<&'static str> {
+        Some("common")
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        let n = config.cable_count();
+        let r0 = config.routes.iter().map(|r| r.pulley.radius).sum::<f64>() / n as f64;
+        Layout {
+            names: vec!["radius".into()],
+            initial: vec![r0],
+            steps: vec![1e-6],
+        }
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.radius = Some(p[0].max(0.0));
+    }
+    fn report(&self, _: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        // NB: the model uses max(r, 0); a radius at the bound is reported as 0.
+        vec![Param::new("radius", v[0].max(0.0), se[0])]
+    }
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        let pulley = table
+            .entry("pulley")
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        if let Some(t) = pulley.as_table_mut() {
+            t.insert("radius".into(), toml::Value::Float(p[0].max(0.0)));
+        }
+        for (_, c) in cables_mut(table) {
+            c.remove("radius");
+        }
+    }
+}
+
+/// One radius per pulley (the same effect, for data that supports it).
+pub struct PulleyRadii;
+
+impl FitEffect for PulleyRadii {
+    fn name(&self) -> &'static str {
+        "pulley_radius"
+    }
+    fn variant(&self) -> Option<&'static str> {
+        Some("per_pulley")
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        Layout {
+            initial: config.routes.iter().map(|r| r.pulley.radius).collect(),
+            ..per_cable(config, ".radius", 0.0, 1e-6)
+        }
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.radii = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        cable_names(config)
+            .iter()
+            .enumerate()
+            .map(|(i, c)| Param::new(format!("radius.{c}"), v[i].max(0.0), se[i]))
+            .collect()
+    }
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        for (i, c) in cables_mut(table) {
+            c.insert("radius".into(), toml::Value::Float(p[i].max(0.0)));
+        }
+    }
+}
+
+/// Cable stretch with axial rigidity EA under an elastic law (MODEL.md 6).
+pub struct Elasticity(pub TensionModel);
+
+impl FitEffect for Elasticity {
+    fn name(&self) -> &'static str {
+        "elasticity"
+    }
+    fn variant(&self) -> Option<&'static str> {
+        Some(self.0.name())
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        let c0 = config
+            .cable_law
+            .axial_rigidity()
+            .map(|ea| 1.0 / ea)
+            .unwrap_or(0.0);
+        Layout {
+            names: vec!["1/EA".into()],
+            initial: vec![c0],
+            steps: vec![1e-10],
+        }
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.law = Some((self.0, p[0]));
+    }
+    fn report(&self, _: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        let ea = 1.0 / v[0];
+        vec![Param::new("EA", ea, se[0] / (v[0] * v[0]))]
+    }
+    fn write_back(
+        &self,
+        table: &mut toml::Table,
+        config: &Config,
+        p: &[f64],
+        comments: &mut Vec<String>,
+    ) {
+        let law = self.0;
+        let ea = 1.0 / p[0];
+        let area = std::f64::consts::PI * config.cable.diameter.powi(2) / 4.0;
+        if let Some(c) = table.get_mut("cable").and_then(|c| c.as_table_mut()) {
+            c.insert("model".into(), toml::Value::String(law.name().into()));
+            c.insert("modulus".into(), toml::Value::Float(ea / area));
+            for k in [
+                "dma",
+                "frequency",
+                "dma_tolerance",
+                "dma_known_inconsistent",
+            ] {
+                if c.remove(k).is_some() {
+                    comments.push(format!(
+                        "# elasticity: `cable.{k}` removed: the fitted modulus replaces the DMA table."
+                    ));
+                }
+            }
+        }
+        comments.push(format!(
+            "# elasticity ({}): EA = {ea:.6e} N, modulus = EA / (pi d^2 / 4) = {:.6e} Pa.",
+            law.name(),
+            ea / area
+        ));
+    }
+}
+
+/// Offsets of the pulley points (3 per cable).
+pub struct PulleyPosition;
+
+impl FitEffect for PulleyPosition {
+    fn name(&self) -> &'static str {
+        "pulley_position"
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        let n = config.cable_count();
+        Layout {
+            names: cable_names(config)
+                .iter()
+                .flat_map(|c| ["x", "y", "z"].map(|a| format!("{c}.{a}")))
+                .collect(),
+            initial: vec![0.0; 3 * n],
+            steps: vec![1e-6; 3 * n],
+        }
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.pulley_offsets = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        cable_names(config)
+            .iter()
+            .enumerate()
+            .flat_map(|(i, c)| {
+                ["x", "y", "z"]
+                    .iter()
+                    .enumerate()
+                    .map(move |(a, ax)| (i * 3 + a, format!("{c}.{ax}")))
+            })
+            .map(|(j, name)| Param::new(name, v[j], se[j]))
+            .collect()
+    }
+    fn write_back(&self, table: &mut toml::Table, config: &Config, p: &[f64], _: &mut Vec<String>) {
+        for (i, c) in cables_mut(table) {
+            let pt = config.routes[i].pulley.point;
+            c.insert(
+                "pulley".into(),
+                toml::Value::Array(
+                    (0..3)
+                        .map(|a| toml::Value::Float(pt[a] + p[3 * i + a]))
+                        .collect(),
+                ),
+            );
+        }
+    }
+}
+
+/// A constant encoder offset per cable.
+pub struct LengthOffset;
+
+impl FitEffect for LengthOffset {
+    fn name(&self) -> &'static str {
+        "length_offset"
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        per_cable(config, "", 0.0, 1e-6)
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.offset = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        report_per_cable(config, v, se)
+    }
+    fn comment(&self) -> Option<&'static str> {
+        Some("length_offset (m, added to the encoder length)")
+    }
+}
+
+/// Sag of a cable of mass per length rho (first order in rho^2).
+pub struct CableSag;
+
+impl FitEffect for CableSag {
+    fn name(&self) -> &'static str {
+        "cable_sag"
+    }
+    fn layout(&self, _: &Config) -> Layout {
+        Layout {
+            names: vec!["rho^2".into()],
+            initial: vec![0.0],
+            steps: vec![1e-6],
+        }
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.sag = p[0];
+    }
+    fn report(&self, _: &Config, g: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        let q = v[0];
+        let (rho, srho) = if q > 0.0 {
+            (q.sqrt(), se[0] / (2.0 * q.sqrt()))
+        } else {
+            (0.0, se[0].sqrt())
+        };
+        vec![
+            Param::new("rho", rho, srho),
+            Param::new("rho^2", q, se[0]),
+            Param::new("weight_per_length", rho * g, srho * g),
+        ]
+    }
+    fn comment(&self) -> Option<&'static str> {
+        Some("cable_sag (the config has no sag model)")
+    }
+}
+
+/// A scale error per cable (drum radius).
+pub struct LengthScale;
+
+impl FitEffect for LengthScale {
+    fn name(&self) -> &'static str {
+        "length_scale"
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        per_cable(config, "", 0.0, 1e-7)
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.scale = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        report_per_cable(config, v, se)
+    }
+    fn comment(&self) -> Option<&'static str> {
+        Some("length_scale (relative, encoder length x (1 + s))")
+    }
+}
+
+const FRAME_PARAMS: [&str; 6] = ["rx", "ry", "rz", "tx", "ty", "tz"];
+
+/// A rigid transform from the measurement frame to the robot frame.
+pub struct FrameOffset;
+
+impl FitEffect for FrameOffset {
+    fn name(&self) -> &'static str {
+        "frame_offset"
+    }
+    fn layout(&self, _: &Config) -> Layout {
+        Layout {
+            names: FRAME_PARAMS.map(String::from).to_vec(),
+            initial: vec![0.0; 6],
+            steps: vec![1e-7; 6],
+        }
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.frame = Some(p);
+    }
+    fn report(&self, _: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        FRAME_PARAMS
+            .iter()
+            .enumerate()
+            .map(|(j, name)| Param::new(*name, v[j], se[j]))
+            .collect()
+    }
+    fn comment(&self) -> Option<&'static str> {
+        Some("frame_offset (measurement frame -> robot frame: rotation vector rad, translation m)")
+    }
+}
+
+/// A length change growing linearly with time, per cable.
+pub struct Drift;
+
+impl FitEffect for Drift {
+    fn name(&self) -> &'static str {
+        "drift"
+    }
+    fn needs_time(&self) -> bool {
+        true
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        per_cable(config, "", 0.0, 1e-9)
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.drift = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        report_per_cable(config, v, se)
+    }
+    fn comment(&self) -> Option<&'static str> {
+        Some("drift (m/s, encoder length + d time)")
+    }
+}
+
+/// A time offset between the encoder and the pose measurement (s).
+pub struct TimeLag;
+
+impl FitEffect for TimeLag {
+    fn name(&self) -> &'static str {
+        "time_lag"
+    }
+    fn needs_time(&self) -> bool {
+        true
+    }
+    fn layout(&self, _: &Config) -> Layout {
+        Layout {
+            names: vec!["tau".into()],
+            initial: vec![0.0],
+            steps: vec![1e-4],
+        }
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.lag = Some(p[0]);
+    }
+    fn report(&self, _: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        vec![Param::new("tau", v[0], se[0])]
+    }
+    fn comment(&self) -> Option<&'static str> {
+        Some("time_lag (s, the encoder reads the length of tau seconds earlier)")
+    }
+}
