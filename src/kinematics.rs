@@ -190,11 +190,6 @@ fn tangent(pulley: &Pulley, anchor: &Vector3<f64>) -> Result<Tangent, InvalidPos
     })
 }
 
-/// Anchor of a cable in the world frame: `A_i = G + R e_i`.
-pub fn anchor_world(pose: &Pose, route: &CableRoute) -> Vector3<f64> {
-    pose.position + pose.rotation * route.anchor
-}
-
 /// Fills `w` (6 x n) with the structure matrix at `pose` (MODEL.md 3): column i is
 /// `[u_i; (R e_i) x u_i]`, with the tangent-point direction `u_i` and the moment arm
 /// `R e_i` (not a unit vector: the paper's `e_i x L_i` with unit vectors is
