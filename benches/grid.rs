@@ -5,7 +5,6 @@
 use cdpr_wfw::workspace::{run_grid, Analysis};
 use cdpr_wfw::Config;
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::Vector3;
 
 fn paper(method: &str, step: f64) -> Config {
     let sets = [
@@ -13,9 +12,9 @@ fn paper(method: &str, step: f64) -> Config {
         format!("solver.method=\"{method}\""),
         format!("grid.step={step}"),
     ];
-    let mut c = Config::load("configs/paper.toml".as_ref(), &sets).expect("configs/paper.toml");
-    c.set_single_acceleration(Vector3::new(100.0, 0.0, 0.0));
-    c
+    let src = std::fs::read_to_string("configs/paper.toml").expect("configs/paper.toml");
+    Config::from_str_with_overrides(&src, "configs/paper.toml", &sets, Some([100.0, 0.0, 0.0]))
+        .expect("configs/paper.toml")
 }
 
 fn run(config: &Config, threads: usize) -> u64 {

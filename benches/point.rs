@@ -16,9 +16,9 @@ fn paper(method: &str) -> Config {
         "cable.model=rigid".to_string(),
         format!("solver.method=\"{method}\""),
     ];
-    let mut c = Config::load("configs/paper.toml".as_ref(), &sets).expect("configs/paper.toml");
-    c.set_single_acceleration(Vector3::new(100.0, 0.0, 0.0));
-    c
+    let src = std::fs::read_to_string("configs/paper.toml").expect("configs/paper.toml");
+    Config::from_str_with_overrides(&src, "configs/paper.toml", &sets, Some([100.0, 0.0, 0.0]))
+        .expect("configs/paper.toml")
 }
 
 /// A few positions spread over the paper grid, so no branch predictor learns one.

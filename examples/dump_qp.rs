@@ -37,13 +37,17 @@ fn main() {
         }
         rest.next();
     }
-    let mut config = Config::load(path.as_ref(), &sets).unwrap_or_else(|e| {
+    let config = Config::load(path.as_ref(), &sets).unwrap_or_else(|e| {
         eprintln!("error: {e}");
         std::process::exit(2);
     });
+    let mut analysis = Analysis::new(&config);
     if let Some(a) = accel {
         match cdpr_wfw::commands::parse_triple(&a) {
-            Ok(v) => config.set_single_acceleration(v.into()),
+            Ok(v) => {
+                analysis =
+                    analysis.with_load_cases(vec![cdpr_wfw::config::acceleration_case(v.into())])
+            }
             Err(e) => {
                 eprintln!("error: --accel: {e}");
                 std::process::exit(2);
@@ -51,7 +55,6 @@ fn main() {
         }
     }
     let grid = config.grid.clone().expect("the config needs a [grid]");
-    let analysis = Analysis::new(&config);
     if rate {
         let mut ev = analysis.evaluator();
         let mut best = f64::INFINITY;

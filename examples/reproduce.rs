@@ -4,6 +4,7 @@
 //!
 //!     cargo run --release --example reproduce
 
+use cdpr_wfw::config::acceleration_case;
 use cdpr_wfw::workspace::{run_grid, Analysis};
 use cdpr_wfw::Config;
 use nalgebra::Vector3;
@@ -37,15 +38,15 @@ fn main() {
                 ("box +-10 m/s^2", "configs/paper-box.toml", None),
             ];
             for (name, path, accel) in cases {
-                let mut config = Config::load(path.as_ref(), &sets).unwrap_or_else(|e| {
+                let config = Config::load(path.as_ref(), &sets).unwrap_or_else(|e| {
                     eprintln!("error: {e}");
                     std::process::exit(2);
                 });
-                if let Some(a) = accel {
-                    config.set_single_acceleration(Vector3::from(a));
-                }
                 let g = config.grid.clone().unwrap();
-                let analysis = Analysis::new(&config);
+                let mut analysis = Analysis::new(&config);
+                if let Some(a) = accel {
+                    analysis = analysis.with_load_cases(vec![acceleration_case(Vector3::from(a))]);
+                }
                 let s = run_grid(&analysis, &g, 0..g.len(), |_| Ok(())).unwrap();
                 let (max, at) = match &s.max_tension {
                     Some(m) => (

@@ -14,7 +14,8 @@
 //! - [`wrench`]: load cases and the required wrench (4);
 //! - [`distribution`]: the tension QP and the checks of its verdicts (5);
 //! - [`cable`]: tension models (6);
-//! - [`workspace`]: the grid and its parallel, ordered evaluation (8);
+//! - [`grid`]: the analysis grid from integer counts (8);
+//! - [`workspace`]: per-point evaluation, the parallel, ordered driver and the summary (8);
 //! - [`compare`]: regression checks between two voxel maps;
 //! - [`plot`]: pictures of a voxel map (3D views, sections, slices);
 //! - [`fit`], [`simulate`]: the model checked against measurement, and measurements of a known truth;
@@ -28,6 +29,7 @@ pub mod distribution;
 pub mod error;
 pub mod export;
 pub mod fit;
+pub mod grid;
 pub mod kinematics;
 pub mod plot;
 pub mod simulate;

@@ -48,25 +48,21 @@ pub struct ConfigSource {
 }
 
 impl ConfigSource {
-    /// Loads and validates the config (at most [`MAX_CONFIG_BYTES`] of it), applies
-    /// `--accel`.
+    /// Loads and validates the config (at most [`MAX_CONFIG_BYTES`] of it), with the
+    /// load case of `--accel` in place of the file's.
     pub fn load(&self) -> Result<Config> {
         let src = read_config(&self.path)?;
-        let mut config =
-            Config::from_str_with_sets(&src, &self.path.display().to_string(), &self.sets)?;
+        let config = Config::from_str_with_overrides(
+            &src,
+            &self.path.display().to_string(),
+            &self.sets,
+            self.accel,
+        )?;
         if self.strict && !config.dma_issues.is_empty() {
             return Err(Error::Config(crate::error::ConfigError {
                 file: self.path.display().to_string(),
                 issues: config.dma_issues.clone(),
             }));
-        }
-        if let Some(a) = self.accel {
-            if a.iter().any(|v| !v.is_finite()) {
-                return Err(Error::Usage(format!(
-                    "--accel: values must be finite, got {a:?}"
-                )));
-            }
-            config.set_single_acceleration(a.into());
         }
         Ok(config)
     }

@@ -187,8 +187,8 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
         }))
     };
     let mut load_cases = Vec::with_capacity(results.len());
-    for ((case, w), r) in config
-        .load_cases
+    for ((case, w), r) in analysis
+        .load_cases()
         .iter()
         .zip(&analysis.wrenches)
         .zip(results)

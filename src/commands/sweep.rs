@@ -3,7 +3,7 @@
 
 use super::analyze::thread_pool;
 use super::ConfigSource;
-use crate::config::MAX_MAGNITUDE;
+use crate::config::{acceleration_case, MAX_MAGNITUDE};
 use crate::error::{Error, Result};
 use crate::export::csv::{push_number, push_text};
 use crate::export::{check_distinct, Output, RunPath};
@@ -69,9 +69,7 @@ pub fn sweep(opts: &SweepOptions) -> Result<usize> {
     writeln!(out, "{SWEEP_HEADER}").map_err(werr)?;
     let mut line = String::new();
     for &m in &opts.magnitudes {
-        let mut config = base.clone();
-        config.set_single_acceleration(m * d);
-        let analysis = Analysis::new(&config);
+        let analysis = Analysis::new(&base).with_load_cases(vec![acceleration_case(m * d)]);
         let s = pool.install(|| run_grid(&analysis, &grid, 0..grid.len(), |_| Ok(())))?;
         line.clear();
         let a = m * d;

@@ -13,8 +13,8 @@ use crate::cable::dma::{check_dma_rows, DmaColumn, DmaTable, DEFAULT_DMA_TOLERAN
 use crate::cable::{CableLaw, CableProperties, TensionModel};
 use crate::distribution::{SolverMethod, SolverSettings, TensionLimits};
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
+use crate::grid::{Grid, MAX_GRID_POINTS};
 use crate::kinematics::{CableRoute, Pulley};
-use crate::workspace::{Grid, MAX_GRID_POINTS};
 use crate::wrench::{box_vertices, LoadCase, Platform};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3, Vector6};
 use raw::*;
@@ -26,7 +26,8 @@ use std::path::Path;
 pub const MAX_MAGNITUDE: f64 = 1e15;
 
 /// A validated robot and analysis. Every field holds what its doc says; nothing needs
-/// checking again.
+/// checking again, and nothing changes it after validation: an analysis of other load
+/// cases is built from it (`workspace::Analysis::with_load_cases`).
 #[derive(Debug, Clone)]
 pub struct Config {
     /// Optional name of the robot or study.
@@ -76,6 +77,18 @@ impl Config {
 
     /// Parses and validates config text; `file` names it in messages.
     pub fn from_str_with_sets(src: &str, file: &str, sets: &[String]) -> Result<Config> {
+        Config::from_str_with_overrides(src, file, sets, None)
+    }
+
+    /// [`Config::from_str_with_sets`], and with `accel` (`--accel`, m/s^2) one pure
+    /// acceleration ([`acceleration_case`]) as the whole required wrench set. The
+    /// canonical text records it, so that it identifies the run's input.
+    pub fn from_str_with_overrides(
+        src: &str,
+        file: &str,
+        sets: &[String],
+        accel: Option<[f64; 3]>,
+    ) -> Result<Config> {
         let config_error = |issues| {
             Error::Config(ConfigError {
                 file: file.to_string(),
@@ -142,28 +155,33 @@ impl Config {
         };
         let mut config = v.config(&raw);
         config.canonical = canonical;
-        if v.issues.is_empty() {
-            Ok(config)
-        } else {
-            Err(config_error(v.issues))
+        if !v.issues.is_empty() {
+            return Err(config_error(v.issues));
         }
+        if let Some(a) = accel {
+            if a.iter().any(|v| !v.is_finite()) {
+                return Err(Error::Usage(format!(
+                    "--accel: values must be finite, got {a:?}"
+                )));
+            }
+            config.load_cases = vec![acceleration_case(a.into())];
+            config
+                .canonical
+                .push_str(&format!("\n# --accel {},{},{}\n", a[0], a[1], a[2]));
+        }
+        Ok(config)
     }
 
     /// The number of cables.
     pub fn cable_count(&self) -> usize {
         self.routes.len()
     }
+}
 
-    /// Replaces the load cases with one pure acceleration (`--accel`); the canonical
-    /// text records it.
-    pub fn set_single_acceleration(&mut self, a: Vector3<f64>) {
-        self.load_cases = vec![LoadCase::acceleration(
-            format!("accel[{},{},{}]", a.x, a.y, a.z),
-            a,
-        )];
-        self.canonical
-            .push_str(&format!("\n# --accel {},{},{}\n", a.x, a.y, a.z));
-    }
+/// The load case of `--accel`: one pure acceleration `a` (m/s^2), gravity added as for
+/// every case, named after its components.
+pub fn acceleration_case(a: Vector3<f64>) -> LoadCase {
+    LoadCase::acceleration(format!("accel[{},{},{}]", a.x, a.y, a.z), a)
 }
 
 /// A point count for a message: exact while a float holds it exactly, else rounded.
@@ -954,4 +972,50 @@ impl Validator<'_> {
 }
 
 #[cfg(test)]
-mod tests;
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = include_str!("../../configs/minimal.toml");
+
+    /// `--accel` is part of the validated input: the config holds its one load case, and
+    /// the canonical text (hashed into a shard's sidecar) records it after the file's.
+    #[test]
+    fn accel_replaces_the_load_cases_and_is_recorded_in_the_canonical_text() {
+        let plain = Config::from_str_with_sets(MINIMAL, "minimal.toml", &[]).unwrap();
+        assert_eq!(plain.load_cases[0].name, "x5");
+        let c =
+            Config::from_str_with_overrides(MINIMAL, "minimal.toml", &[], Some([10.0, 0.0, -2.5]))
+                .unwrap();
+        assert_eq!(c.load_cases.len(), 1);
+        assert_eq!(c.load_cases[0].name, "accel[10,0,-2.5]");
+        assert_eq!(c.load_cases[0].acceleration, Vector3::new(10.0, 0.0, -2.5));
+        assert_eq!(
+            c.canonical,
+            format!("{}\n# --accel 10,0,-2.5\n", plain.canonical)
+        );
+    }
+
+    #[test]
+    fn a_non_finite_accel_is_refused_after_the_config_errors() {
+        let e = Config::from_str_with_overrides(
+            MINIMAL,
+            "minimal.toml",
+            &[],
+            Some([f64::NAN, 0.0, 0.0]),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&e, Error::Usage(m) if m.starts_with("--accel: values must be finite")),
+            "{e}"
+        );
+        let broken = MINIMAL.replace("mass = 1.0", "mass = -1.0");
+        let e = Config::from_str_with_overrides(
+            &broken,
+            "minimal.toml",
+            &[],
+            Some([f64::NAN, 0.0, 0.0]),
+        )
+        .unwrap_err();
+        assert!(matches!(&e, Error::Config(_)), "{e}");
+    }
+}

@@ -204,8 +204,9 @@ pub fn refine(analysis: &Analysis<'_>, grid: &Grid, levels: u32) -> (Grid, Vec<u
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::Config;
+    use crate::config::{acceleration_case, Config};
     use crate::workspace::PointRecord;
+    use nalgebra::Vector3;
 
     #[test]
     fn fine_grid_keeps_coarse_coordinates_bit_for_bit() {
@@ -234,9 +235,9 @@ mod tests {
             "grid.step=0.1".to_string(),
             "cable.tension_max=1500".to_string(),
         ];
-        let mut config = Config::load("configs/paper.toml".as_ref(), &sets).unwrap();
-        config.set_single_acceleration([100.0, 0.0, 0.0].into());
-        let analysis = Analysis::new(&config);
+        let config = Config::load("configs/paper.toml".as_ref(), &sets).unwrap();
+        let analysis = Analysis::new(&config)
+            .with_load_cases(vec![acceleration_case([100.0, 0.0, 0.0].into())]);
         let grid = config.grid.clone().unwrap();
         let (fine, keys, stats) = refine(&analysis, &grid, 2);
         let mut ev = analysis.evaluator();
@@ -284,9 +285,9 @@ mod tests {
             "grid.step=0.1".to_string(),
             "cable.tension_max=1500".to_string(),
         ];
-        let mut config = Config::load("configs/paper.toml".as_ref(), &sets).unwrap();
-        config.set_single_acceleration([100.0, 0.0, 0.0].into());
-        let analysis = Analysis::new(&config);
+        let config = Config::load("configs/paper.toml".as_ref(), &sets).unwrap();
+        let analysis = Analysis::new(&config)
+            .with_load_cases(vec![acceleration_case([100.0, 0.0, 0.0].into())]);
         let grid = config.grid.clone().unwrap();
         let (fine, _, stats) = refine(&analysis, &grid, 2);
         assert_eq!(stats.dimensions, 3);
@@ -324,9 +325,8 @@ mod tests {
             &["cable.model=rigid".to_string(), "grid.step=0.1".to_string()],
         )
         .unwrap();
-        let mut all = all;
-        all.set_single_acceleration([0.0, 0.0, 0.0].into());
-        let analysis = Analysis::new(&all);
+        let analysis =
+            Analysis::new(&all).with_load_cases(vec![acceleration_case(Vector3::zeros())]);
         let (_, _, stats) = refine(&analysis, all.grid.as_ref().unwrap(), 1);
         assert_eq!(stats.boundary_cells_per_level, vec![0]);
         let box_volume = 0.6 * 0.6 * 0.6;

@@ -1,0 +1,599 @@
+//! One grid point (MODEL.md sections 2 to 6): the pose's kinematics and structure
+//! matrix, the tension distribution of every load case, the point's verdict and, under
+//! an elastic cable, its cable response. [`PointEvaluator`] holds the buffers one
+//! thread needs; [`PointRecord`] is what it returns.
+
+use crate::cable::response::CableResponse;
+use crate::cable::stiffness::{
+    compliance_displacement, smallest_eigen, GeometricStiffness, StiffnessEigen,
+    DEFAULT_SINGULAR_TOLERANCE,
+};
+use crate::cable::{CableLaw, TensionModel};
+use crate::config::Config;
+use crate::distribution::{Outcome, Solve, TensionDistributor};
+use crate::kinematics::{
+    structure_matrix, structure_matrix_only, CableGeometry, InvalidPose, Pose,
+};
+use crate::wrench::{required_wrench, LoadCase};
+use nalgebra::{DMatrix, Vector3, Vector6};
+use smallvec::SmallVec;
+
+/// The overall status of a grid point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PointStatus {
+    /// Every load case is balanced by tensions within the limits.
+    Feasible,
+    /// Some load case cannot be balanced within the limits (proved).
+    Infeasible,
+    /// The pose itself is invalid for some cable (MODEL.md 2).
+    InvalidPose,
+    /// No verdict could be established for some case, and none was proved infeasible.
+    SolverError,
+}
+
+impl PointStatus {
+    /// The name used in output.
+    pub fn name(self) -> &'static str {
+        match self {
+            PointStatus::Feasible => "feasible",
+            PointStatus::Infeasible => "infeasible",
+            PointStatus::InvalidPose => "invalid_pose",
+            PointStatus::SolverError => "solver_error",
+        }
+    }
+}
+
+/// Why an infeasible point is infeasible.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum InfeasibleCause {
+    /// Tensions in `[t_min, 10 t_max]` balance the wrench, but some must pass `t_max`:
+    /// a stronger cable (or a lighter load) would do.
+    TensionMax,
+    /// No tensions in `[t_min, 10 t_max]` balance the wrench: the cable directions
+    /// cannot hold the platform there at all.
+    TensionMin,
+}
+
+impl InfeasibleCause {
+    /// The name used in output.
+    pub fn name(self) -> &'static str {
+        match self {
+            InfeasibleCause::TensionMax => "tension_max",
+            InfeasibleCause::TensionMin => "tension_min",
+        }
+    }
+}
+
+/// Cables whose tensions a [`PointRecord`] holds without a heap allocation.
+// NB: the grid allocates records on the workers and drops them on the writer thread;
+// a heap vector per point made the allocators' cross-thread frees a visible part of
+// the parallel run.
+pub const INLINE_CABLES: usize = 12;
+
+/// The result at one grid point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointRecord {
+    /// Platform centre (m).
+    pub position: [f64; 3],
+    /// Overall status.
+    pub status: PointStatus,
+    /// Largest tension over all cables and load cases (N); feasible points only.
+    pub max_tension: f64,
+    /// Smallest tension over all cables and load cases (N); feasible points only.
+    pub min_tension: f64,
+    /// Index of the load case giving `max_tension`.
+    pub worst_case: usize,
+    /// Index of the cable carrying `max_tension`.
+    pub worst_cable: usize,
+    /// The worst case's tensions (N); empty unless feasible. Stored inline up to
+    /// [`INLINE_CABLES`] cables.
+    pub tensions: SmallVec<[f64; INLINE_CABLES]>,
+    /// Index of the load case that made the point infeasible or failed.
+    pub failed_case: Option<usize>,
+    /// Why an infeasible point is infeasible, when that could be established.
+    pub cause: Option<InfeasibleCause>,
+    /// Reason for `invalid_pose` or `solver_error`.
+    pub detail: String,
+    /// Solves settled by a recovery step, per step of [`crate::distribution::Recovery::ALL`].
+    pub recoveries: [u32; 4],
+    /// The cable response, for feasible points under an elastic tension model.
+    pub cable: Option<CablePoint>,
+}
+
+/// The cable response at a feasible point (MODEL.md 6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CablePoint {
+    /// Commanded (unstretched) lengths `l_i` under the worst case's tensions (m).
+    pub unstretched: Vec<f64>,
+    /// Elongations `L_i - l_i` under the worst case's tensions (m).
+    pub elongation: Vec<f64>,
+    /// Axial stiffnesses `k_i` under the worst case's tensions (N/m).
+    pub axial_stiffness: Vec<f64>,
+    /// Smallest eigenvalue of the platform stiffness (worst case).
+    pub k_min: f64,
+    /// Its unit eigenvector (translation, rotation).
+    pub k_min_direction: [f64; 6],
+    /// Largest elongation over cables and load cases (m) and its cable and case.
+    pub max_elongation: (f64, usize, usize),
+    /// Largest `|l_linear - l_log|` over cables and cases (m) and its cable and case.
+    pub max_model_difference: (f64, usize, usize),
+    /// Largest translational compliance displacement `|K^-1 w|` over cases (m) and its
+    /// case; `None` where `K` is singular.
+    pub max_compliance: Option<(f64, usize)>,
+}
+
+/// What one run evaluates: a validated config and its required wrench set, with the
+/// wrench of every load case (constant over the grid because the orientation is fixed).
+/// The config is never changed: an analysis of other load cases (a sweep's
+/// accelerations) is built from the same config with [`Analysis::with_load_cases`].
+pub struct Analysis<'a> {
+    /// The validated config.
+    pub config: &'a Config,
+    /// The load cases: the config's, or those given to [`Analysis::with_load_cases`].
+    load_cases: Vec<LoadCase>,
+    /// `w_req` per load case (MODEL.md 4).
+    pub wrenches: Vec<Vector6<f64>>,
+    /// Whether the platform stiffness includes the geometric term.
+    pub geometric_stiffness: GeometricStiffness,
+    /// The linear and log laws with the config's modulus, to compare their commanded
+    /// lengths; `None` for a rigid cable.
+    pub model_pair: Option<(CableLaw, CableLaw)>,
+}
+
+impl<'a> Analysis<'a> {
+    /// Prepares the analysis of `config` with its own load cases.
+    pub fn new(config: &'a Config) -> Self {
+        let c = &config.cable;
+        let model_pair = match (c.model, c.modulus) {
+            (TensionModel::Rigid, _) | (_, None) => None,
+            (_, Some(e)) => {
+                let law = |m| CableLaw::new(m, e, c.diameter, c.reference_tension).ok();
+                law(TensionModel::Linear).zip(law(TensionModel::Log))
+            }
+        };
+        Analysis {
+            config,
+            load_cases: Vec::new(),
+            wrenches: Vec::new(),
+            geometric_stiffness: GeometricStiffness::Exclude,
+            model_pair,
+        }
+        .with_load_cases(config.load_cases.clone())
+    }
+
+    /// Evaluates `cases` instead of the config's load cases.
+    pub fn with_load_cases(mut self, cases: Vec<LoadCase>) -> Self {
+        let config = self.config;
+        self.wrenches = cases
+            .iter()
+            .map(|c| required_wrench(&config.platform, &config.orientation, &config.gravity, c))
+            .collect();
+        self.load_cases = cases;
+        self
+    }
+
+    /// The load cases evaluated, in order; [`PointRecord::worst_case`] and
+    /// [`PointRecord::failed_case`] index them.
+    pub fn load_cases(&self) -> &[LoadCase] {
+        &self.load_cases
+    }
+
+    /// Includes the geometric term in the platform stiffness.
+    pub fn with_geometric_stiffness(mut self, on: bool) -> Self {
+        self.geometric_stiffness = if on {
+            GeometricStiffness::Include
+        } else {
+            GeometricStiffness::Exclude
+        };
+        self
+    }
+
+    /// A per-thread evaluator with its own buffers and solver.
+    pub fn evaluator(&self) -> PointEvaluator<'_> {
+        let n = self.config.cable_count();
+        PointEvaluator {
+            analysis: self,
+            pose: Pose {
+                position: Vector3::zeros(),
+                rotation: self.config.orientation,
+            },
+            w_mat: DMatrix::zeros(6, n),
+            geometry: Vec::with_capacity(n),
+            distributor: TensionDistributor::new(n, self.config.limits, self.config.solver.clone()),
+            t: vec![0.0; n],
+            spare: vec![0.0; n],
+        }
+    }
+}
+
+/// The detail of an invalid pose: the offending cable by name, and why.
+fn invalid_pose(config: &Config, (i, why): (usize, InvalidPose)) -> String {
+    format!("cable {}: {why}", config.routes[i].name)
+}
+
+/// One load case solved at one pose (for `pose` output).
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    /// The solve's verdict and recovery.
+    pub solve: Solve,
+    /// Tensions (N) when feasible.
+    pub tensions: Option<Vec<f64>>,
+    /// Why it is infeasible, when infeasible and established.
+    pub cause: Option<InfeasibleCause>,
+}
+
+/// Evaluates grid points; holds the buffers one thread needs.
+pub struct PointEvaluator<'a> {
+    analysis: &'a Analysis<'a>,
+    pose: Pose,
+    w_mat: DMatrix<f64>,
+    geometry: Vec<CableGeometry>,
+    distributor: TensionDistributor,
+    t: Vec<f64>,
+    spare: Vec<f64>,
+}
+
+impl PointEvaluator<'_> {
+    /// Kinematics and structure matrix at `position`; `Err` names the first cable whose
+    /// pose is invalid.
+    pub fn kinematics(&mut self, position: [f64; 3]) -> std::result::Result<(), String> {
+        let config = self.analysis.config;
+        self.pose.position = Vector3::from(position);
+        structure_matrix(
+            &config.routes,
+            &self.pose,
+            &mut self.w_mat,
+            &mut self.geometry,
+        )
+        .map_err(|e| invalid_pose(config, e))
+    }
+
+    /// [`Self::kinematics`] as [`Self::evaluate`] needs it: without the cable lengths
+    /// (and with [`Self::geometry`] left empty) for a rigid cable, whose analysis uses
+    /// only the structure matrix.
+    fn kinematics_for_evaluation(&mut self, position: [f64; 3]) -> std::result::Result<(), String> {
+        let config = self.analysis.config;
+        if config.cable_law.model() != TensionModel::Rigid {
+            return self.kinematics(position);
+        }
+        self.pose.position = Vector3::from(position);
+        self.geometry.clear();
+        structure_matrix_only(&config.routes, &self.pose, &mut self.w_mat)
+            .map_err(|e| invalid_pose(config, e))
+    }
+
+    /// The cable geometry of the last successful [`Self::kinematics`] call.
+    pub fn geometry(&self) -> &[CableGeometry] {
+        &self.geometry
+    }
+
+    /// The structure matrix of the last successful [`Self::kinematics`] call.
+    pub fn structure_matrix(&self) -> &DMatrix<f64> {
+        &self.w_mat
+    }
+
+    fn cause(&mut self, case: usize) -> Option<InfeasibleCause> {
+        let w = &self.analysis.wrenches[case];
+        match self
+            .distributor
+            .solve_without_upper_limit(&self.w_mat, w, &mut self.spare)
+            .outcome
+        {
+            Outcome::Feasible => Some(InfeasibleCause::TensionMax),
+            Outcome::Infeasible => Some(InfeasibleCause::TensionMin),
+            Outcome::SolverError(_) => None,
+        }
+    }
+
+    /// Solves every load case at the pose of the last [`Self::kinematics`] call.
+    pub fn solve_cases(&mut self) -> Vec<CaseResult> {
+        (0..self.analysis.wrenches.len())
+            .map(|c| {
+                let solve =
+                    self.distributor
+                        .solve(&self.w_mat, &self.analysis.wrenches[c], &mut self.t);
+                let tensions = (solve.outcome == Outcome::Feasible).then(|| self.t.clone());
+                let cause = if solve.outcome == Outcome::Infeasible {
+                    self.cause(c)
+                } else {
+                    None
+                };
+                CaseResult {
+                    solve,
+                    tensions,
+                    cause,
+                }
+            })
+            .collect()
+    }
+
+    /// Evaluates one grid point over the whole required wrench set. Stops at the first
+    /// infeasible case: it settles the point.
+    pub fn evaluate(&mut self, position: [f64; 3]) -> PointRecord {
+        let mut rec = PointRecord {
+            position,
+            status: PointStatus::Feasible,
+            max_tension: f64::NEG_INFINITY,
+            min_tension: f64::INFINITY,
+            worst_case: 0,
+            worst_cable: 0,
+            tensions: SmallVec::new(),
+            failed_case: None,
+            cause: None,
+            detail: String::new(),
+            recoveries: [0; 4],
+            cable: None,
+        };
+        if let Err(why) = self.kinematics_for_evaluation(position) {
+            rec.status = PointStatus::InvalidPose;
+            rec.detail = why;
+            return rec;
+        }
+        let mut best: Option<SmallVec<[f64; INLINE_CABLES]>> = None;
+        let mut error: Option<(usize, String)> = None;
+        let mut cable = CableTracker::default();
+        for c in 0..self.analysis.wrenches.len() {
+            let solve =
+                self.distributor
+                    .solve(&self.w_mat, &self.analysis.wrenches[c], &mut self.t);
+            if let Some(r) = solve.recovered_by {
+                rec.recoveries[r.index()] += 1;
+                // NB: say which solves needed a recovery; a failure's reason replaces it.
+                if rec.detail.is_empty() {
+                    rec.detail = format!(
+                        "{}: recovered by {}",
+                        self.analysis.load_cases[c].name,
+                        r.name()
+                    );
+                }
+            }
+            match solve.outcome {
+                Outcome::Feasible => {
+                    let (imax, &tmax) =
+                        self.t
+                            .iter()
+                            .enumerate()
+                            .fold(
+                                (0, &f64::NEG_INFINITY),
+                                |a, b| if b.1 > a.1 { b } else { a },
+                            );
+                    let tmin = self.t.iter().fold(f64::INFINITY, |m, &x| m.min(x));
+                    rec.min_tension = rec.min_tension.min(tmin);
+                    let worst = tmax > rec.max_tension;
+                    if worst {
+                        rec.max_tension = tmax;
+                        rec.worst_case = c;
+                        rec.worst_cable = imax;
+                        let b = best.get_or_insert_with(SmallVec::new);
+                        b.clear();
+                        b.extend_from_slice(&self.t);
+                    }
+                    if let Err(why) = self.track_cable(&mut cable, c, worst) {
+                        // NB: the verdict stands; only the cable columns are missing.
+                        if rec.detail.is_empty() {
+                            rec.detail = format!("cable model: {why}");
+                        }
+                    }
+                }
+                Outcome::Infeasible => {
+                    rec.status = PointStatus::Infeasible;
+                    rec.failed_case = Some(c);
+                    rec.cause = self.cause(c);
+                    return rec;
+                }
+                Outcome::SolverError(msg) => {
+                    if error.is_none() {
+                        error = Some((c, msg));
+                    }
+                }
+            }
+        }
+        if let Some((c, msg)) = error {
+            rec.status = PointStatus::SolverError;
+            rec.failed_case = Some(c);
+            rec.detail = msg;
+            return rec;
+        }
+        rec.tensions = best.unwrap_or_default();
+        rec.cable = cable.finish();
+        rec
+    }
+
+    /// Updates the point's cable response with load case `c`, whose tensions are in
+    /// `self.t`; `worst` says whether `c` is now the worst case.
+    fn track_cable(
+        &self,
+        tracker: &mut CableTracker,
+        c: usize,
+        worst: bool,
+    ) -> std::result::Result<(), String> {
+        let config = self.analysis.config;
+        let Some(resp) = CableResponse::at(
+            &config.cable_law,
+            &config.routes,
+            &self.pose,
+            &self.geometry,
+            &self.t,
+            self.analysis.geometric_stiffness,
+        )?
+        else {
+            return Ok(());
+        };
+        for (i, s) in resp.states.iter().enumerate() {
+            if tracker.max_elongation.is_none_or(|m| s.elongation > m.0) {
+                tracker.max_elongation = Some((s.elongation, i, c));
+            }
+        }
+        if let Some((lin, log)) = &self.analysis.model_pair {
+            for (i, g) in self.geometry.iter().enumerate() {
+                let l_lin = lin.unstretched_length(g.length, self.t[i]);
+                let l_log = log.unstretched_length(g.length, self.t[i]);
+                if let (Ok(Some(a)), Ok(Some(b))) = (l_lin, l_log) {
+                    let d = (a - b).abs();
+                    if tracker.max_model_difference.is_none_or(|m| d > m.0) {
+                        tracker.max_model_difference = Some((d, i, c));
+                    }
+                }
+            }
+        }
+        // NB: one eigen-decomposition of a symmetric K serves both the compliance and,
+        // for the worst case, the smallest eigenvalue (it replaces an SVD per case).
+        let k = &resp.stiffness;
+        let w = &self.analysis.wrenches[c];
+        let eig = if *k == k.transpose() {
+            StiffnessEigen::new(k)
+        } else {
+            None
+        };
+        let dx = match &eig {
+            Some(e) => e.compliance(k, w, DEFAULT_SINGULAR_TOLERANCE),
+            None => compliance_displacement(k, w, DEFAULT_SINGULAR_TOLERANCE),
+        };
+        if let Some(d) = dx.map(|x| x.fixed_rows::<3>(0).norm()) {
+            if tracker.max_compliance.is_none_or(|m| d > m.0) {
+                tracker.max_compliance = Some((d, c));
+            }
+        }
+        if worst {
+            tracker.worst = Some(resp);
+            tracker.worst_eigen = eig;
+        }
+        Ok(())
+    }
+}
+
+/// The cable response of one point, gathered over its load cases.
+#[derive(Default)]
+struct CableTracker {
+    worst: Option<CableResponse>,
+    /// The worst case's eigen-decomposition, when its stiffness is symmetric.
+    worst_eigen: Option<StiffnessEigen>,
+    max_elongation: Option<(f64, usize, usize)>,
+    max_model_difference: Option<(f64, usize, usize)>,
+    max_compliance: Option<(f64, usize)>,
+}
+
+impl CableTracker {
+    fn finish(self) -> Option<CablePoint> {
+        let worst = self.worst?;
+        let eig = match &self.worst_eigen {
+            Some(e) => e.smallest(),
+            None => smallest_eigen(&worst.stiffness)?,
+        };
+        let mut dir = [0.0; 6];
+        dir.copy_from_slice(eig.vector.as_slice());
+        Some(CablePoint {
+            unstretched: worst.states.iter().map(|s| s.unstretched_length).collect(),
+            elongation: worst.states.iter().map(|s| s.elongation).collect(),
+            axial_stiffness: worst.states.iter().map(|s| s.axial_stiffness).collect(),
+            k_min: eig.value,
+            k_min_direction: dir,
+            max_elongation: self.max_elongation?,
+            max_model_difference: self.max_model_difference.unwrap_or((0.0, 0, 0)),
+            max_compliance: self.max_compliance,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A point mass `m` under four cables from pulleys at `(+-1, +-1, 1)`: at the origin
+    /// each cable leaves at 54.7 degrees from the horizontal and, by symmetry, the
+    /// minimum-norm tensions are equal, `t = m g sqrt(3) / 4`.
+    fn point_mass(mass: f64, tension_max: f64) -> Config {
+        let src = format!(
+            r#"
+gravity = [0.0, 0.0, -9.81]
+cables = [
+  {{ name = "C1", pulley = [1.0, 1.0, 1.0], anchor = [0.0, 0.0, 0.0] }},
+  {{ name = "C2", pulley = [-1.0, 1.0, 1.0], anchor = [0.0, 0.0, 0.0] }},
+  {{ name = "C3", pulley = [-1.0, -1.0, 1.0], anchor = [0.0, 0.0, 0.0] }},
+  {{ name = "C4", pulley = [1.0, -1.0, 1.0], anchor = [0.0, 0.0, 0.0] }},
+]
+[platform]
+mass = {mass:?}
+inertia = [0.01, 0.01, 0.01]
+com = [0.0, 0.0, 0.0]
+[cable]
+diameter = 0.004
+tension_min = 0.0
+tension_max = {tension_max:?}
+"#
+        );
+        Config::from_str_with_sets(&src, "point-mass.toml", &[]).unwrap()
+    }
+
+    #[test]
+    fn point_mass_on_symmetric_cables_shares_its_weight_equally() {
+        let config = point_mass(2.0, 1000.0);
+        let analysis = Analysis::new(&config);
+        let rec = analysis.evaluator().evaluate([0.0, 0.0, 0.0]);
+        assert_eq!(rec.status, PointStatus::Feasible, "{}", rec.detail);
+        let t = 2.0 * 9.81 * 3f64.sqrt() / 4.0;
+        assert_eq!(rec.tensions.len(), 4);
+        for &ti in &rec.tensions {
+            assert!((ti - t).abs() <= 1e-9 * t, "{ti} against {t}");
+        }
+        assert!((rec.max_tension - t).abs() <= 1e-9 * t);
+        assert!((rec.min_tension - t).abs() <= 1e-9 * t);
+        assert_eq!(
+            (rec.worst_case, rec.failed_case, rec.cause),
+            (0, None, None)
+        );
+    }
+
+    #[test]
+    fn point_mass_beyond_tension_max_is_infeasible_by_tension_max() {
+        // 10 % below the tension the weight needs: a stronger cable would do.
+        let t = 2.0 * 9.81 * 3f64.sqrt() / 4.0;
+        let config = point_mass(2.0, 0.9 * t);
+        let rec = Analysis::new(&config).evaluator().evaluate([0.0, 0.0, 0.0]);
+        assert_eq!(rec.status, PointStatus::Infeasible);
+        assert_eq!(rec.failed_case, Some(0));
+        assert_eq!(rec.cause, Some(InfeasibleCause::TensionMax));
+        assert!(rec.tensions.is_empty());
+    }
+
+    #[test]
+    fn point_mass_falling_faster_than_gravity_is_infeasible_by_tension_min() {
+        // Accelerating downwards at 2 g, faster than a fall: the cables would have to push.
+        let config = point_mass(2.0, 1000.0);
+        let up = crate::config::acceleration_case(Vector3::new(0.0, 0.0, -2.0 * 9.81));
+        let analysis = Analysis::new(&config).with_load_cases(vec![up]);
+        let rec = analysis.evaluator().evaluate([0.0, 0.0, 0.0]);
+        assert_eq!(rec.status, PointStatus::Infeasible);
+        assert_eq!(rec.cause, Some(InfeasibleCause::TensionMin));
+    }
+
+    #[test]
+    fn anchor_on_a_pulley_is_an_invalid_pose_naming_the_cable() {
+        let config = point_mass(2.0, 1000.0);
+        let rec = Analysis::new(&config)
+            .evaluator()
+            .evaluate([-1.0, 1.0, 1.0]);
+        assert_eq!(rec.status, PointStatus::InvalidPose);
+        assert!(rec.detail.starts_with("cable C2: "), "{}", rec.detail);
+    }
+
+    #[test]
+    fn other_load_cases_leave_the_config_alone() {
+        let config = point_mass(2.0, 1000.0);
+        let canonical = config.canonical.clone();
+        let a = Vector3::new(3.0, 0.0, 0.0);
+        let analysis =
+            Analysis::new(&config).with_load_cases(vec![crate::config::acceleration_case(a)]);
+        assert_eq!(analysis.load_cases()[0].name, "accel[3,0,0]");
+        assert_eq!(analysis.wrenches.len(), 1);
+        // The required force is m (a - g).
+        let w = analysis.wrenches[0];
+        assert!(
+            (w[0] - 6.0).abs() < 1e-12 && (w[2] - 2.0 * 9.81).abs() < 1e-12,
+            "{w}"
+        );
+        assert_eq!(config.load_cases.len(), 1);
+        assert_eq!(config.load_cases[0].name, "static");
+        assert_eq!(config.canonical, canonical);
+    }
+}

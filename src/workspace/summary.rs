@@ -1,0 +1,458 @@
+//! The summary of a run: counts per status and cause, the largest tension and where it
+//! occurred, the cable-model extremes, and the one-line text printed on stderr. Records
+//! are counted in grid order, so the summary does not depend on the thread count.
+
+use super::point::{Analysis, CablePoint, InfeasibleCause, PointRecord, PointStatus};
+use super::refine::RefineStats;
+use crate::cable::TensionModel;
+use crate::distribution::Recovery;
+use std::collections::BTreeMap;
+
+/// Where the largest tension of a run occurred.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MaxTension {
+    /// The tension (N).
+    pub value: f64,
+    /// The platform centre (m).
+    pub position: [f64; 3],
+    /// The load case.
+    pub case: String,
+    /// The cable.
+    pub cable: String,
+}
+
+/// An extreme value of a cable quantity over a run and where it occurred.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Extreme {
+    /// The value (SI units of the quantity).
+    pub value: f64,
+    /// The platform centre (m).
+    pub position: [f64; 3],
+    /// The load case, where it applies.
+    pub case: Option<String>,
+    /// The cable, where it applies.
+    pub cable: Option<String>,
+}
+
+/// Cable-model figures of a run (MODEL.md 6), for an elastic tension model.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct CableSummary {
+    /// The tension model.
+    pub model: String,
+    /// Largest elongation `L - l` (m).
+    pub max_elongation: Option<Extreme>,
+    /// Largest `|l_linear - l_log|` (m) between the two models at the same tensions.
+    pub max_model_difference: Option<Extreme>,
+    /// Smallest eigenvalue of the platform stiffness over feasible points (worst case).
+    pub min_stiffness: Option<Extreme>,
+    /// Largest translational compliance displacement `|K^-1 w_req|` (m).
+    pub max_compliance_displacement: Option<Extreme>,
+}
+
+/// Counts and extremes of a run, accumulated in grid order (so deterministic).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct Summary {
+    /// Points evaluated.
+    pub points: u64,
+    /// Points in the WFW.
+    pub feasible: u64,
+    /// Points proved outside the WFW.
+    pub infeasible: u64,
+    /// Infeasible points where only `tension_max` stands in the way.
+    pub infeasible_tension_max: u64,
+    /// Infeasible points where no tensions >= `tension_min` hold the platform.
+    pub infeasible_tension_min: u64,
+    /// Points with an invalid pose.
+    pub invalid_pose: u64,
+    /// Points without a verdict.
+    pub solver_error: u64,
+    /// `feasible / points`.
+    pub feasible_fraction: f64,
+    /// The largest tension over feasible points.
+    pub max_tension: Option<MaxTension>,
+    /// Mean over feasible points of the per-point largest tension (N).
+    pub mean_max_tension: Option<f64>,
+    /// Solves settled by each recovery step.
+    pub recovered: BTreeMap<String, u64>,
+    /// Reasons of `solver_error` points and their counts.
+    pub solver_error_reasons: BTreeMap<String, u64>,
+    /// Wall time of the evaluation and output (s).
+    pub wall_seconds: f64,
+    /// Points per second.
+    pub points_per_second: f64,
+    /// Threads used.
+    pub threads: usize,
+    /// Load cases (box vertices counted singly).
+    pub load_cases: usize,
+    /// Solver method.
+    pub solver: String,
+    /// Cable-model figures; `None` for a rigid cable.
+    pub cable: Option<CableSummary>,
+    /// What a boundary refinement evaluated (`analyze --refine`).
+    pub refine: Option<RefineStats>,
+    #[serde(skip)]
+    sum_max_tension: f64,
+}
+
+impl Summary {
+    /// Counts `rec`, the next record in grid order, of `analysis`.
+    pub(super) fn add(&mut self, rec: &PointRecord, analysis: &Analysis<'_>) {
+        let config = analysis.config;
+        self.points += 1;
+        match rec.status {
+            PointStatus::Feasible => {
+                self.feasible += 1;
+                self.sum_max_tension += rec.max_tension;
+                if let (Some(cs), Some(cp)) = (self.cable.as_mut(), rec.cable.as_ref()) {
+                    cs.add(rec.position, cp, analysis);
+                }
+                if self
+                    .max_tension
+                    .as_ref()
+                    .is_none_or(|m| rec.max_tension > m.value)
+                {
+                    self.max_tension = Some(MaxTension {
+                        value: rec.max_tension,
+                        position: rec.position,
+                        case: analysis.load_cases()[rec.worst_case].name.clone(),
+                        cable: config.routes[rec.worst_cable].name.clone(),
+                    });
+                }
+            }
+            PointStatus::Infeasible => {
+                self.infeasible += 1;
+                match rec.cause {
+                    Some(InfeasibleCause::TensionMax) => self.infeasible_tension_max += 1,
+                    Some(InfeasibleCause::TensionMin) => self.infeasible_tension_min += 1,
+                    None => {}
+                }
+            }
+            PointStatus::InvalidPose => self.invalid_pose += 1,
+            PointStatus::SolverError => {
+                self.solver_error += 1;
+                *self
+                    .solver_error_reasons
+                    .entry(rec.detail.clone())
+                    .or_default() += 1;
+            }
+        }
+        for (k, &count) in rec.recoveries.iter().enumerate() {
+            if count > 0 {
+                let name = Recovery::ALL[k].name();
+                *self.recovered.entry(name.to_string()).or_default() += u64::from(count);
+            }
+        }
+    }
+
+    /// Derives the fractions and rates once every record is counted, after `wall` s.
+    pub(super) fn finish(&mut self, wall: f64) {
+        self.feasible_fraction = if self.points > 0 {
+            self.feasible as f64 / self.points as f64
+        } else {
+            0.0
+        };
+        self.mean_max_tension =
+            (self.feasible > 0).then(|| self.sum_max_tension / self.feasible as f64);
+        self.wall_seconds = wall;
+        self.points_per_second = if wall > 0.0 {
+            self.points as f64 / wall
+        } else {
+            0.0
+        };
+    }
+
+    /// The one-line summary printed on stderr.
+    pub fn line(&self) -> String {
+        let mut s = format!(
+            "{} points, {} feasible ({:.1} %{})",
+            self.points,
+            self.feasible,
+            100.0 * self.feasible_fraction,
+            // NB: a refinement evaluates the boundary densely: a fraction of its points
+            // is not a fraction of the workspace.
+            if self.refine.is_some() {
+                " of the evaluated points"
+            } else {
+                ""
+            }
+        );
+        if self.infeasible > 0 {
+            s += &format!(
+                ", {} infeasible ({} by tension_max, {} by tension_min)",
+                self.infeasible, self.infeasible_tension_max, self.infeasible_tension_min
+            );
+        }
+        if self.invalid_pose > 0 {
+            s += &format!(", {} invalid_pose", self.invalid_pose);
+        }
+        if self.solver_error > 0 {
+            s += &format!(", {} solver_error", self.solver_error);
+        }
+        match &self.max_tension {
+            Some(m) => {
+                s += &format!(
+                    "; largest tension {:.1} N ({} at ({}, {}, {}), {})",
+                    m.value, m.cable, m.position[0], m.position[1], m.position[2], m.case
+                );
+            }
+            None => s += "; no feasible point",
+        }
+        if let Some(mean) = self.mean_max_tension {
+            s += &format!("; mean per-point largest {mean:.1} N");
+        }
+        if let Some(c) = &self.cable {
+            if let Some(e) = &c.max_elongation {
+                s += &format!("; largest elongation {:.3} mm", 1e3 * e.value);
+            }
+            if let Some(k) = &c.min_stiffness {
+                s += &format!(
+                    "; smallest stiffness eigenvalue {:.4e} (mixed units: N/m for translations, N m/rad for rotations)",
+                    k.value
+                );
+            }
+        }
+        if !self.recovered.is_empty() {
+            let parts: Vec<String> = self
+                .recovered
+                .iter()
+                .map(|(k, v)| format!("{v} by {k}"))
+                .collect();
+            s += &format!("; recovered: {}", parts.join(", "));
+        }
+        if let Some(r) = &self.refine {
+            let evaluated: u64 = r.points_per_level.iter().sum();
+            s += &format!(
+                "; refined {} level{}: {} points evaluated, {:.3} % of the {} of the full grid at the finest step; workspace volume {:.6} m^{} (each leaf cell at its own size, times its share of feasible corners)",
+                r.points_per_level.len() - 1,
+                if r.points_per_level.len() == 2 { "" } else { "s" },
+                evaluated,
+                100.0 * evaluated as f64 / r.full_fine_points as f64,
+                r.full_fine_points,
+                r.feasible_volume,
+                r.dimensions
+            );
+        }
+        s += &format!(
+            "; {:.3} s, {:.0} points/s, {} thread{}",
+            self.wall_seconds,
+            self.points_per_second,
+            self.threads,
+            if self.threads == 1 { "" } else { "s" }
+        );
+        s
+    }
+}
+
+impl CableSummary {
+    fn add(&mut self, position: [f64; 3], cp: &CablePoint, analysis: &Analysis<'_>) {
+        let extreme = |value, case: Option<usize>, cable: Option<usize>| Extreme {
+            value,
+            position,
+            case: case.map(|c| analysis.load_cases()[c].name.clone()),
+            cable: cable.map(|i| analysis.config.routes[i].name.clone()),
+        };
+        let (e, i, c) = cp.max_elongation;
+        if self.max_elongation.as_ref().is_none_or(|m| e > m.value) {
+            self.max_elongation = Some(extreme(e, Some(c), Some(i)));
+        }
+        let (d, i, c) = cp.max_model_difference;
+        if self
+            .max_model_difference
+            .as_ref()
+            .is_none_or(|m| d > m.value)
+        {
+            self.max_model_difference = Some(extreme(d, Some(c), Some(i)));
+        }
+        if self
+            .min_stiffness
+            .as_ref()
+            .is_none_or(|m| cp.k_min < m.value)
+        {
+            self.min_stiffness = Some(extreme(cp.k_min, None, None));
+        }
+        if let Some((d, c)) = cp.max_compliance {
+            if self
+                .max_compliance_displacement
+                .as_ref()
+                .is_none_or(|m| d > m.value)
+            {
+                self.max_compliance_displacement = Some(extreme(d, Some(c), None));
+            }
+        }
+    }
+}
+
+impl Summary {
+    /// An empty summary of a run of `analysis` in the current rayon pool.
+    pub(super) fn start(analysis: &Analysis<'_>) -> Summary {
+        let config = analysis.config;
+        Summary {
+            threads: rayon::current_num_threads(),
+            load_cases: analysis.load_cases().len(),
+            solver: config.solver.method.name().to_string(),
+            cable: (config.cable.model != TensionModel::Rigid).then(|| CableSummary {
+                model: config.cable.model.name().to_string(),
+                ..CableSummary::default()
+            }),
+            ..Summary::default()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use smallvec::SmallVec;
+
+    fn minimal() -> Config {
+        Config::load("configs/minimal.toml".as_ref(), &[]).unwrap()
+    }
+
+    fn record(status: PointStatus, position: [f64; 3]) -> PointRecord {
+        PointRecord {
+            position,
+            status,
+            max_tension: f64::NEG_INFINITY,
+            min_tension: f64::INFINITY,
+            worst_case: 0,
+            worst_cable: 0,
+            tensions: SmallVec::new(),
+            failed_case: None,
+            cause: None,
+            detail: String::new(),
+            recoveries: [0; 4],
+            cable: None,
+        }
+    }
+
+    fn feasible(position: [f64; 3], max: f64, cable: usize) -> PointRecord {
+        PointRecord {
+            max_tension: max,
+            min_tension: 1.0,
+            worst_cable: cable,
+            ..record(PointStatus::Feasible, position)
+        }
+    }
+
+    fn infeasible(cause: Option<InfeasibleCause>) -> PointRecord {
+        PointRecord {
+            cause,
+            failed_case: Some(0),
+            ..record(PointStatus::Infeasible, [0.0; 3])
+        }
+    }
+
+    /// Hand-made records: two feasible (the larger tension on cable F), three infeasible
+    /// (one per cause, one without), one invalid pose, two solver errors.
+    fn records() -> Vec<PointRecord> {
+        let mut recovered = feasible([0.0, 0.0, 0.5], 10.0, 2);
+        recovered.recoveries = [0, 3, 0, 1];
+        let error = PointRecord {
+            detail: "no convergence".into(),
+            ..record(PointStatus::SolverError, [0.0; 3])
+        };
+        vec![
+            recovered,
+            infeasible(Some(InfeasibleCause::TensionMax)),
+            feasible([0.1, 0.0, 0.5], 20.0, 5),
+            infeasible(Some(InfeasibleCause::TensionMin)),
+            infeasible(None),
+            record(PointStatus::InvalidPose, [0.0; 3]),
+            error.clone(),
+            error,
+        ]
+    }
+
+    #[test]
+    fn counts_and_extremes_of_hand_made_records() {
+        let config = minimal();
+        let analysis = Analysis::new(&config);
+        let mut s = Summary::start(&analysis);
+        for r in &records() {
+            s.add(r, &analysis);
+        }
+        s.finish(2.0);
+        assert_eq!(
+            (
+                s.points,
+                s.feasible,
+                s.infeasible,
+                s.invalid_pose,
+                s.solver_error
+            ),
+            (8, 2, 3, 1, 2)
+        );
+        assert_eq!((s.infeasible_tension_max, s.infeasible_tension_min), (1, 1));
+        assert_eq!(s.feasible_fraction, 0.25);
+        assert_eq!(s.mean_max_tension, Some(15.0));
+        assert_eq!(s.points_per_second, 4.0);
+        let m = s.max_tension.as_ref().unwrap();
+        assert_eq!(
+            (m.value, m.position, m.cable.as_str(), m.case.as_str()),
+            (20.0, [0.1, 0.0, 0.5], "F", "x5")
+        );
+        assert_eq!(s.solver_error_reasons.get("no convergence"), Some(&2));
+        assert_eq!(s.recovered.len(), 2);
+        assert_eq!(s.recovered[Recovery::ALL[1].name()], 3);
+        assert_eq!(s.recovered[Recovery::ALL[3].name()], 1);
+        assert_eq!((s.load_cases, s.solver.as_str()), (1, "auto"));
+        assert!(s.cable.is_none(), "a rigid cable has no cable figures");
+    }
+
+    #[test]
+    fn the_line_says_every_count() {
+        let config = minimal();
+        let analysis = Analysis::new(&config);
+        let mut s = Summary::start(&analysis);
+        for r in &records() {
+            s.add(r, &analysis);
+        }
+        s.finish(2.0);
+        s.threads = 1;
+        let (r1, r3) = (Recovery::ALL[1].name(), Recovery::ALL[3].name());
+        let (first, second) = if r1 < r3 { (r1, r3) } else { (r3, r1) };
+        let count = |name| if name == r1 { 3 } else { 1 };
+        assert_eq!(
+            s.line(),
+            format!(
+                "8 points, 2 feasible (25.0 %), 3 infeasible (1 by tension_max, 1 by tension_min), \
+                 1 invalid_pose, 2 solver_error; largest tension 20.0 N (F at (0.1, 0, 0.5), x5); \
+                 mean per-point largest 15.0 N; recovered: {} by {first}, {} by {second}; \
+                 2.000 s, 4 points/s, 1 thread",
+                count(first),
+                count(second)
+            )
+        );
+    }
+
+    #[test]
+    fn no_feasible_point_is_said_and_has_no_mean() {
+        let config = minimal();
+        let analysis = Analysis::new(&config);
+        let mut s = Summary::start(&analysis);
+        s.add(&infeasible(None), &analysis);
+        s.finish(0.0);
+        assert_eq!(s.mean_max_tension, None);
+        assert_eq!(s.points_per_second, 0.0);
+        s.threads = 2;
+        assert_eq!(
+            s.line(),
+            "1 points, 0 feasible (0.0 %), 1 infeasible (0 by tension_max, 0 by tension_min); \
+             no feasible point; 0.000 s, 0 points/s, 2 threads"
+        );
+    }
+
+    /// Equal largest tensions: the first in grid order is kept, so the summary depends
+    /// on the order of the records and on nothing else.
+    #[test]
+    fn a_tie_keeps_the_first_point_in_order() {
+        let config = minimal();
+        let analysis = Analysis::new(&config);
+        let mut s = Summary::start(&analysis);
+        s.add(&feasible([0.1, 0.0, 0.5], 20.0, 5), &analysis);
+        s.add(&feasible([0.2, 0.0, 0.5], 20.0, 1), &analysis);
+        let m = s.max_tension.unwrap();
+        assert_eq!((m.position, m.cable.as_str()), ([0.1, 0.0, 0.5], "F"));
+    }
+}
