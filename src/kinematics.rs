@@ -87,6 +87,27 @@ pub struct CableGeometry {
 /// The wrap angle uses the atan2 form, which is correct on both sides of `d_xy = r`
 /// (the paper's acos form takes the wrong branch for `d_xy < r`). `r = 0` is the exact
 /// point model.
+///
+/// ```
+/// use cdpr_wfw::kinematics::{cable_geometry, Pulley};
+/// use nalgebra::{Unit, Vector3};
+///
+/// let anchor = Vector3::new(0.0, 0.0, 0.0);
+/// let mut pulley = Pulley {
+///     point: Vector3::new(1.0, 0.0, 1.0),
+///     radius: 0.0,
+///     axis: Unit::new_normalize(Vector3::z()),
+/// };
+/// // The point model: the straight line from the anchor to the pulley point.
+/// let g = cable_geometry(&pulley, &anchor).unwrap();
+/// assert_eq!(g.length, 2f64.sqrt());
+/// assert!((g.unit - Vector3::new(1.0, 0.0, 1.0) / 2f64.sqrt()).norm() < 1e-15);
+/// // A pulley of radius r: the free segment plus the arc r theta on the pulley.
+/// pulley.radius = 0.05;
+/// let g = cable_geometry(&pulley, &anchor).unwrap();
+/// assert!((g.length - (g.free_length + 0.05 * g.wrap_angle)).abs() < 1e-15);
+/// assert!(g.free_length < 2f64.sqrt() && g.length > g.free_length);
+/// ```
 pub fn cable_geometry(
     pulley: &Pulley,
     anchor: &Vector3<f64>,

@@ -403,6 +403,32 @@ impl TensionDistributor {
 
     /// Distributes the wrench `w` over the cables of structure matrix `w_mat` (6 x n);
     /// on a feasible outcome `t` holds the tensions.
+    ///
+    /// Twelve cables pulling along `+-` each axis of the wrench space: the least-norm
+    /// tensions within `t >= 0` pull only on the side of each component.
+    ///
+    /// ```
+    /// use cdpr_wfw::distribution::{Outcome, SolverSettings, TensionDistributor, TensionLimits};
+    /// use nalgebra::{DMatrix, Vector6};
+    ///
+    /// let mut w_mat = DMatrix::zeros(6, 12);
+    /// for i in 0..6 {
+    ///     w_mat[(i, i)] = 1.0;
+    ///     w_mat[(i, 6 + i)] = -1.0;
+    /// }
+    /// let w = Vector6::new(1.0, -2.0, 3.0, 0.0, 0.5, 0.0);
+    /// let limits = TensionLimits { min: 0.0, max: 100.0 };
+    /// let mut d = TensionDistributor::new(12, limits, SolverSettings::default());
+    /// let mut t = vec![0.0; 12];
+    /// assert_eq!(d.solve(&w_mat, &w, &mut t).outcome, Outcome::Feasible);
+    /// let expected = [1.0, 0.0, 3.0, 0.0, 0.5, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0];
+    /// for (ti, ei) in t.iter().zip(expected) {
+    ///     assert!((ti - ei).abs() < 1e-9, "{t:?}");
+    /// }
+    /// // A component beyond the limit on its side cannot be balanced.
+    /// let too_much = Vector6::new(150.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    /// assert_eq!(d.solve(&w_mat, &too_much, &mut t).outcome, Outcome::Infeasible);
+    /// ```
     pub fn solve(&mut self, w_mat: &DMatrix<f64>, w: &Vector6<f64>, t: &mut [f64]) -> Solve {
         let settled = |outcome| Solve {
             outcome,
