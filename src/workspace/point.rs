@@ -100,6 +100,27 @@ pub struct PointRecord {
     pub cable: Option<CablePoint>,
 }
 
+impl PointRecord {
+    /// A record at `position` with `status` and nothing found yet: no tensions, the
+    /// extremes at their neutral values, no case, cause, detail or recovery.
+    pub fn blank(position: [f64; 3], status: PointStatus) -> Self {
+        PointRecord {
+            position,
+            status,
+            max_tension: f64::NEG_INFINITY,
+            min_tension: f64::INFINITY,
+            worst_case: 0,
+            worst_cable: 0,
+            tensions: SmallVec::new(),
+            failed_case: None,
+            cause: None,
+            detail: String::new(),
+            recoveries: [0; 4],
+            cable: None,
+        }
+    }
+}
+
 /// The cable response at a feasible point (MODEL.md 6).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CablePoint {
@@ -310,20 +331,7 @@ impl PointEvaluator<'_> {
     /// Evaluates one grid point over the whole required wrench set. Stops at the first
     /// infeasible case: it settles the point.
     pub fn evaluate(&mut self, position: [f64; 3]) -> PointRecord {
-        let mut rec = PointRecord {
-            position,
-            status: PointStatus::Feasible,
-            max_tension: f64::NEG_INFINITY,
-            min_tension: f64::INFINITY,
-            worst_case: 0,
-            worst_cable: 0,
-            tensions: SmallVec::new(),
-            failed_case: None,
-            cause: None,
-            detail: String::new(),
-            recoveries: [0; 4],
-            cable: None,
-        };
+        let mut rec = PointRecord::blank(position, PointStatus::Feasible);
         if let Err(why) = self.kinematics_for_evaluation(position) {
             rec.status = PointStatus::InvalidPose;
             rec.detail = why;

@@ -225,17 +225,23 @@ mod tests {
         assert_eq!(fine_grid(&slice, 2).counts, [25, 25, 1]);
     }
 
-    /// Every point the refinement evaluates has exactly the record the full fine grid
-    /// gives it, the output is in the fine grid's order, and fewer points are evaluated.
-    #[test]
-    fn refinement_agrees_with_the_full_fine_grid() {
+    /// The paper robot, rigid, at 1500 N over z 0.1..0.5 m: with 100 m/s^2 along X its
+    /// map has a feasibility boundary to refine.
+    fn boundary_config() -> Config {
         let sets = [
             "cable.model=rigid".to_string(),
             "grid.z=[0.1,0.5]".to_string(),
             "grid.step=0.1".to_string(),
             "cable.tension_max=1500".to_string(),
         ];
-        let config = Config::load("configs/paper.toml".as_ref(), &sets).unwrap();
+        Config::load("configs/paper.toml".as_ref(), &sets).unwrap()
+    }
+
+    /// Every point the refinement evaluates has exactly the record the full fine grid
+    /// gives it, the output is in the fine grid's order, and fewer points are evaluated.
+    #[test]
+    fn refinement_agrees_with_the_full_fine_grid() {
+        let config = boundary_config();
         let analysis = Analysis::new(&config)
             .with_load_cases(vec![acceleration_case([100.0, 0.0, 0.0].into())]);
         let grid = config.grid.clone().unwrap();
@@ -279,13 +285,7 @@ mod tests {
     /// and the whole box when every point is feasible.
     #[test]
     fn refined_volume_equals_the_full_fine_grid_volume() {
-        let sets = [
-            "cable.model=rigid".to_string(),
-            "grid.z=[0.1,0.5]".to_string(),
-            "grid.step=0.1".to_string(),
-            "cable.tension_max=1500".to_string(),
-        ];
-        let config = Config::load("configs/paper.toml".as_ref(), &sets).unwrap();
+        let config = boundary_config();
         let analysis = Analysis::new(&config)
             .with_load_cases(vec![acceleration_case([100.0, 0.0, 0.0].into())]);
         let grid = config.grid.clone().unwrap();

@@ -303,27 +303,13 @@ impl Summary {
 mod tests {
     use super::*;
     use crate::config::Config;
-    use smallvec::SmallVec;
 
     fn minimal() -> Config {
         Config::load("configs/minimal.toml".as_ref(), &[]).unwrap()
     }
 
     fn record(status: PointStatus, position: [f64; 3]) -> PointRecord {
-        PointRecord {
-            position,
-            status,
-            max_tension: f64::NEG_INFINITY,
-            min_tension: f64::INFINITY,
-            worst_case: 0,
-            worst_cable: 0,
-            tensions: SmallVec::new(),
-            failed_case: None,
-            cause: None,
-            detail: String::new(),
-            recoveries: [0; 4],
-            cable: None,
-        }
+        PointRecord::blank(position, status)
     }
 
     fn feasible(position: [f64; 3], max: f64, cable: usize) -> PointRecord {
