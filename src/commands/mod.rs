@@ -19,20 +19,9 @@ pub use sweep::{sweep, SweepOptions, SWEEP_HEADER};
 
 use crate::config::Config;
 use crate::error::{Error, Result};
-use crate::export::{read_limited, MAX_CONFIG_BYTES};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-/// Reads a config file's text, refusing one larger than [`MAX_CONFIG_BYTES`].
-pub fn read_config(path: &Path) -> Result<String> {
-    read_limited(path, MAX_CONFIG_BYTES, "config").map_err(|e| match e {
-        Error::Io { path, source, .. } => Error::Io {
-            action: "cannot read config",
-            path,
-            source,
-        },
-        e => e,
-    })
-}
+pub use crate::config::read_config;
 
 /// How a command gets its config: the file, `--set` overrides, and `--accel`.
 #[derive(Debug, Clone, Default)]
@@ -48,7 +37,7 @@ pub struct ConfigSource {
 }
 
 impl ConfigSource {
-    /// Loads and validates the config (at most [`MAX_CONFIG_BYTES`] of it), with the
+    /// Loads and validates the config (at most [`MAX_CONFIG_BYTES`](crate::export::MAX_CONFIG_BYTES) of it), with the
     /// load case of `--accel` in place of the file's.
     pub fn load(&self) -> Result<Config> {
         let src = read_config(&self.path)?;

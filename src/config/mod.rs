@@ -67,11 +67,27 @@ pub struct Config {
     pub canonical: String,
 }
 
+/// Reads a config file's text, refusing one larger than
+/// [`MAX_CONFIG_BYTES`](crate::export::MAX_CONFIG_BYTES) (a config is a few KB; reading
+/// `/dev/zero` must not grow without end).
+pub fn read_config(path: &Path) -> Result<String> {
+    crate::export::read_limited(path, crate::export::MAX_CONFIG_BYTES, "config").map_err(
+        |e| match e {
+            Error::Io { path, source, .. } => Error::Io {
+                action: "cannot read config",
+                path,
+                source,
+            },
+            e => e,
+        },
+    )
+}
+
 impl Config {
-    /// Reads, overrides (`sets`, as `KEY=VALUE` strings) and validates the config at `path`.
+    /// Reads (within [`read_config`]'s limit), overrides (`sets`, as `KEY=VALUE`
+    /// strings) and validates the config at `path`.
     pub fn load(path: &Path, sets: &[String]) -> Result<Config> {
-        let src =
-            std::fs::read_to_string(path).map_err(|e| Error::io("cannot read config", path, e))?;
+        let src = read_config(path)?;
         Config::from_str_with_sets(&src, &path.display().to_string(), sets)
     }
 
