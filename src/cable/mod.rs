@@ -6,6 +6,7 @@
 //! and [`stiffness`] builds the platform stiffness from the structure matrix and the
 //! pulley kinematics (MODEL.md sections 2, 3 and 6).
 
+pub mod catenary;
 pub mod dma;
 pub mod response;
 pub mod stiffness;
@@ -23,14 +24,22 @@ pub enum TensionModel {
     Linear,
     /// Logarithmic (true-strain) law of the paper's Eq. 18: `t = T_0 + E A_c ln(L / l)`.
     Log,
+    /// Irvine's elastic catenary (MODEL.md 10): Hooke's law along a cable that sags
+    /// under its weight `weight_per_length`; with no weight, the linear law exactly.
+    /// Its per-cable formulas here are the straight linear cable's.
+    Catenary,
 }
 
 // NB: every per-model formula lives in this impl, each a match without a wildcard arm,
 // so a new model is one variant here plus its arms (and a config name in `name`).
 impl TensionModel {
     /// Every model, in the order of their names in messages.
-    pub const ALL: [TensionModel; 3] =
-        [TensionModel::Rigid, TensionModel::Linear, TensionModel::Log];
+    pub const ALL: [TensionModel; 4] = [
+        TensionModel::Rigid,
+        TensionModel::Linear,
+        TensionModel::Log,
+        TensionModel::Catenary,
+    ];
 
     /// The name used in configs.
     pub fn name(self) -> &'static str {
@@ -38,6 +47,7 @@ impl TensionModel {
             TensionModel::Rigid => "rigid",
             TensionModel::Linear => "linear",
             TensionModel::Log => "log",
+            TensionModel::Catenary => "catenary",
         }
     }
 
@@ -50,7 +60,7 @@ impl TensionModel {
     pub fn is_elastic(self) -> bool {
         match self {
             TensionModel::Rigid => false,
-            TensionModel::Linear | TensionModel::Log => true,
+            TensionModel::Linear | TensionModel::Log | TensionModel::Catenary => true,
         }
     }
 
@@ -58,7 +68,7 @@ impl TensionModel {
     /// unstretched length (excluded), if any.
     pub fn strain_floor(self) -> Option<f64> {
         match self {
-            TensionModel::Linear => Some(-1.0),
+            TensionModel::Linear | TensionModel::Catenary => Some(-1.0),
             TensionModel::Rigid | TensionModel::Log => None,
         }
     }
@@ -69,7 +79,7 @@ impl TensionModel {
         match self {
             TensionModel::Rigid => None,
             TensionModel::Log => Some(length * (-x).exp()),
-            TensionModel::Linear => Some(length / (1.0 + x)),
+            TensionModel::Linear | TensionModel::Catenary => Some(length / (1.0 + x)),
         }
     }
 
@@ -80,7 +90,7 @@ impl TensionModel {
         match self {
             TensionModel::Rigid => None,
             TensionModel::Log => Some(-length * (-x).exp_m1()),
-            TensionModel::Linear => Some(length * x / (1.0 + x)),
+            TensionModel::Linear | TensionModel::Catenary => Some(length * x / (1.0 + x)),
         }
     }
 
@@ -91,7 +101,7 @@ impl TensionModel {
             TensionModel::Rigid => None,
             TensionModel::Log => Some(ea / length),
             // NB: E A_c / l with l = L / (1 + x), written without the division by l.
-            TensionModel::Linear => Some(ea * (1.0 + x) / length),
+            TensionModel::Linear | TensionModel::Catenary => Some(ea * (1.0 + x) / length),
         }
     }
 
@@ -101,7 +111,7 @@ impl TensionModel {
         match self {
             TensionModel::Rigid => None,
             TensionModel::Log => Some(ea / length),
-            TensionModel::Linear => Some(ea / l),
+            TensionModel::Linear | TensionModel::Catenary => Some(ea / l),
         }
     }
 
@@ -112,7 +122,7 @@ impl TensionModel {
             TensionModel::Rigid => None,
             // NB: ln(L / l) rather than ln L - ln l: one rounding, no cancellation.
             TensionModel::Log => Some(t0 + ea * (length / l).ln()),
-            TensionModel::Linear => Some(t0 + ea * (length - l) / l),
+            TensionModel::Linear | TensionModel::Catenary => Some(t0 + ea * (length - l) / l),
         }
     }
 }
@@ -128,6 +138,8 @@ pub struct CableProperties {
     pub modulus: Option<f64>,
     /// Reference tension `T_0` at which unstretched lengths are measured (N).
     pub reference_tension: f64,
+    /// Weight per unstretched length `w` (N/m) of the catenary model; 0 otherwise.
+    pub weight_per_length: f64,
 }
 
 /// Invalid input to, or result of, a cable law.
@@ -637,6 +649,7 @@ mod tests {
             model,
             modulus,
             reference_tension: 10.0,
+            weight_per_length: 0.0,
         };
         let law = CableLaw::from_properties(&props(TensionModel::Log, Some(75e9))).unwrap();
         assert_eq!(
@@ -651,7 +664,7 @@ mod tests {
         );
         let rigid = CableLaw::from_properties(&props(TensionModel::Rigid, None)).unwrap();
         assert_eq!(rigid.model(), TensionModel::Rigid);
-        for m in [TensionModel::Rigid, TensionModel::Linear, TensionModel::Log] {
+        for m in TensionModel::ALL {
             assert_eq!(m.name(), format!("{m:?}").to_lowercase());
         }
     }

@@ -632,11 +632,13 @@ impl Validator<'_> {
             &[Key("cable"), Key("reference_tension")],
             &[reference_tension],
         );
+        let weight_per_length = self.weight_per_length(c, model, &gravity, &mut warnings);
         let cable = CableProperties {
             diameter: c.diameter,
             model,
             modulus,
             reference_tension,
+            weight_per_length,
         };
         // The properties were checked above; a law that still fails is reported once.
         let cable_law = match CableLaw::from_properties(&cable) {
@@ -796,6 +798,56 @@ impl Validator<'_> {
             );
         }
         column
+    }
+
+    /// `cable.weight_per_length` (N/m): required, finite and >= 0 by the catenary model
+    /// (MODEL.md 10), whose vertical is the world's z, so a weight needs gravity along -z;
+    /// ignored, with a warning, by the other models.
+    fn weight_per_length(
+        &mut self,
+        c: &raw::RawCable,
+        model: TensionModel,
+        gravity: &Vector3<f64>,
+        warnings: &mut Vec<String>,
+    ) -> f64 {
+        use Seg::Key;
+        let path = [Key("cable"), Key("weight_per_length")];
+        match (model, c.weight_per_length) {
+            (TensionModel::Catenary, None) => {
+                self.issue(
+                    &[Key("cable"), Key("model")],
+                    "the catenary model needs `cable.weight_per_length` (N/m, 0 for a weightless cable)",
+                );
+                0.0
+            }
+            (TensionModel::Catenary, Some(w)) => {
+                if !(0.0..=MAX_MAGNITUDE).contains(&w) {
+                    self.issue(
+                        &path,
+                        format!("must be a finite weight >= 0 (N/m), got {w}"),
+                    );
+                    return 0.0;
+                }
+                if w > 0.0 && !(gravity.x == 0.0 && gravity.y == 0.0 && gravity.z < 0.0) {
+                    self.issue(
+                        &path,
+                        format!(
+                            "a cable weight needs gravity along -z (the catenary hangs in the world's z), got gravity [{}, {}, {}]",
+                            gravity.x, gravity.y, gravity.z
+                        ),
+                    );
+                }
+                w
+            }
+            (_, Some(_)) => {
+                warnings.push(format!(
+                    "cable.weight_per_length is used only by model = \"catenary\" (this config's is \"{}\"); ignored",
+                    model.name()
+                ));
+                0.0
+            }
+            (_, None) => 0.0,
+        }
     }
 
     /// Reads the storage modulus at `cable.frequency` from the DMA table and checks the

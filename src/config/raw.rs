@@ -89,6 +89,8 @@ pub struct RawCable {
     pub dma_tolerance: Option<f64>,
     /// A `[[cable.dma]]` column known to disagree: its disagreement is not warned.
     pub dma_known_inconsistent: Option<String>,
+    /// Weight per unstretched length (N/m) of the catenary model.
+    pub weight_per_length: Option<f64>,
 }
 
 /// `[pulley]`: defaults for every cable.

@@ -9,7 +9,8 @@
 //! `l1..lN` (commanded lengths, m), `dl1..dlN` (elongations, m), `k1..kN` (axial
 //! stiffness, N/m) under the worst case's tensions, then `k_min` (the smallest
 //! eigenvalue of the platform stiffness) and its direction
-//! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow.
+//! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow; under the catenary
+//! model `tp1..tpN` (tension at the pulley end, N) and `sag1..sagN` (m) after them.
 
 mod lattice;
 mod read;
@@ -27,6 +28,9 @@ pub use write::{format_record, header, push_number, push_text, CsvWriter};
 pub struct Columns {
     /// The cable-model columns (`l`, `dl`, `k`, `k_min` and its direction).
     pub cable: bool,
+    /// The catenary model's columns `tp1..tpN` (tension at the pulley end, N) and
+    /// `sag1..sagN` (m), after the cable columns.
+    pub catenary: bool,
 }
 
 impl Columns {
@@ -35,6 +39,7 @@ impl Columns {
         match group {
             schema::Group::Base => true,
             schema::Group::Cable => self.cable,
+            schema::Group::Catenary => self.catenary,
         }
     }
 }

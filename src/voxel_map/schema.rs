@@ -9,6 +9,8 @@ pub enum Group {
     Base,
     /// With `Columns::cable`: the cable response under an elastic tension model.
     Cable,
+    /// With `Columns::catenary`: the catenary model's per-cable figures.
+    Catenary,
 }
 
 /// The value a column holds, for the writer.
@@ -44,6 +46,10 @@ pub enum Field {
     KMin,
     /// Component 0..6 of its eigenvector (translation, rotation).
     KMinDirection(usize),
+    /// Tension of a cable where it leaves the pulley (N), catenary model.
+    PulleyTension,
+    /// Sag of a cable below its chord (m), catenary model.
+    Sag,
 }
 
 /// One column, or one per cable (`name` followed by the cable number from 1).
@@ -106,4 +112,16 @@ pub const COLUMNS: &[Column] = &[
     cable("k_min_rx", false, Field::KMinDirection(3)),
     cable("k_min_ry", false, Field::KMinDirection(4)),
     cable("k_min_rz", false, Field::KMinDirection(5)),
+    Column {
+        name: "tp",
+        per_cable: true,
+        group: Group::Catenary,
+        field: Field::PulleyTension,
+    },
+    Column {
+        name: "sag",
+        per_cable: true,
+        group: Group::Catenary,
+        field: Field::Sag,
+    },
 ];

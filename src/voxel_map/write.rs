@@ -111,6 +111,8 @@ fn push_field(
         Field::AxialStiffness => push_cable(buf, rec, |c| c.axial_stiffness[i]),
         Field::KMin => push_cable(buf, rec, |c| c.k_min),
         Field::KMinDirection(k) => push_cable(buf, rec, |c| c.k_min_direction[k]),
+        Field::PulleyTension => push_catenary(buf, rec, |c| c.pulley_tension[i]),
+        Field::Sag => push_catenary(buf, rec, |c| c.sag[i]),
     }
 }
 
@@ -118,6 +120,18 @@ fn push_field(
 #[inline]
 fn push_cable(buf: &mut String, rec: &PointRecord, value: impl Fn(&CablePoint) -> f64) {
     if let Some(c) = &rec.cable {
+        push_number(buf, value(c));
+    }
+}
+
+/// Appends a catenary value, where the point has the catenary's figures.
+#[inline]
+fn push_catenary(
+    buf: &mut String,
+    rec: &PointRecord,
+    value: impl Fn(&crate::workspace::CatenaryColumns) -> f64,
+) {
+    if let Some(c) = rec.cable.as_ref().and_then(|c| c.catenary.as_ref()) {
         push_number(buf, value(c));
     }
 }

@@ -4,6 +4,7 @@
 //! in parallel and in order, `summary` counts what it found; `refine` and `shard`
 //! choose which points a run evaluates.
 
+pub mod catenary;
 mod driver;
 mod point;
 mod refine;
@@ -13,8 +14,8 @@ mod summary;
 pub use crate::grid::{Grid, COORDINATE_RESOLUTION, MAX_GRID_POINTS};
 pub use driver::{run_grid, run_points, CHUNK, FORMAT_BLOCK};
 pub use point::{
-    Analysis, CablePoint, CaseResult, InfeasibleCause, PointEvaluator, PointRecord, PointStatus,
-    INLINE_CABLES,
+    Analysis, CablePoint, CaseResult, CatenaryColumns, InfeasibleCause, PointEvaluator,
+    PointRecord, PointStatus, INLINE_CABLES,
 };
 pub use refine::{fine_grid, refine, RefineStats, MAX_REFINE_LEVELS};
 pub use shard::{RowsChecksum, Shard};

@@ -3,6 +3,8 @@
 //! an elastic cable, its cable response. [`PointEvaluator`] holds the buffers one
 //! thread needs; [`PointRecord`] is what it returns.
 
+use super::catenary::{catenary_of, solve_catenary, CatenaryCable};
+use crate::cable::catenary::ElasticCatenary;
 use crate::cable::response::CableResponse;
 use crate::cable::stiffness::{
     compliance_displacement, smallest_eigen, GeometricStiffness, StiffnessEigen,
@@ -141,6 +143,18 @@ pub struct CablePoint {
     /// Largest translational compliance displacement `|K^-1 w|` over cases (m) and its
     /// case; `None` where `K` is singular.
     pub max_compliance: Option<(f64, usize)>,
+    /// The catenary model's per-cable figures under the worst case's tensions.
+    pub catenary: Option<CatenaryColumns>,
+}
+
+/// Per cable, what the catenary model adds to a feasible point (MODEL.md 10): the
+/// anchor's tension is the point's tension column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CatenaryColumns {
+    /// Tension where the cable leaves the pulley (N).
+    pub pulley_tension: Vec<f64>,
+    /// Largest vertical distance of the cable below its chord (m).
+    pub sag: Vec<f64>,
 }
 
 /// What one run evaluates: a validated config and its required wrench set, with the
@@ -159,6 +173,8 @@ pub struct Analysis<'a> {
     /// The linear and log laws with the config's modulus, to compare their commanded
     /// lengths; `None` for a rigid cable.
     pub model_pair: Option<(CableLaw, CableLaw)>,
+    /// The cables' catenary, under the catenary model with a weight.
+    pub catenary: Option<ElasticCatenary>,
 }
 
 impl<'a> Analysis<'a> {
@@ -178,6 +194,7 @@ impl<'a> Analysis<'a> {
             wrenches: Vec::new(),
             geometric_stiffness: GeometricStiffness::Exclude,
             model_pair,
+            catenary: catenary_of(config),
         }
         .with_load_cases(config.load_cases.clone())
     }
@@ -223,6 +240,8 @@ impl<'a> Analysis<'a> {
             distributor: TensionDistributor::new(n, self.config.limits, self.config.solver.clone()),
             t: vec![0.0; n],
             spare: vec![0.0; n],
+            w_straight: DMatrix::zeros(6, n),
+            catenary: Ok(Vec::new()),
         }
     }
 }
@@ -241,6 +260,9 @@ pub struct CaseResult {
     pub tensions: Option<Vec<f64>>,
     /// Why it is infeasible, when infeasible and established.
     pub cause: Option<InfeasibleCause>,
+    /// Under the catenary model, each cable's catenary at these tensions, when feasible
+    /// (`Err` says why a cable has none).
+    pub catenary: Option<Result<Vec<CatenaryCable>, String>>,
 }
 
 /// Evaluates grid points; holds the buffers one thread needs.
@@ -252,9 +274,41 @@ pub struct PointEvaluator<'a> {
     distributor: TensionDistributor,
     t: Vec<f64>,
     spare: Vec<f64>,
+    /// The straight-cable structure matrix, which every load case's catenary
+    /// iteration starts from.
+    w_straight: DMatrix<f64>,
+    /// The last catenary solve's cables.
+    catenary: Result<Vec<CatenaryCable>, String>,
 }
 
 impl PointEvaluator<'_> {
+    /// Solves load case `c` into `self.t`: the tension distribution, or under the
+    /// catenary model its fixed point (see [`super::catenary`]).
+    fn solve_case(&mut self, c: usize) -> Solve {
+        let w = &self.analysis.wrenches[c];
+        let Some(cable) = &self.analysis.catenary else {
+            return self.distributor.solve(&self.w_mat, w, &mut self.t);
+        };
+        // NB: every case starts from the straight cable, not the last case's answer.
+        if c == 0 {
+            self.w_straight.copy_from(&self.w_mat);
+        } else {
+            self.w_mat.copy_from(&self.w_straight);
+        }
+        let out = solve_catenary(
+            cable,
+            self.analysis.config,
+            &mut self.distributor,
+            &self.pose,
+            &self.geometry,
+            &mut self.w_mat,
+            w,
+            &mut self.t,
+        );
+        self.catenary = out.cables;
+        out.solve
+    }
+
     /// Kinematics and structure matrix at `position`; `Err` names the first cable whose
     /// pose is invalid.
     pub fn kinematics(&mut self, position: [f64; 3]) -> std::result::Result<(), String> {
@@ -310,10 +364,11 @@ impl PointEvaluator<'_> {
     pub fn solve_cases(&mut self) -> Vec<CaseResult> {
         (0..self.analysis.wrenches.len())
             .map(|c| {
-                let solve =
-                    self.distributor
-                        .solve(&self.w_mat, &self.analysis.wrenches[c], &mut self.t);
-                let tensions = (solve.outcome == Outcome::Feasible).then(|| self.t.clone());
+                let solve = self.solve_case(c);
+                let feasible = solve.outcome == Outcome::Feasible;
+                let catenary =
+                    (feasible && self.analysis.catenary.is_some()).then(|| self.catenary.clone());
+                let tensions = feasible.then(|| self.t.clone());
                 let cause = if solve.outcome == Outcome::Infeasible {
                     self.cause(c)
                 } else {
@@ -323,6 +378,7 @@ impl PointEvaluator<'_> {
                     solve,
                     tensions,
                     cause,
+                    catenary,
                 }
             })
             .collect()
@@ -341,9 +397,7 @@ impl PointEvaluator<'_> {
         let mut error: Option<(usize, String)> = None;
         let mut cable = CableTracker::default();
         for c in 0..self.analysis.wrenches.len() {
-            let solve =
-                self.distributor
-                    .solve(&self.w_mat, &self.analysis.wrenches[c], &mut self.t);
+            let solve = self.solve_case(c);
             if let Some(r) = solve.recovered_by {
                 rec.recoveries[r.index()] += 1;
                 // NB: say which solves needed a recovery; a failure's reason replaces it.
@@ -416,7 +470,7 @@ impl PointEvaluator<'_> {
         worst: bool,
     ) -> std::result::Result<(), String> {
         let config = self.analysis.config;
-        let Some(resp) = CableResponse::at(
+        let Some(mut resp) = CableResponse::at(
             &config.cable_law,
             &config.routes,
             &self.pose,
@@ -427,6 +481,26 @@ impl PointEvaluator<'_> {
         else {
             return Ok(());
         };
+        let mut catenary = None;
+        if self.analysis.catenary.is_some() {
+            // NB: the commanded lengths are the catenaries'; the stiffness stays the
+            // straight linear cable's (MODEL.md 10 gives no catenary stiffness).
+            let cables = self.catenary.as_ref().map_err(Clone::clone)?;
+            for ((s, cat), g) in resp.states.iter_mut().zip(cables).zip(&self.geometry) {
+                s.unstretched_length = cat.unstretched_length;
+                s.elongation = g.length - cat.unstretched_length;
+            }
+            catenary = Some(CatenaryColumns {
+                pulley_tension: cables.iter().map(|c| c.state.pulley_tension).collect(),
+                sag: cables.iter().map(|c| c.state.sag).collect(),
+            });
+        } else if config.cable.model == TensionModel::Catenary {
+            // A weightless catenary is straight: no sag, one tension along it.
+            catenary = Some(CatenaryColumns {
+                pulley_tension: self.t.clone(),
+                sag: vec![0.0; self.t.len()],
+            });
+        }
         for (i, s) in resp.states.iter().enumerate() {
             if tracker.max_elongation.is_none_or(|m| s.elongation > m.0) {
                 tracker.max_elongation = Some((s.elongation, i, c));
@@ -465,6 +539,7 @@ impl PointEvaluator<'_> {
         if worst {
             tracker.worst = Some(resp);
             tracker.worst_eigen = eig;
+            tracker.worst_catenary = catenary;
         }
         Ok(())
     }
@@ -476,6 +551,8 @@ struct CableTracker {
     worst: Option<CableResponse>,
     /// The worst case's eigen-decomposition, when its stiffness is symmetric.
     worst_eigen: Option<StiffnessEigen>,
+    /// The worst case's catenary figures, under the catenary model.
+    worst_catenary: Option<CatenaryColumns>,
     max_elongation: Option<(f64, usize, usize)>,
     max_model_difference: Option<(f64, usize, usize)>,
     max_compliance: Option<(f64, usize)>,
@@ -499,6 +576,7 @@ impl CableTracker {
             max_elongation: self.max_elongation?,
             max_model_difference: self.max_model_difference.unwrap_or((0.0, 0, 0)),
             max_compliance: self.max_compliance,
+            catenary: self.worst_catenary,
         })
     }
 }
