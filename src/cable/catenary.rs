@@ -302,7 +302,7 @@ impl ElasticCatenary {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// The shape of a hanging elastic cable by integrating its ODE (RK4 in the
@@ -330,9 +330,10 @@ mod tests {
         (x, z)
     }
 
-    /// Shooting on the ODE: the angle and length that put the cable's end on `(h, v)`
-    /// at anchor tension `t`, by bisection-free secant iterations on the end point.
-    fn shoot_solve(w: f64, ea: f64, t0: f64, h: f64, v: f64, t: f64) -> (f64, f64) {
+    /// Shooting on the ODE: the angle of the pull above the horizontal and the
+    /// unstretched length that put the cable's end on `(h, v)` at anchor tension `t`,
+    /// by Newton iterations with a finite-difference Jacobian of the end point.
+    pub(crate) fn shoot_solve(w: f64, ea: f64, t0: f64, h: f64, v: f64, t: f64) -> (f64, f64) {
         let mut alpha = v.atan2(h);
         let mut l0 = h.hypot(v);
         for _ in 0..50 {

@@ -89,6 +89,26 @@ pub struct CaseReport {
     pub detail: Option<String>,
     /// Commanded lengths, elongations and stiffness, when feasible and elastic.
     pub cable: Option<CableCase>,
+    /// Per cable, its catenary, when feasible under the catenary model with a weight.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub catenary: Option<Vec<CatenaryReport>>,
+}
+
+/// One cable's catenary under one load case's tensions (MODEL.md 10).
+#[derive(Debug, Clone, Serialize)]
+pub struct CatenaryReport {
+    /// Cable name.
+    pub name: String,
+    /// Tension at the platform anchor (N).
+    pub anchor_tension: f64,
+    /// Tension where the cable leaves the pulley (N).
+    pub pulley_tension: f64,
+    /// Horizontal and vertical components of the pull on the platform (N).
+    pub anchor_force: [f64; 2],
+    /// Largest vertical distance of the cable below its chord (m).
+    pub sag: f64,
+    /// Unstretched length of the whole cable (m): the commanded length.
+    pub unstretched_length: f64,
 }
 
 /// Everything `pose` reports.
@@ -96,7 +116,7 @@ pub struct CaseReport {
 pub struct PoseReport {
     /// Platform centre (m).
     pub position: [f64; 3],
-    /// The cable tension model (`rigid`, `linear` or `log`).
+    /// The cable tension model (`rigid`, `linear`, `log` or `catenary`).
     pub cable_model: &'static str,
     /// Per cable.
     pub cables: Vec<CableReport>,
@@ -193,8 +213,40 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
         .zip(&analysis.wrenches)
         .zip(results)
     {
-        let cable = match &r.tensions {
+        let mut cable = match &r.tensions {
             Some(t) => cable_case(t, w)?,
+            None => None,
+        };
+        let mut catenary_note = None;
+        let catenary = match &r.catenary {
+            Some(Ok(cats)) => {
+                // NB: the commanded lengths are the catenaries', as in the voxel map.
+                if let Some(cc) = cable.as_mut() {
+                    for ((s, cat), g) in cc.cables.iter_mut().zip(cats).zip(ev.geometry()) {
+                        s.unstretched_length = cat.unstretched_length;
+                        s.elongation = g.length - cat.unstretched_length;
+                    }
+                }
+                Some(
+                    config
+                        .routes
+                        .iter()
+                        .zip(cats)
+                        .map(|(route, c)| CatenaryReport {
+                            name: route.name.clone(),
+                            anchor_tension: c.state.anchor_tension,
+                            pulley_tension: c.state.pulley_tension,
+                            anchor_force: [c.state.horizontal_force, c.state.vertical_force],
+                            sag: c.state.sag,
+                            unstretched_length: c.unstretched_length,
+                        })
+                        .collect(),
+                )
+            }
+            Some(Err(why)) => {
+                catenary_note = Some(format!("catenary: {why}"));
+                None
+            }
             None => None,
         };
         load_cases.push({
@@ -216,8 +268,9 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
                 status: status.into(),
                 tensions: r.tensions,
                 cause: r.cause.map(|c| c.name().to_string()),
-                detail,
+                detail: detail.or(catenary_note),
                 cable,
+                catenary,
             }
         });
     }
@@ -333,6 +386,24 @@ impl PoseReport {
                             );
                         }
                     }
+                }
+            }
+            if let Some(cats) = &case.catenary {
+                let _ = writeln!(
+                    s,
+                    "  {:<8} {:>14} {:>14} {:>12} {:>14}",
+                    "cable", "anchor t [N]", "pulley t [N]", "sag [mm]", "unstretched [m]"
+                );
+                for c in cats {
+                    let _ = writeln!(
+                        s,
+                        "  {:<8} {:>14.6} {:>14.6} {:>12.4} {:>14.9}",
+                        c.name,
+                        c.anchor_tension,
+                        c.pulley_tension,
+                        1e3 * c.sag,
+                        c.unstretched_length
+                    );
                 }
             }
             if let Some(d) = &case.detail {

@@ -182,3 +182,114 @@ pub fn solve_catenary(
         cables: Ok(Vec::new()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::cable::catenary::tests::shoot_solve;
+    use crate::config::Config;
+    use crate::workspace::{Analysis, PointStatus};
+
+    fn paper(weight: &str) -> Config {
+        let sets = [
+            "cable.model=\"catenary\"".to_string(),
+            format!("cable.weight_per_length={weight}"),
+        ];
+        Config::load("configs/paper.toml".as_ref(), &sets).unwrap()
+    }
+
+    /// MODEL.md 10: `w -> 0` is the straight linear cable. No weight takes the linear
+    /// model's path, so the verdicts and tensions are its own bit for bit; a weight of
+    /// 1e-12 N/m goes through the fixed point and must land within 1e-9 of them.
+    #[test]
+    fn weightless_catenary_is_the_linear_cable() {
+        let linear = Config::load(
+            "configs/paper.toml".as_ref(),
+            &["cable.model=\"linear\"".to_string()],
+        )
+        .unwrap();
+        let (zero, light) = (paper("0"), paper("1e-12"));
+        let grid = linear.grid.clone().unwrap();
+        let (a_lin, a_zero, a_light) = (
+            Analysis::new(&linear),
+            Analysis::new(&zero),
+            Analysis::new(&light),
+        );
+        assert!(a_zero.catenary.is_none() && a_light.catenary.is_some());
+        let (mut e_lin, mut e_zero, mut e_light) =
+            (a_lin.evaluator(), a_zero.evaluator(), a_light.evaluator());
+        let mut feasible = 0;
+        for i in 0..grid.len() {
+            let p = grid.point(i);
+            let (r_lin, r_zero, r_light) =
+                (e_lin.evaluate(p), e_zero.evaluate(p), e_light.evaluate(p));
+            assert_eq!(r_zero.status, r_lin.status, "at {p:?}");
+            assert_eq!(r_zero.tensions, r_lin.tensions, "at {p:?}");
+            assert_eq!(r_zero.max_tension, r_lin.max_tension);
+            assert_eq!(
+                r_zero.cable.as_ref().map(|c| &c.unstretched),
+                r_lin.cable.as_ref().map(|c| &c.unstretched)
+            );
+            assert_eq!(r_light.status, r_lin.status, "at {p:?}: {}", r_light.detail);
+            for (a, b) in r_light.tensions.iter().zip(&r_lin.tensions) {
+                assert!(
+                    (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+                    "at {p:?}: {a} vs {b}"
+                );
+            }
+            feasible += usize::from(r_lin.status == PointStatus::Feasible);
+        }
+        assert!(
+            feasible > 100 && feasible < grid.len() as usize,
+            "{feasible}"
+        );
+    }
+
+    /// The crane of SCAMPI's frame with its real cable weight: at a feasible point the
+    /// anchor tensions, each turned by its own catenary found by shooting on the ODE
+    /// (independent of the closed form), balance the platform's weight.
+    #[test]
+    fn crane_tensions_balance_through_shot_catenaries() {
+        let sets = [
+            "cable.model=\"catenary\"".to_string(),
+            "cable.weight_per_length=0.1035".to_string(),
+            "cable.modulus=7.4e8".to_string(),
+        ];
+        let config = Config::load("tests/fixtures/crane-point-mass.toml".as_ref(), &sets).unwrap();
+        let straight = Config::load(
+            "tests/fixtures/crane-point-mass.toml".as_ref(),
+            &["cable.model=\"linear\"".to_string(), sets[2].clone()],
+        )
+        .unwrap();
+        let analysis = Analysis::new(&config);
+        let mut ev = analysis.evaluator();
+        let ea = config.cable_law.axial_rigidity().unwrap();
+        for p in [[0.5, -2.0, 4.0], [-0.5, -4.5, 2.0], [1.0, 0.5, 5.5]] {
+            let rec = ev.evaluate(p);
+            assert_eq!(rec.status, PointStatus::Feasible, "{}", rec.detail);
+            let mut force = nalgebra::Vector3::zeros();
+            for (route, &t) in config.routes.iter().zip(&rec.tensions) {
+                let d = route.pulley.point - nalgebra::Vector3::from(p);
+                let span = d.x.hypot(d.y);
+                let (alpha, _) = shoot_solve(0.1035, ea, 0.0, span, d.z, t);
+                let e_h = nalgebra::Vector3::new(d.x / span, d.y / span, 0.0);
+                force += t * (alpha.cos() * e_h + alpha.sin() * nalgebra::Vector3::z());
+            }
+            let weight = config.platform.mass * 9.81;
+            let residual = (force - nalgebra::Vector3::new(0.0, 0.0, weight)).amax();
+            assert!(residual < 1e-6 * weight, "at {p:?}: residual {residual} N");
+            // The weight of the cables is carried: the tensions differ from straight ones.
+            let rec_straight = Analysis::new(&straight).evaluator().evaluate(p);
+            let sum = |r: &crate::workspace::PointRecord| r.tensions.iter().sum::<f64>();
+            assert!(sum(&rec) > 1.01 * sum(&rec_straight));
+            let cat = rec.cable.as_ref().unwrap().catenary.as_ref().unwrap();
+            for (tp, t) in cat.pulley_tension.iter().zip(&rec.tensions) {
+                assert!(tp > t, "the pulley end carries the cable's weight");
+            }
+            assert!(
+                cat.sag.iter().all(|&s| s > 0.01 && s < 0.5),
+                "{:?}",
+                cat.sag
+            );
+        }
+    }
+}

@@ -1,6 +1,7 @@
 //! The command-line tests, one module per concern; `common` holds the helpers.
 
 mod analyze;
+mod catenary;
 pub(crate) mod common;
 mod compare;
 mod determinism;
