@@ -522,11 +522,14 @@ impl PointEvaluator<'_> {
         // for the worst case, the smallest eigenvalue (it replaces an SVD per case).
         let k = &resp.stiffness;
         let w = &self.analysis.wrenches[c];
-        let eig = if *k == k.transpose() {
-            StiffnessEigen::new(k)
-        } else {
-            None
+        // NB: under the log law (k = E A_c / L) K does not depend on the tensions, so
+        // every load case has the same K: decompose it once, bit for bit the same.
+        let eig = match tracker.last_eigen.take() {
+            Some((last, e)) if last == *k => e,
+            _ if *k == k.transpose() => StiffnessEigen::new(k),
+            _ => None,
         };
+        tracker.last_eigen = Some((*k, eig.clone()));
         let dx = match &eig {
             Some(e) => e.compliance(k, w, DEFAULT_SINGULAR_TOLERANCE),
             None => compliance_displacement(k, w, DEFAULT_SINGULAR_TOLERANCE),
@@ -553,6 +556,8 @@ struct CableTracker {
     worst_eigen: Option<StiffnessEigen>,
     /// The worst case's catenary figures, under the catenary model.
     worst_catenary: Option<CatenaryColumns>,
+    /// The last case's stiffness and its decomposition, for the next case with the same.
+    last_eigen: Option<(nalgebra::Matrix6<f64>, Option<StiffnessEigen>)>,
     max_elongation: Option<(f64, usize, usize)>,
     max_model_difference: Option<(f64, usize, usize)>,
     max_compliance: Option<(f64, usize)>,
