@@ -43,7 +43,7 @@ fn main() {
     });
     let mut analysis = Analysis::new(&config);
     if let Some(a) = accel {
-        match cdpr_wfw::commands::parse_triple(&a) {
+        match parse_triple(&a) {
             Ok(v) => {
                 analysis =
                     analysis.with_load_cases(vec![cdpr_wfw::config::acceleration_case(v.into())])
@@ -91,5 +91,17 @@ fn main() {
         if writeln!(out, "{row}").is_err() {
             return; // a closed pipe (e.g. `| head`) ends the dump
         }
+    }
+}
+
+/// `X,Y,Z`: three finite numbers.
+fn parse_triple(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>().map_err(|e| format!("{p:?}: {e}")))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok([x, y, z]),
+        _ => Err(format!("expected three finite numbers X,Y,Z, got {s:?}")),
     }
 }

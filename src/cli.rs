@@ -1,5 +1,9 @@
-//! Command-line arguments (clap derive). Only the binary sees these types.
+//! Command-line arguments (clap derive) and the parsing of their values into the
+//! library's types. Only the binary sees these; the library never parses a flag.
 
+use cdpr_wfw::distribution::SolverMethod;
+use cdpr_wfw::plot::{Coloring, Section, Slice, View, SIZE_LIMITS};
+use cdpr_wfw::workspace::Shard;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -239,10 +243,8 @@ pub struct ConfigArgs {
     #[arg(long)]
     pub strict: bool,
     /// Tension-distribution method (same as --set solver.method=...).
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(
-        cdpr_wfw::distribution::SolverMethod::ALL.map(cdpr_wfw::distribution::SolverMethod::name)
-    ))]
-    pub solver: Option<String>,
+    #[arg(long, value_parser = solver_parser())]
+    pub solver: Option<SolverMethod>,
 }
 
 /// `analyze`.
@@ -276,8 +278,8 @@ pub struct AnalyzeArgs {
     #[arg(long, value_name = "LEVELS")]
     pub refine: Option<u32>,
     /// Compute only part K of N of the grid (1 <= K <= N) and write OUT.meta.json for `merge`.
-    #[arg(long, value_name = "K/N", value_parser = cdpr_wfw::workspace::Shard::parse)]
-    pub shard: Option<cdpr_wfw::workspace::Shard>,
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    pub shard: Option<Shard>,
     /// Also draw the standard pictures (front and back along X and Y, quarter
     /// sections, slices at z = 0.2 and 0.4 m) into this directory.
     #[arg(long, value_name = "DIR")]
@@ -311,6 +313,183 @@ pub struct PoseArgs {
     pub geometric_stiffness: bool,
 }
 
-fn parse_triple(s: &str) -> Result<[f64; 3], String> {
-    cdpr_wfw::commands::parse_triple(s)
+/// The solver names come from the library's list, so the help and the check agree.
+fn solver_parser() -> impl clap::builder::TypedValueParser<Value = SolverMethod> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(SolverMethod::ALL.map(SolverMethod::name))
+        .try_map(|s| SolverMethod::from_name(&s).ok_or("unknown solver method"))
+}
+
+fn parse_shard(s: &str) -> Result<Shard, String> {
+    s.parse()
+}
+
+/// Parses `X,Y,Z` (three finite numbers) for `--at` and `--accel`.
+pub fn parse_triple(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected three comma-separated numbers X,Y,Z, got \"{s}\""
+        ));
+    }
+    let mut v = [0.0; 3];
+    for (k, p) in parts.iter().enumerate() {
+        v[k] = p
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite() && x.abs() <= cdpr_wfw::config::MAX_MAGNITUDE)
+            .ok_or_else(|| {
+                format!(
+                    "\"{p}\" is not a finite number of magnitude at most {:e} (in \"{s}\")",
+                    cdpr_wfw::config::MAX_MAGNITUDE
+                )
+            })?;
+    }
+    Ok(v)
+}
+
+/// Parses `--slice z=0.4` (also `x=...`, `y=...`).
+pub fn parse_slice(s: &str) -> Result<Slice, String> {
+    let bad = |why: &str| {
+        format!(
+            "--slice \"{s}\": {why}: expected AXIS=VALUE with AXIS x, y or z and VALUE in metres, e.g. z=0.4"
+        )
+    };
+    let (axis, value) = s.split_once('=').ok_or_else(|| bad("no `=`"))?;
+    let axis = match axis.trim() {
+        "x" | "X" => 0,
+        "y" | "Y" => 1,
+        "z" | "Z" => 2,
+        _ => return Err(bad("unknown axis")),
+    };
+    let value: f64 = value
+        .trim()
+        .parse()
+        .ok()
+        .filter(|v: &f64| v.is_finite())
+        .ok_or_else(|| bad("the value is not a finite number"))?;
+    Ok(Slice { axis, value })
+}
+
+/// `iso, front-x, ... or back-y`: a list of names in prose.
+fn one_of(names: &[&str]) -> String {
+    match names {
+        [] => String::new(),
+        [one] => one.to_string(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
+}
+
+/// Parses a `--view` name (the names are the library's).
+pub fn parse_view(s: &str) -> Result<View, String> {
+    View::ALL
+        .into_iter()
+        .find(|v| v.name() == s.trim())
+        .ok_or_else(|| {
+            format!(
+                "--view: unknown view \"{s}\": expected {}",
+                one_of(&View::ALL.map(View::name))
+            )
+        })
+}
+
+/// Parses a `--section` name; `none` is another name of `full`.
+pub fn parse_section(s: &str) -> Result<Section, String> {
+    match s.trim() {
+        "none" => Ok(Section::Full),
+        t => Section::ALL
+            .into_iter()
+            .find(|x| x.name() == t)
+            .ok_or_else(|| format!("--section: unknown section \"{s}\": expected quarter")),
+    }
+}
+
+/// `--color`: `feasible` or a column name.
+pub fn parse_coloring(s: &str) -> Coloring {
+    match s.trim() {
+        "feasible" => Coloring::Feasible,
+        other => Coloring::Column(other.to_string()),
+    }
+}
+
+/// Parses `--size WIDTHxHEIGHT` in pixels.
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || {
+        format!(
+            "--size \"{s}\": expected WIDTHxHEIGHT in pixels, each {} to {}, e.g. 1000x800",
+            SIZE_LIMITS.0, SIZE_LIMITS.1
+        )
+    };
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    let ok = |v: u32| (SIZE_LIMITS.0..=SIZE_LIMITS.1).contains(&v);
+    if ok(w) && ok(h) {
+        Ok((w, h))
+    } else {
+        Err(bad())
+    }
+}
+
+/// Parses `--range MIN,MAX` for the colour scale.
+pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
+    let bad = || format!("--range \"{s}\": expected MIN,MAX, two finite numbers with MIN < MAX");
+    let (a, b) = s.split_once(',').ok_or_else(bad)?;
+    let a: f64 = a.trim().parse().map_err(|_| bad())?;
+    let b: f64 = b.trim().parse().map_err(|_| bad())?;
+    if a.is_finite() && b.is_finite() && a < b {
+        Ok((a, b))
+    } else {
+        Err(bad())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_parse_or_say_what_is_expected() {
+        assert_eq!(
+            parse_slice("z=0.4").unwrap(),
+            Slice {
+                axis: 2,
+                value: 0.4
+            }
+        );
+        assert_eq!(parse_slice(" X = -0.1 ").unwrap().axis, 0);
+        for bad in ["z", "q=1", "z=", "z=inf", "z=1=2"] {
+            let e = parse_slice(bad).unwrap_err();
+            assert!(e.contains("expected AXIS=VALUE"), "{e}");
+        }
+        for v in View::ALL {
+            assert_eq!(parse_view(v.name()).unwrap(), v);
+        }
+        let e = parse_view("top").unwrap_err();
+        assert!(
+            e.ends_with("expected iso, front-x, back-x, front-y or back-y"),
+            "{e}"
+        );
+        assert_eq!(parse_section("quarter").unwrap(), Section::Quarter);
+        assert_eq!(parse_section("none").unwrap(), Section::Full);
+        assert!(parse_section("half").is_err());
+        assert_eq!(parse_coloring("feasible"), Coloring::Feasible);
+        assert_eq!(parse_coloring("t2"), Coloring::Column("t2".into()));
+        assert_eq!(parse_size("640x480").unwrap(), (640, 480));
+        for bad in ["640", "0x480", "640x99999", "axb"] {
+            assert!(parse_size(bad).is_err(), "{bad}");
+        }
+        assert_eq!(parse_range("0,4000").unwrap(), (0.0, 4000.0));
+        for bad in ["4000,0", "1,1", "a,1", "1"] {
+            assert!(parse_range(bad).is_err(), "{bad}");
+        }
+        assert_eq!(parse_triple("1, -2,3e-1").unwrap(), [1.0, -2.0, 0.3]);
+        for bad in ["1,2", "1,2,nan", "1,2,1e300", "a,b,c"] {
+            assert!(parse_triple(bad).is_err(), "{bad}");
+        }
+        assert_eq!(
+            "2/8".parse::<Shard>().unwrap(),
+            Shard { index: 2, count: 8 }
+        );
+    }
 }

@@ -7,7 +7,8 @@
 //! numeric columns shared by both files are compared for information only.
 //! A [`CompareReport`] gives the verdict ([`CompareReport::passed`]), a table
 //! for a person ([`CompareReport::write_table`]) and a JSON value for scripts
-//! ([`CompareReport::to_json`]). Unusable input is a [`CompareError`].
+//! ([`CompareReport::to_json`]). Unusable input is an [`Error`]: [`Error::Data`] naming
+//! file, line and column, [`Error::Mismatch`] for maps of different robots.
 
 use std::fs::File;
 use std::io::{self, Read, Write};
@@ -15,8 +16,9 @@ use std::path::Path;
 
 use serde_json::{json, Value};
 
+use crate::error::{Error, Result};
 use crate::voxel_map::Table;
-pub use crate::voxel_map::{MapError as CompareError, PointStatus, Position, REQUIRED_COLUMNS};
+pub use crate::voxel_map::{PointStatus, Position, REQUIRED_COLUMNS};
 
 /// Default absolute tension tolerance in newtons.
 ///
@@ -45,11 +47,11 @@ pub const TABLE_POSITION_CAP: usize = 5;
 /// Tolerances and limits of a comparison.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CompareOptions {
-    /// Absolute tension tolerance in newtons (`--tension-tol`).
+    /// Absolute tension tolerance in newtons.
     pub tension_tol: f64,
-    /// Relative tension tolerance, a fraction of `max(|ref|, |new|)` (`--rel-tol`).
+    /// Relative tension tolerance, a fraction of `max(|ref|, |new|)`.
     pub rel_tol: f64,
-    /// Number of feasibility flips still accepted (`--max-flips`).
+    /// Number of feasibility flips still accepted.
     pub max_flips: usize,
 }
 
@@ -75,10 +77,14 @@ impl CompareOptions {
         (a - b).abs() <= self.allowed(a, b)
     }
 
-    fn validate(&self) -> Result<(), CompareError> {
+    fn validate(&self) -> Result<()> {
         for (name, value) in [("tension-tol", self.tension_tol), ("rel-tol", self.rel_tol)] {
             if !(value.is_finite() && value >= 0.0) {
-                return Err(CompareError::InvalidOption { name, value });
+                return Err(Error::option(
+                    name,
+                    value,
+                    "is not allowed: expected a finite number >= 0",
+                ));
             }
         }
         Ok(())
@@ -216,16 +222,13 @@ pub struct CompareReport {
 /// Compares two voxel-map CSV files on disk.
 ///
 /// Errors name the file as given by `reference` or `new`.
-pub fn compare_files(
-    reference: &Path,
-    new: &Path,
-    opts: &CompareOptions,
-) -> Result<CompareReport, CompareError> {
+pub fn compare_files(reference: &Path, new: &Path, opts: &CompareOptions) -> Result<CompareReport> {
     let ref_name = reference.display().to_string();
     let new_name = new.display().to_string();
     let open = |path: &Path, name: &str| {
-        File::open(path).map_err(|source| CompareError::Io {
-            file: name.to_string(),
+        File::open(path).map_err(|source| Error::Io {
+            action: "cannot read",
+            path: name.to_string(),
             source,
         })
     };
@@ -242,17 +245,18 @@ pub fn compare_readers(
     new_name: &str,
     new: impl Read,
     opts: &CompareOptions,
-) -> Result<CompareReport, CompareError> {
+) -> Result<CompareReport> {
     opts.validate()?;
     let r = Table::read(ref_name, reference)?;
     let n = Table::read(new_name, new)?;
     if r.cables != n.cables {
-        return Err(CompareError::CableCountMismatch {
-            ref_file: r.name,
-            ref_cables: r.cables,
-            new_file: n.name,
-            new_cables: n.cables,
-        });
+        return Err(Error::Mismatch(format!(
+            "cable counts differ: {} has {rc} cables (t1..t{rc}), {} has {nc} (t1..t{nc}): expected the same robot in both files",
+            r.name,
+            n.name,
+            rc = r.cables,
+            nc = n.cables
+        )));
     }
     Ok(compare_tables(&r, &n, opts))
 }
@@ -877,11 +881,11 @@ mod tests {
         s
     }
 
-    fn run_with(a: &str, b: &str, opts: &CompareOptions) -> Result<CompareReport, CompareError> {
+    fn run_with(a: &str, b: &str, opts: &CompareOptions) -> Result<CompareReport> {
         compare_readers("ref.csv", a.as_bytes(), "new.csv", b.as_bytes(), opts)
     }
 
-    fn run(a: &str, b: &str) -> Result<CompareReport, CompareError> {
+    fn run(a: &str, b: &str) -> Result<CompareReport> {
         run_with(a, b, &CompareOptions::default())
     }
 
@@ -1098,19 +1102,12 @@ mod tests {
                      0,0,0.25,true,feasible,3,a,1,2,3\n";
         let e = run(&base(), three).unwrap_err();
         assert_eq!(e.exit_code(), 2);
-        assert!(
-            matches!(
-                e,
-                CompareError::CableCountMismatch {
-                    ref_cables: 2,
-                    new_cables: 3,
-                    ..
-                }
-            ),
-            "{e}"
-        );
+        assert!(matches!(e, Error::Mismatch(_)), "{e}");
         let msg = e.to_string();
-        assert!(msg.contains("ref.csv") && msg.contains("new.csv"), "{msg}");
+        assert!(
+            msg.contains("ref.csv has 2 cables") && msg.contains("new.csv has 3"),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -1122,20 +1119,21 @@ mod tests {
         let e = run(&base(), &csv(HEADER, &new)).unwrap_err();
         assert_eq!(e.exit_code(), 2);
         match &e {
-            CompareError::Parse {
+            Error::Data {
                 file,
                 line,
                 column,
-                value,
+                problem,
                 ..
             } => {
-                assert_eq!((file.as_str(), *line), ("new.csv", 3));
-                assert_eq!((column.as_str(), value.as_str()), ("t1", "1x1"));
+                assert_eq!((file.as_str(), *line), ("new.csv", Some(3)));
+                assert_eq!(column.as_deref(), Some("t1"));
+                assert_eq!(problem, "cannot parse \"1x1\"");
             }
             other => panic!("wrong error: {other}"),
         }
         let msg = e.to_string();
-        assert!(msg.contains("new.csv, line 3, column `t1`"), "{msg}");
+        assert!(msg.contains("new.csv:3: column `t1`"), "{msg}");
         assert!(msg.contains("expected"), "{msg}");
     }
 
@@ -1153,8 +1151,14 @@ mod tests {
             let e = run(&base(), &csv(HEADER, &new)).unwrap_err();
             assert_eq!(e.exit_code(), 2);
             match &e {
-                CompareError::NonFinite { line, column, .. } => {
-                    assert_eq!((*line, column.as_str()), (2, col), "{e}");
+                Error::Data {
+                    line,
+                    column,
+                    expected,
+                    ..
+                } => {
+                    assert_eq!((*line, column.as_deref()), (Some(2), Some(col)), "{e}");
+                    assert_eq!(expected, "a finite number");
                 }
                 other => panic!("wrong error for {col}={bad}: {other}"),
             }
@@ -1169,17 +1173,20 @@ mod tests {
         let e = run(&base(), &csv(HEADER, &new)).unwrap_err();
         assert_eq!(e.exit_code(), 2);
         match &e {
-            CompareError::DuplicatePosition {
+            Error::Data {
                 file,
                 line,
-                first_line,
+                column,
+                problem,
                 ..
             } => {
-                assert_eq!((file.as_str(), *line, *first_line), ("new.csv", 8, 3));
+                assert_eq!((file.as_str(), *line), ("new.csv", Some(8)));
+                assert_eq!(column.as_deref(), Some("x,y,z"));
+                assert!(problem.ends_with("already appears on line 3"), "{e}");
             }
             other => panic!("wrong error: {other}"),
         }
-        assert!(e.to_string().contains("line 8"), "{e}");
+        assert!(e.to_string().contains("new.csv:8: columns x,y,z"), "{e}");
     }
 
     #[test]
@@ -1268,8 +1275,8 @@ mod tests {
         assert!(r.passed(), "{}", table(&r));
         let bad = s.replace("-0.3,0.1,", "-0.3,zz,");
         match run(&base(), &bad).unwrap_err() {
-            CompareError::Parse { line, column, .. } => {
-                assert_eq!((line, column.as_str()), (5, "y"))
+            Error::Data { line, column, .. } => {
+                assert_eq!((line, column.as_deref()), (Some(5), Some("y")))
             }
             other => panic!("wrong error: {other}"),
         }
@@ -1279,28 +1286,28 @@ mod tests {
     fn unusable_headers_and_rows_are_errors() {
         let e = run("", &base()).unwrap_err();
         assert!(
-            matches!(e, CompareError::NoHeader { ref file } if file == "ref.csv"),
+            matches!(e, Error::Data { ref file, line: None, ref problem, .. } if file == "ref.csv" && problem == "no header line"),
             "{e}"
         );
 
         let no_status = base().replace(",status,", ",state,");
         let e = run(&base(), &no_status).unwrap_err();
         assert!(
-            matches!(e, CompareError::MissingColumn { ref column, line: 1, .. } if column == "status"),
+            matches!(e, Error::Data { ref problem, line: Some(1), .. } if problem == "the header has no column `status`"),
             "{e}"
         );
 
         let gap = "x,y,z,feasible,status,max_tension,worst_case,t1,t3\n";
         let e = run(gap, &base()).unwrap_err();
         assert!(
-            matches!(e, CompareError::MissingColumn { ref column, .. } if column == "t2"),
+            matches!(e, Error::Data { ref problem, .. } if problem == "the header has no column `t2`"),
             "{e}"
         );
 
         let dup = format!("{HEADER},t1\n");
         let e = run(&dup, &base()).unwrap_err();
         assert!(
-            matches!(e, CompareError::DuplicateColumn { ref column, .. } if column == "t1"),
+            matches!(e, Error::Data { ref problem, .. } if problem == "column `t1` appears twice in the header"),
             "{e}"
         );
 
@@ -1309,12 +1316,12 @@ mod tests {
         assert!(
             matches!(
                 e,
-                CompareError::FieldCount {
-                    line: 2,
-                    expected: 9,
-                    found: 8,
+                Error::Data {
+                    line: Some(2),
+                    ref problem,
+                    ref expected,
                     ..
-                }
+                } if problem == "the row has 8 fields" && expected.starts_with("9,")
             ),
             "{e}"
         );
@@ -1322,21 +1329,21 @@ mod tests {
         let empty_tension = base().replacen(",10,20.5", ",,20.5", 1);
         let e = run(&base(), &empty_tension).unwrap_err();
         assert!(
-            matches!(e, CompareError::Parse { line: 2, ref column, .. } if column == "t1"),
+            matches!(e, Error::Data { line: Some(2), ref column, .. } if column.as_deref() == Some("t1")),
             "{e}"
         );
 
         let contradiction = base().replacen("true,feasible", "true,infeasible", 1);
         let e = run(&base(), &contradiction).unwrap_err();
         assert!(
-            matches!(e, CompareError::Inconsistent { line: 2, .. }),
+            matches!(e, Error::Data { line: Some(2), ref problem, .. } if problem.contains("contradicts")),
             "{e}"
         );
 
         let bad_status = base().replacen("false,infeasible", "false,unknown", 1);
         let e = run(&base(), &bad_status).unwrap_err();
         assert!(
-            matches!(e, CompareError::Parse { ref column, .. } if column == "status"),
+            matches!(e, Error::Data { ref column, .. } if column.as_deref() == Some("status")),
             "{e}"
         );
 
@@ -1348,7 +1355,7 @@ mod tests {
         assert!(
             matches!(
                 e,
-                CompareError::InvalidOption {
+                Error::Option {
                     name: "tension-tol",
                     ..
                 }
@@ -1364,10 +1371,9 @@ mod tests {
         let missing = Path::new("no-such-dir/ref.csv");
         let e = compare_files(missing, missing, &opts).unwrap_err();
         assert_eq!(e.exit_code(), 2);
-        assert!(matches!(e, CompareError::Io { .. }));
+        assert!(matches!(e, Error::Io { .. }));
         assert!(
-            e.to_string()
-                .starts_with("no-such-dir/ref.csv: cannot read"),
+            e.to_string().starts_with("cannot read no-such-dir/ref.csv"),
             "{e}"
         );
     }

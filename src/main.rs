@@ -9,7 +9,7 @@
 mod cli;
 
 use cdpr_wfw::commands::{
-    self, AnalyzeOptions, ConfigSource, ExportOptions, PlotOptions, PoseOptions,
+    self, AnalyzeOptions, ConfigSource, ExportOptions, Extent, PlotOptions, PoseOptions,
 };
 use cdpr_wfw::compare;
 use cdpr_wfw::export::{check_distinct, write_json, RunPath};
@@ -70,6 +70,173 @@ fn emit(text: &str) -> Result<()> {
         .map_err(|e| Error::io("cannot write", Path::new("standard output"), e))
 }
 
+/// Why a run failed: an error of the library, or a command line the binary refuses
+/// before calling it (options that cannot go together, a value it cannot parse).
+#[derive(Debug)]
+enum Failure {
+    Library(Error),
+    Usage(String),
+}
+
+impl From<Error> for Failure {
+    fn from(e: Error) -> Self {
+        Failure::Library(e)
+    }
+}
+
+impl Failure {
+    /// What to print after `error: `.
+    fn message(&self) -> String {
+        match self {
+            Failure::Library(e) => e.render(&flag),
+            Failure::Usage(m) => m.clone(),
+        }
+    }
+
+    /// Exit code: the library's for its errors, 2 (bad input) for the command line.
+    fn exit_code(&self) -> u8 {
+        match self {
+            Failure::Library(e) => e.exit_code() as u8,
+            Failure::Usage(_) => 2,
+        }
+    }
+}
+
+/// How the binary writes a library option name: `threads` is `--threads`, and the
+/// output file is `-o`.
+fn flag(name: &str) -> String {
+    match name {
+        "output" => "-o".into(),
+        n => format!("--{n}"),
+    }
+}
+
+/// The combinations of options the commands refuse, checked here, in one place,
+/// before any work.
+fn check_combinations(command: &Command) -> std::result::Result<(), Failure> {
+    let usage = |m: &str| Err(Failure::Usage(m.into()));
+    let stdout = |o: &Option<PathBuf>| o.as_deref().is_none_or(|p| p == Path::new("-"));
+    match command {
+        Command::Analyze(a) => {
+            if a.plot.is_some() && stdout(&a.output) {
+                return usage("--plot needs the voxel map in a file: give -o FILE.csv");
+            }
+            if a.refine.is_some() && a.shard.is_some() {
+                return usage(
+                    "--refine and --shard cannot be combined: a refinement depends on the whole grid",
+                );
+            }
+            if a.shard.is_some() && stdout(&a.output) {
+                return usage(
+                    "--shard needs -o FILE: the part's sidecar FILE.meta.json is written beside it",
+                );
+            }
+        }
+        Command::Sweep(s) if s.config.accel.is_some() => {
+            return usage("sweep takes its accelerations from --accel-along and --magnitudes; --accel would be ignored: drop it");
+        }
+        Command::Plot(p) => {
+            if p.slice.is_some() && p.view.is_some() {
+                return usage("--slice and --view: a picture is a slice or a 3D view, give one");
+            }
+            if p.slice.is_some()
+                && p.section
+                    .as_deref()
+                    .is_some_and(|s| s.trim() != "full" && s.trim() != "none")
+            {
+                return usage(
+                    "--section: sections are for 3D views; a slice already shows the inside",
+                );
+            }
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+/// The `plot` arguments as what to draw.
+fn plot_spec(p: &cli::PlotArgs) -> std::result::Result<cdpr_wfw::plot::PlotSpec, Failure> {
+    use cdpr_wfw::plot::{Kind, PlotSpec, Section, View, DEFAULT_SIZE};
+    let usage = Failure::Usage;
+    let kind = match (&p.slice, &p.view) {
+        (Some(s), _) => Kind::Slice(cli::parse_slice(s).map_err(usage)?),
+        (None, Some(v)) => Kind::View(cli::parse_view(v).map_err(usage)?),
+        (None, None) => Kind::View(View::Iso),
+    };
+    Ok(PlotSpec {
+        kind,
+        section: match &p.section {
+            Some(s) => cli::parse_section(s).map_err(usage)?,
+            None => Section::Full,
+        },
+        coloring: cli::parse_coloring(p.color.as_deref().unwrap_or("max_tension")),
+        frame: None,
+        size: match &p.size {
+            Some(s) => cli::parse_size(s).map_err(usage)?,
+            None => DEFAULT_SIZE,
+        },
+        range: p
+            .range
+            .as_deref()
+            .map(cli::parse_range)
+            .transpose()
+            .map_err(usage)?,
+    })
+}
+
+/// A progress bar that appears only on a terminal and only once a run has taken about
+/// a second, so short runs and pipelines see nothing but the summary.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    start: std::time::Instant,
+}
+
+impl Progress {
+    fn new(wanted: bool) -> Self {
+        use std::io::IsTerminal;
+        let bar = (wanted && std::io::stderr().is_terminal()).then(|| {
+            let bar = indicatif::ProgressBar::with_draw_target(
+                None,
+                indicatif::ProgressDrawTarget::hidden(),
+            );
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{bar:40} {human_pos}/{human_len} points, {rate}, {eta} left",
+            ) {
+                bar.set_style(style.with_key(
+                    "rate",
+                    |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                        let _ = write!(w, "{:.0} points/s", s.per_sec());
+                    },
+                ));
+            }
+            bar
+        });
+        Progress {
+            bar,
+            start: std::time::Instant::now(),
+        }
+    }
+
+    /// `done` of `total` points are written.
+    fn at(&self, done: u64, total: u64) {
+        if let Some(bar) = &self.bar {
+            if bar.length() != Some(total) {
+                bar.set_length(total);
+            }
+            if bar.is_hidden() && self.start.elapsed().as_secs_f64() > 1.0 {
+                bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            }
+            bar.set_position(done);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
 /// True if the command writes to standard output.
 fn uses_stdout(command: &Command) -> bool {
     let dash = |p: &Path| p == Path::new("-");
@@ -94,11 +261,11 @@ fn uses_stdout(command: &Command) -> bool {
 /// The voxel map's destination: `-o`, or standard output when it is not a terminal.
 /// NB: a grid is thousands of CSV rows; on a terminal they bury the summary, so
 /// printing them there takes an explicit `-o -`.
-fn analyze_output(given: Option<PathBuf>) -> Result<PathBuf> {
+fn analyze_output(given: Option<PathBuf>) -> std::result::Result<PathBuf, Failure> {
     use std::io::IsTerminal;
     match given {
         Some(p) => Ok(p),
-        None if std::io::stdout().is_terminal() => Err(Error::Usage(
+        None if std::io::stdout().is_terminal() => Err(Failure::Usage(
             "analyze writes the voxel map as CSV, one row per grid point, and standard output is a terminal: give -o FILE.csv, or -o - to print it here".into(),
         )),
         None => Ok(PathBuf::from("-")),
@@ -106,19 +273,17 @@ fn analyze_output(given: Option<PathBuf>) -> Result<PathBuf> {
 }
 
 fn source(c: ConfigArgs) -> ConfigSource {
-    let mut sets = c.sets;
-    if let Some(m) = c.solver {
-        sets.push(format!("solver.method=\"{m}\""));
-    }
     ConfigSource {
         path: c.config,
-        sets,
+        sets: c.sets,
+        solver: c.solver,
         accel: c.accel,
         strict: c.strict,
     }
 }
 
-fn run(cli: Cli) -> Result<u8> {
+fn run(cli: Cli) -> std::result::Result<u8, Failure> {
+    check_combinations(&cli.command)?;
     match cli.command {
         Command::Analyze(a) => {
             let output = match (&a.output, &a.plot) {
@@ -133,14 +298,25 @@ fn run(cli: Cli) -> Result<u8> {
                 threads: a.threads,
                 cable_columns: a.columns.contains(&cli::ColumnGroup::Cable),
                 geometric_stiffness: a.geometric_stiffness,
-                shard: a.shard,
-                progress: !a.quiet,
-                refine: a.refine,
+                extent: match (a.shard, a.refine) {
+                    (Some(shard), _) => Extent::Shard(shard),
+                    (None, Some(levels)) => Extent::Refine(levels),
+                    (None, None) => Extent::Grid,
+                },
                 plot: a.plot.clone(),
             };
-            let outcome = commands::analyze(&opts)?;
+            let progress = Progress::new(!a.quiet);
+            let outcome = commands::analyze(&opts, &|done, total| progress.at(done, total));
+            progress.finish();
+            let outcome = outcome?;
             for w in outcome.warnings {
                 say(&format!("warning: {w}"));
+            }
+            if outcome.cable_columns_dropped {
+                say("warning: --columns cable: the cable model is rigid, so there are no commanded lengths, elongations or stiffnesses; the columns are left out");
+            }
+            for w in outcome.picture_warnings {
+                say(&format!("warning: --plot: {w}"));
             }
             if !a.quiet {
                 say(&outcome.summary.line());
@@ -155,18 +331,13 @@ fn run(cli: Cli) -> Result<u8> {
         }
         Command::Plot(p) => {
             let opts = PlotOptions {
+                spec: plot_spec(&p)?,
                 input: p.input,
                 output: p.output,
-                slice: p.slice,
-                view: p.view,
-                section: p.section,
-                color: p.color,
                 frame: p.frame.map(|path| ConfigSource {
                     path,
                     ..ConfigSource::default()
                 }),
-                size: p.size,
-                range: p.range,
             };
             commands::plot(&opts)?;
         }
@@ -185,7 +356,7 @@ fn run(cli: Cli) -> Result<u8> {
             };
             let report = commands::pose(&opts)?;
             if p.compare_models && report.cable_model == "rigid" {
-                return Err(Error::Usage(
+                return Err(Failure::Usage(
                     "--compare-models compares the commanded lengths of the linear and log cable models, and this config's cable is rigid: give an elastic model, e.g. --set cable.model=log (with cable.modulus or a DMA table)".into(),
                 ));
             }
@@ -203,7 +374,7 @@ fn run(cli: Cli) -> Result<u8> {
                 RunPath::input("NEW", &c.new),
             ];
             if let Some(r) = &c.report {
-                paths.push(RunPath::output("--report", r));
+                paths.push(RunPath::output("report", r));
             }
             check_distinct(&paths)?;
             let opts = compare::CompareOptions {
@@ -211,13 +382,9 @@ fn run(cli: Cli) -> Result<u8> {
                 rel_tol: c.rel_tol,
                 max_flips: c.max_flips,
             };
-            let report = match compare::compare_files(&c.reference, &c.new, &opts) {
-                Ok(r) => r,
-                Err(e) => {
-                    say(&format!("error: {e}"));
-                    return Ok(e.exit_code() as u8);
-                }
-            };
+            // NB: unusable input is an error of exit code 2, as for every command;
+            // 1 is left to a regression.
+            let report = compare::compare_files(&c.reference, &c.new, &opts)?;
             let mut table = Vec::new();
             report
                 .write_table(&mut table)
@@ -236,11 +403,6 @@ fn run(cli: Cli) -> Result<u8> {
             say(&format!("merged {rows} rows into {}", m.output.display()));
         }
         Command::Sweep(s) => {
-            if s.config.accel.is_some() {
-                return Err(Error::Usage(
-                    "sweep takes its accelerations from --accel-along and --magnitudes; --accel would be ignored: drop it".into(),
-                ));
-            }
             let rows = commands::sweep(&commands::SweepOptions {
                 source: source(s.config),
                 direction: s.accel_along,
@@ -341,8 +503,8 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            say(&format!("error: {e}"));
-            ExitCode::from(e.exit_code() as u8)
+            say(&format!("error: {}", e.message()));
+            ExitCode::from(e.exit_code())
         }
     }
 }

@@ -29,7 +29,7 @@
 use crate::cable::TensionModel;
 use crate::config::Config;
 use crate::distribution::TensionDistributor;
-use crate::error::{Error, Result};
+use crate::error::{ConfigIssue, Error, Result};
 use crate::export::Output;
 use crate::fit::robot::{elasticity_law, ELASTICITY_LAWS};
 use crate::fit::sag::catenary_length;
@@ -193,60 +193,123 @@ pub fn load_truth(path: &Path) -> Result<(Config, TruthEffects)> {
     truth_from_str(&src, &path.display().to_string())
 }
 
-/// [`load_truth`] on text.
+/// [`load_truth`] on text. Every problem of the file is reported at once: those of
+/// the config and those of its `[effects]` (cable names, ranges, the pose box).
 pub fn truth_from_str(src: &str, file: &str) -> Result<(Config, TruthEffects)> {
-    let mut table: toml::Table =
-        toml::from_str(src).map_err(|e| Error::Usage(format!("{file}: {}", e.message().trim())))?;
-    let effects = match table.remove("effects") {
+    let config_error = |issues| {
+        Error::Config(crate::error::ConfigError {
+            file: file.to_string(),
+            issues,
+        })
+    };
+    let mut table: toml::Table = toml::from_str(src)
+        .map_err(|e| config_error(vec![ConfigIssue::new("", None, e.message().trim())]))?;
+    let effects: TruthEffects = match table.remove("effects") {
         Some(v) => v.try_into().map_err(|e: toml::de::Error| {
-            Error::Usage(format!("{file}: [effects]: {}", e.message().trim()))
+            config_error(vec![ConfigIssue::new("effects", None, e.message().trim())])
         })?,
         None => TruthEffects::default(),
     };
     let rest = toml::to_string(&table).map_err(|e| Error::Internal(e.to_string()))?;
-    let config = Config::from_str_with_sets(&rest, file, &[])?;
-    let names: Vec<&str> = config.routes.iter().map(|r| r.name.as_str()).collect();
-    for (key, map) in [
-        (
-            "pulley_position",
-            effects.pulley_position.keys().collect::<Vec<_>>(),
-        ),
-        ("length_offset", effects.length_offset.keys().collect()),
-        ("pulley_radii", effects.pulley_radii.keys().collect()),
-        ("length_scale", effects.length_scale.keys().collect()),
-        ("drift", effects.drift.keys().collect()),
-    ] {
-        if let Some(bad) = map.iter().find(|k| !names.contains(&k.as_str())) {
-            return Err(Error::Usage(format!(
-                "{file}: effects.{key}: no cable named \"{bad}\" (cables: {})",
-                names.join(", ")
-            )));
+    match Config::from_str_with_sets(&rest, file, &[]) {
+        Ok(config) => {
+            let issues = effect_issues(Some(&config), &effects);
+            if issues.is_empty() {
+                Ok((config, effects))
+            } else {
+                Err(config_error(issues))
+            }
+        }
+        // NB: the effects are checked too (all but their cable names, which need a
+        // valid config), so that one run reports every problem of the file.
+        Err(Error::Config(mut e)) => {
+            e.issues.extend(effect_issues(None, &effects));
+            Err(Error::Config(e))
+        }
+        Err(other) => Err(other),
+    }
+}
+
+/// The problems of `effects` as issues of their `effects.*` keys; the cable names and
+/// the pose box are checked against `config` when it is given.
+pub fn effect_issues(config: Option<&Config>, effects: &TruthEffects) -> Vec<ConfigIssue> {
+    let mut issues = Vec::new();
+    let mut issue = |key: &str, message: String| {
+        issues.push(ConfigIssue::new(format!("effects.{key}"), None, message))
+    };
+    if let Some(config) = config {
+        let names: Vec<&str> = config.routes.iter().map(|r| r.name.as_str()).collect();
+        for (key, map) in [
+            (
+                "pulley_position",
+                effects.pulley_position.keys().collect::<Vec<_>>(),
+            ),
+            ("length_offset", effects.length_offset.keys().collect()),
+            ("pulley_radii", effects.pulley_radii.keys().collect()),
+            ("length_scale", effects.length_scale.keys().collect()),
+            ("drift", effects.drift.keys().collect()),
+        ] {
+            for bad in map.iter().filter(|k| !names.contains(&k.as_str())) {
+                issue(
+                    key,
+                    format!("no cable named \"{bad}\" (cables: {})", names.join(", ")),
+                );
+            }
+        }
+        if effects.pose_box.is_none() && config.grid.is_none() {
+            issue(
+                "box",
+                "simulate needs a box to draw poses from: [grid] in the config or effects.box"
+                    .into(),
+            );
         }
     }
     if let Some(e) = &effects.elasticity {
         if !(e.ea.is_finite() && e.ea > 0.0) {
-            return Err(Error::Usage(format!(
-                "{file}: effects.elasticity.EA must be > 0"
-            )));
+            issue("elasticity.EA", format!("must be > 0, got {}", e.ea));
         }
         if let Some(name) = e.model.as_deref() {
             if elasticity_law(Some(name)).is_none() {
-                return Err(Error::Usage(format!(
-                    "{file}: effects.elasticity.model must be {}",
-                    crate::config::one_of(&ELASTICITY_LAWS.map(TensionModel::name))
-                )));
+                issue(
+                    "elasticity.model",
+                    format!(
+                        "must be {}, got \"{name}\"",
+                        crate::config::one_of(&ELASTICITY_LAWS.map(TensionModel::name))
+                    ),
+                );
             }
         }
     }
-    if effects
+    if let Some(r) = effects
         .pulley_radius
-        .is_some_and(|r| !(r.is_finite() && r >= 0.0))
+        .filter(|r| !(r.is_finite() && *r >= 0.0))
     {
-        return Err(Error::Usage(format!(
-            "{file}: effects.pulley_radius must be >= 0"
-        )));
+        issue("pulley_radius", format!("must be >= 0, got {r}"));
     }
-    Ok((config, effects))
+    if let Some(dt) = effects
+        .time_step
+        .filter(|dt| !(dt.is_finite() && *dt > 0.0))
+    {
+        issue("time_step", format!("must be finite and > 0, got {dt}"));
+    }
+    let smooth = match effects.path.as_deref() {
+        None | Some("random") => false,
+        Some("smooth") => true,
+        Some(other) => {
+            issue(
+                "path",
+                format!("must be \"random\" or \"smooth\", got \"{other}\""),
+            );
+            true
+        }
+    };
+    if effects.time_lag.unwrap_or(0.0) != 0.0 && !smooth {
+        issue(
+            "time_lag",
+            "needs a continuous motion: set effects.path = \"smooth\"".into(),
+        );
+    }
+    issues
 }
 
 /// The most poses `simulate` writes.
@@ -274,13 +337,34 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
         && opts.noise_length.is_finite()
         && opts.noise_tension.is_finite())
     {
-        return Err(Error::Usage("noise levels must be finite and >= 0".into()));
+        return Err(Error::option(
+            if opts.noise_length >= 0.0 && opts.noise_length.is_finite() {
+                "noise-tension"
+            } else {
+                "noise-length"
+            },
+            if opts.noise_length >= 0.0 && opts.noise_length.is_finite() {
+                opts.noise_tension
+            } else {
+                opts.noise_length
+            },
+            "noise levels must be finite and >= 0",
+        ));
     }
     if opts.poses > MAX_POSES {
-        return Err(Error::Usage(format!(
-            "--poses {}: at most {MAX_POSES}",
-            opts.poses
-        )));
+        return Err(Error::option(
+            "poses",
+            opts.poses,
+            format!("at most {MAX_POSES}"),
+        ));
+    }
+    // NB: effects that did not come through `truth_from_str` are checked here.
+    let issues = effect_issues(Some(config), effects);
+    if !issues.is_empty() {
+        return Err(Error::Config(crate::error::ConfigError {
+            file: "[effects]".into(),
+            issues,
+        }));
     }
     let n = config.cable_count();
     let (bx, by, bz) = match (&effects.pose_box, &config.grid) {
@@ -295,18 +379,12 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
             (r(0), r(1), r(2))
         }
         (None, None) => {
-            return Err(Error::Usage(
-                "simulate needs a box to draw poses from: [grid] in the config or effects.box"
-                    .into(),
+            return Err(Error::Internal(
+                "no pose box, though the effects were checked".into(),
             ))
         }
     };
     let dt = effects.time_step.unwrap_or(1.0);
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(Error::Usage(format!(
-            "effects.time_step must be finite and > 0, got {dt}"
-        )));
-    }
     // The true robot.
     let routes: Vec<CableRoute> = config
         .routes
@@ -331,7 +409,12 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
             let d = config.cable.diameter;
             let area = std::f64::consts::PI * d * d / 4.0;
             crate::cable::CableLaw::new(model, e.ea / area, d, config.cable.reference_tension)
-                .map_err(|e| Error::Usage(format!("effects.elasticity: {e}")))?
+                .map_err(|e| {
+                    Error::Config(crate::error::ConfigError {
+                        file: "[effects]".into(),
+                        issues: vec![ConfigIssue::new("effects.elasticity", None, e.to_string())],
+                    })
+                })?
         }
         None => config.cable_law,
     };
@@ -363,28 +446,16 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
         }
     }
     csv.push('\n');
-    let smooth = match effects.path.as_deref() {
-        None | Some("random") => false,
-        Some("smooth") => true,
-        Some(other) => {
-            return Err(Error::Usage(format!(
-                "effects.path must be \"random\" or \"smooth\", got \"{other}\""
-            )))
-        }
-    };
+    // NB: `effect_issues` refused any other path.
+    let smooth = effects.path.as_deref() == Some("smooth");
     let lag = effects.time_lag.unwrap_or(0.0);
-    if lag != 0.0 && !smooth {
-        return Err(Error::Usage(
-            "effects.time_lag needs a continuous motion: set effects.path = \"smooth\"".into(),
-        ));
-    }
     let mut written = 0;
     let mut tries = 0;
     let rpy = config.orientation_rpy;
     while written < opts.poses {
         tries += 1;
         if tries > 100 * opts.poses + 1000 {
-            return Err(Error::Usage(format!(
+            return Err(Error::Unmet(format!(
                 "simulate: only {written} of {} poses with positive tensions found in the box",
                 opts.poses
             )));
@@ -550,7 +621,7 @@ pub fn simulate_dma(
         ("sample_rate", truth.sample_rate),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(Error::Usage(format!("{k} must be finite and > 0, got {v}")));
+            return Err(Error::Unmet(format!("{k} must be finite and > 0, got {v}")));
         }
     }
     for (k, v) in [
@@ -561,14 +632,14 @@ pub fn simulate_dma(
         ("noise_elongation", noise_elongation),
     ] {
         if !v.is_finite() {
-            return Err(Error::Usage(format!("{k} must be finite, got {v}")));
+            return Err(Error::Unmet(format!("{k} must be finite, got {v}")));
         }
     }
     if noise_force < 0.0 || noise_elongation < 0.0 {
-        return Err(Error::Usage("noise levels must be >= 0".into()));
+        return Err(Error::Unmet("noise levels must be >= 0".into()));
     }
     if !(0.0..90.0).contains(&truth.phase_deg) {
-        return Err(Error::Usage(format!(
+        return Err(Error::Unmet(format!(
             "phase_deg must be in [0, 90) degrees, got {}: the strain of a cable lags the stress by less than a quarter period (E' = E* cos delta > 0, E'' = E* sin delta >= 0)",
             truth.phase_deg
         )));
@@ -579,7 +650,7 @@ pub fn simulate_dma(
     let omega = 2.0 * std::f64::consts::PI * truth.frequency;
     let count = (truth.duration * truth.sample_rate).round() as usize;
     if count > 10_000_000 {
-        return Err(Error::Usage("more than 1e7 samples".into()));
+        return Err(Error::Unmet("more than 1e7 samples".into()));
     }
     let mut rng = SplitMix64::new(seed);
     let mut csv = String::from("time,force,elongation\n");

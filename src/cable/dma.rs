@@ -267,7 +267,7 @@ pub struct DmaRowSummary {
     pub message: String,
     /// What disagrees, without the row's label or numbers (for example "the phase
     /// column agrees with neither storage_modulus nor loss_factor, which agree with each
-    /// other"): the one wording of the warning and of `--strict`. Empty when consistent.
+    /// other"): the one wording of the warning and of the strict error. Empty when consistent.
     pub diagnosis: String,
     /// Whether a value of the row is out of range.
     pub has_invalid_value: bool,
@@ -286,7 +286,7 @@ impl DmaRowSummary {
         self.suspects.first().copied()
     }
 
-    /// The diagnosis with the row's phases: what `--strict` reports for the row.
+    /// The diagnosis with the row's phases: what strict mode reports for the row.
     pub fn detail(&self) -> String {
         let show = |p: Option<f64>| p.map_or("undefined".to_string(), |p| format!("{p:.3} deg"));
         format!(

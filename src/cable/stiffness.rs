@@ -72,16 +72,14 @@ impl PulleySwivel {
         anchor: &Vector3<f64>,
     ) -> Result<Self, InvalidCableInput> {
         if !is_unit(axis) {
-            return Err(InvalidCableInput("pulley axis is not a unit vector".into()));
+            return Err(InvalidCableInput::AxisNotUnit);
         }
         let d = anchor - pulley_point;
         let p = d - axis * d.dot(axis);
         let axis_distance = p.norm();
         // NB: same test as the kinematics' "d_xy ~ 0" within rounding of the coordinates.
         if !(axis_distance.is_finite() && axis_distance > 1e-12 * d.norm().max(1.0)) {
-            return Err(InvalidCableInput(
-                "anchor on the swivel axis: swivel angle undefined".into(),
-            ));
+            return Err(InvalidCableInput::OnSwivelAxis);
         }
         Ok(Self {
             axis: *axis,
@@ -115,8 +113,41 @@ pub struct CableStiffnessInput {
 
 /// Why a cable's stiffness input was rejected.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("{0}")]
-pub struct InvalidCableInput(pub String);
+pub enum InvalidCableInput {
+    /// The pulley axis given to [`PulleySwivel::new`] is not a unit vector.
+    #[error("pulley axis is not a unit vector")]
+    AxisNotUnit,
+    /// The anchor lies on the swivel axis: the swivel angle is undefined.
+    #[error("anchor on the swivel axis: swivel angle undefined")]
+    OnSwivelAxis,
+    /// The cable direction is not a unit vector.
+    #[error("direction {0:?} is not a unit vector")]
+    DirectionNotUnit(Vector3<f64>),
+    /// The moment arm has a NaN or infinite component.
+    #[error("moment arm is not finite")]
+    MomentArmNotFinite,
+    /// The free length is not finite and positive.
+    #[error("free length {0} must be finite and positive")]
+    FreeLength(f64),
+    /// The tension is NaN or infinite.
+    #[error("tension {0} is not finite")]
+    TensionNotFinite(f64),
+    /// The axial stiffness is negative, NaN or infinite.
+    #[error("axial stiffness {0} must be finite and non-negative")]
+    AxialStiffness(f64),
+    /// The pulley's axis or swivel direction is not a unit vector.
+    #[error("pulley axis and swivel direction must be unit vectors")]
+    PulleyFrameNotUnit,
+    /// The swivel direction is not perpendicular to the axis.
+    #[error("swivel direction is not perpendicular to the axis")]
+    SwivelNotPerpendicular,
+    /// The anchor's distance from the swivel axis is not positive.
+    #[error("distance {0} of the anchor from the swivel axis must be positive (the swivel angle is undefined on the axis)")]
+    AxisDistance(f64),
+    /// The cable direction leaves the pulley plane.
+    #[error("cable direction is not in the pulley plane")]
+    DirectionOutOfPlane,
+}
 
 /// Errors of the platform stiffness.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -148,48 +179,35 @@ impl CableStiffnessInput {
     /// Checks finiteness, unit vectors, positive lengths, a non-negative axial
     /// stiffness and, with a pulley, an orthonormal `(k, s)` and `u` in their plane.
     pub fn validate(&self) -> Result<(), InvalidCableInput> {
-        let fail = |m: String| Err(InvalidCableInput(m));
+        use InvalidCableInput as Fail;
         if !is_unit(&self.direction) {
-            return fail(format!(
-                "direction {:?} is not a unit vector",
-                self.direction
-            ));
+            return Err(Fail::DirectionNotUnit(self.direction));
         }
         if !self.moment_arm.iter().all(|x| x.is_finite()) {
-            return fail("moment arm is not finite".into());
+            return Err(Fail::MomentArmNotFinite);
         }
         if !(self.free_length.is_finite() && self.free_length > 0.0) {
-            return fail(format!(
-                "free length {} must be finite and positive",
-                self.free_length
-            ));
+            return Err(Fail::FreeLength(self.free_length));
         }
         if !self.tension.is_finite() {
-            return fail(format!("tension {} is not finite", self.tension));
+            return Err(Fail::TensionNotFinite(self.tension));
         }
         if !(self.axial_stiffness.is_finite() && self.axial_stiffness >= 0.0) {
-            return fail(format!(
-                "axial stiffness {} must be finite and non-negative",
-                self.axial_stiffness
-            ));
+            return Err(Fail::AxialStiffness(self.axial_stiffness));
         }
         if let Some(p) = &self.pulley {
             if !is_unit(&p.axis) || !is_unit(&p.swivel_direction) {
-                return fail("pulley axis and swivel direction must be unit vectors".into());
+                return Err(Fail::PulleyFrameNotUnit);
             }
             if p.axis.dot(&p.swivel_direction).abs() > UNIT_TOLERANCE {
-                return fail("swivel direction is not perpendicular to the axis".into());
+                return Err(Fail::SwivelNotPerpendicular);
             }
             if !(p.axis_distance.is_finite() && p.axis_distance > 0.0) {
-                return fail(format!(
-                    "distance {} of the anchor from the swivel axis must be positive \
-                     (the swivel angle is undefined on the axis)",
-                    p.axis_distance
-                ));
+                return Err(Fail::AxisDistance(p.axis_distance));
             }
             let normal = p.axis.cross(&p.swivel_direction);
             if self.direction.dot(&normal).abs() > IN_PLANE_TOLERANCE {
-                return fail("cable direction is not in the pulley plane".into());
+                return Err(Fail::DirectionOutOfPlane);
             }
         }
         Ok(())

@@ -28,16 +28,36 @@ pub struct AnalyzeOptions {
     pub cable_columns: bool,
     /// Include the geometric term in the platform stiffness.
     pub geometric_stiffness: bool,
-    /// Compute only this part of the grid (and write a sidecar for `merge`).
-    pub shard: Option<Shard>,
-    /// Refine the boundary by this many levels (`step / 2^levels`).
-    pub refine: Option<u32>,
-    /// Show a progress bar on standard error (when it is a terminal) for runs longer
-    /// than about a second.
-    pub progress: bool,
+    /// Which points: the whole grid, a shard of it, or a refinement of its boundary.
+    pub extent: Extent,
     /// Also draw the standard set of pictures into this directory (see
     /// [`super::standard_set`]); they are committed with the CSV.
     pub plot: Option<PathBuf>,
+}
+
+/// Which points `analyze` evaluates and writes. NB: one enum, so that a shard of a
+/// refinement (which depends on the whole grid) cannot be asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Extent {
+    /// Every point of the grid, in grid order.
+    #[default]
+    Grid,
+    /// Only this part of the grid, with a sidecar (`OUT.meta.json`) for `merge`; needs
+    /// the output in a file.
+    Shard(Shard),
+    /// The grid and, this many levels down (`step / 2^levels`), the points of every cell
+    /// whose corners disagree.
+    Refine(u32),
+}
+
+impl Extent {
+    /// The shard, if this is one.
+    pub fn shard(self) -> Option<Shard> {
+        match self {
+            Extent::Shard(s) => Some(s),
+            _ => None,
+        }
+    }
 }
 
 /// What `analyze` did.
@@ -47,11 +67,16 @@ pub struct AnalyzeOutcome {
     pub summary: Summary,
     /// Warnings to show the user.
     pub warnings: Vec<String>,
+    /// The cable columns were asked for but the cable model is rigid, so they were
+    /// left out.
+    pub cable_columns_dropped: bool,
+    /// Warnings about the standard pictures (planes the grid does not have).
+    pub picture_warnings: Vec<String>,
     /// The pictures written by `plot`.
     pub pictures: Vec<PathBuf>,
 }
 
-/// The most worker threads `--threads` accepts. NB: threads beyond the cores only cost:
+/// The most worker threads a run accepts. NB: threads beyond the cores only cost:
 /// on 2 cores, the paper's grid at 5 cm (2197 points) takes 0.11 s with 2 threads,
 /// 0.20 s with 256 and 9.2 s with 1024.
 pub const MAX_THREADS: usize = 256;
@@ -70,86 +95,90 @@ pub fn run_hash(config: &crate::Config, opts: &AnalyzeOptions) -> String {
 fn run_paths(opts: &AnalyzeOptions) -> Vec<RunPath> {
     let mut paths = vec![
         RunPath::input("CONFIG", &opts.source.path),
-        RunPath::output("-o", &opts.output),
+        RunPath::output("output", &opts.output),
     ];
-    if opts.shard.is_some() {
-        paths.push(RunPath::output(
-            "the sidecar of -o",
-            &sidecar_path(&opts.output),
-        ));
+    if opts.extent.shard().is_some() {
+        paths.push(RunPath::sidecar_of("output", &sidecar_path(&opts.output)));
     }
     if let Some(p) = &opts.summary {
-        paths.push(RunPath::output("--summary", p));
+        paths.push(RunPath::output("summary", p));
     }
     if let Some(dir) = &opts.plot {
         for p in standard_set_paths(&opts.output, dir) {
-            paths.push(RunPath::output("--plot", &p));
+            paths.push(RunPath::output("plot", &p));
         }
     }
     paths
 }
 
+/// The `[grid]` table a command needs, or the config error saying it is missing (the
+/// same for every command).
+pub(crate) fn required_grid(
+    config: &crate::Config,
+    file: &Path,
+    command: &str,
+) -> Result<crate::grid::Grid> {
+    config.grid.clone().ok_or_else(|| {
+        Error::Config(ConfigError {
+            file: file.display().to_string(),
+            issues: vec![ConfigIssue::new(
+                "grid",
+                None,
+                format!("{command} needs a [grid] table with x, y, z and step"),
+            )],
+        })
+    })
+}
+
 /// Runs the analysis: every output is opened before the work and all are committed
-/// together at its end, or none.
-pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
+/// together at its end, or none. `progress` is called with the number of points
+/// written so far and the number to write, from the thread that writes them.
+pub fn analyze(
+    opts: &AnalyzeOptions,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<AnalyzeOutcome> {
     check_distinct(&run_paths(opts))?;
-    if opts.plot.is_some() && opts.output == Path::new("-") {
-        return Err(Error::Usage(
-            "--plot needs the voxel map in a file: give -o FILE.csv".into(),
-        ));
+    // NB: the binary refuses these combinations before any work; a library caller
+    // gets the same typed error.
+    if opts.output == Path::new("-") {
+        if opts.plot.is_some() {
+            return Err(needs_file("plot"));
+        }
+        if opts.extent.shard().is_some() {
+            return Err(needs_file("shard"));
+        }
     }
     let config = opts.source.load()?;
     let mut warnings = config.warnings.clone();
-    let Some(grid) = config.grid.clone() else {
-        return Err(Error::Config(ConfigError {
-            file: opts.source.path.display().to_string(),
-            issues: vec![ConfigIssue {
-                key: "grid".into(),
-                line: None,
-                message: "analyze needs a [grid] table with x, y, z and step".into(),
-            }],
-        }));
-    };
+    let grid = required_grid(&config, &opts.source.path, "analyze")?;
     let n = config.cable_count();
     warnings.extend(cable_count_message(&config));
     let elastic = config.cable.model != TensionModel::Rigid;
-    if opts.cable_columns && !elastic {
-        warnings.push(
-            "--columns cable: the cable model is rigid, so there are no commanded lengths, elongations or stiffnesses; the columns are left out".into(),
-        );
-    }
     let columns = csv::Columns {
         cable: opts.cable_columns && elastic,
     };
     let pool = thread_pool(opts.threads)?;
-    if opts.shard.is_some() && opts.output == Path::new("-") {
-        return Err(Error::Usage(
-            "--shard needs -o FILE: the part's sidecar FILE.meta.json is written beside it".into(),
-        ));
-    }
-    if let Some(levels) = opts.refine {
-        if opts.shard.is_some() {
-            return Err(Error::Usage(
-                "--refine and --shard cannot be combined: a refinement depends on the whole grid"
-                    .into(),
-            ));
-        }
+    if let Extent::Refine(levels) = opts.extent {
         if !(1..=MAX_REFINE_LEVELS).contains(&levels) {
-            return Err(Error::Usage(format!(
-                "--refine must be in 1..={MAX_REFINE_LEVELS}, got {levels}"
-            )));
+            return Err(Error::option(
+                "refine",
+                levels,
+                format!("must be in 1..={MAX_REFINE_LEVELS}"),
+            ));
         }
         let fine = fine_grid(&grid, levels);
         if fine.len() > MAX_GRID_POINTS.saturating_mul(1000) {
-            return Err(Error::Usage(format!(
-                "--refine {levels}: the finest lattice would have {} points",
-                fine.len()
-            )));
+            return Err(Error::option(
+                "refine",
+                levels,
+                format!("the finest lattice would have {} points", fine.len()),
+            ));
         }
     }
-    let indices = opts.shard.map_or(0..grid.len(), |s| s.range(grid.len()));
+    let shard = opts.extent.shard();
+    let indices = shard.map_or(0..grid.len(), |s| s.range(grid.len()));
     let mut out = Output::create(&opts.output)?;
-    let meta_out = match opts.shard {
+    let meta_out = match shard {
         Some(_) => Some(Output::create(&sidecar_path(&opts.output))?),
         None => None,
     };
@@ -163,10 +192,14 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
     let pictures = match &opts.plot {
         Some(dir) => {
             if !matches!(out, Output::File { .. }) {
-                return Err(Error::Usage(format!(
-                    "--plot needs the voxel map in a regular file to draw it from; -o {} is not one",
-                    opts.output.display()
-                )));
+                return Err(Error::Combination {
+                    option: "plot",
+                    other: "output",
+                    reason: format!(
+                        "the voxel map must be in a regular file to draw it from; {} is not one",
+                        opts.output.display()
+                    ),
+                });
             }
             let frame = crate::plot::Frame::from_config(&config, &file_name(&opts.source.path));
             Some(StandardSet::open(&opts.output, dir, Some(frame))?)
@@ -180,9 +213,10 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
     let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
     let writer = csv::CsvWriter::new(columns);
     let start = std::time::Instant::now();
-    let refined = opts
-        .refine
-        .map(|levels| pool.install(|| refine(&analysis, &grid, levels)));
+    let refined = match opts.extent {
+        Extent::Refine(levels) => Some(pool.install(|| refine(&analysis, &grid, levels))),
+        _ => None,
+    };
     // The points to write: the refinement's, or the grid's (or a shard of it).
     let (count, point_of): (u64, Box<dyn Fn(u64) -> [f64; 3] + Sync + '_>) = match &refined {
         Some((fine, keys, _)) => (
@@ -197,7 +231,7 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
             )
         }
     };
-    let progress = Progress::new(opts.progress, count);
+    let mut written = 0u64;
     let mut checksum = RowsChecksum::default();
     let mut summary = pool.install(|| {
         run_points(
@@ -206,7 +240,8 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
             &point_of,
             |block| writer.format_block(block, &config),
             |records, text| {
-                progress.advance(records.len());
+                written += records.len() as u64;
+                progress(written, count);
                 text.iter()
                     .try_for_each(|t| {
                         checksum.update(t.as_bytes());
@@ -223,20 +258,20 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
         summary.points_per_second = summary.points as f64 / summary.wall_seconds.max(1e-9);
         summary.refine = Some(stats);
     }
-    progress.finish();
     let mut drawn = Vec::new();
+    let mut picture_warnings = Vec::new();
     let mut created_dir = None;
     if let Some(set) = pictures {
         let staged = out.staged_path()?.ok_or_else(|| {
             Error::Internal("the voxel map is not staged in a file to draw from".into())
         })?;
         let (pics, plot_warnings, dir) = set.draw(&staged)?;
-        warnings.extend(plot_warnings);
+        picture_warnings = plot_warnings;
         drawn = pics;
         created_dir = Some(dir);
     }
     let mut outputs = vec![out];
-    if let (Some(shard), Some(mut mout)) = (opts.shard, meta_out) {
+    if let (Some(shard), Some(mut mout)) = (shard, meta_out) {
         let meta = RunMeta {
             tool: "cdpr-wfw".into(),
             version: env!("CARGO_PKG_VERSION").into(),
@@ -263,8 +298,19 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
     Ok(AnalyzeOutcome {
         summary,
         warnings,
+        cable_columns_dropped: opts.cable_columns && !elastic,
+        picture_warnings,
         pictures,
     })
+}
+
+/// `option` writes a file beside the voxel map, which standard output is not.
+fn needs_file(option: &'static str) -> Error {
+    Error::Combination {
+        option,
+        other: "output",
+        reason: "the voxel map must be in a file".into(),
+    }
 }
 
 fn file_name(p: &Path) -> String {
@@ -313,11 +359,13 @@ pub fn cable_count_message(config: &crate::Config) -> Option<String> {
 /// A rayon pool of `threads` workers (all cores when `None`).
 pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     match threads {
-        Some(0) => return Err(Error::Usage("--threads must be at least 1".into())),
+        Some(0) => return Err(Error::option("threads", 0, "must be at least 1")),
         Some(t) if t > MAX_THREADS => {
-            return Err(Error::Usage(format!(
-                "--threads {t}: at most {MAX_THREADS} worker threads (the default is one per core)"
-            )))
+            return Err(Error::option(
+                "threads",
+                t,
+                format!("at most {MAX_THREADS} worker threads (the default is one per core)"),
+            ))
         }
         _ => {}
     }
@@ -325,53 +373,4 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
         .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(|e| Error::Internal(format!("cannot start worker threads: {e}")))
-}
-
-/// A progress bar that appears only on a terminal and only once a run has taken about
-/// a second, so short runs and pipelines see nothing but the summary.
-struct Progress {
-    bar: Option<indicatif::ProgressBar>,
-    start: std::time::Instant,
-}
-
-impl Progress {
-    fn new(wanted: bool, points: u64) -> Self {
-        use std::io::IsTerminal;
-        let bar = (wanted && std::io::stderr().is_terminal()).then(|| {
-            let bar = indicatif::ProgressBar::with_draw_target(
-                Some(points),
-                indicatif::ProgressDrawTarget::hidden(),
-            );
-            if let Ok(style) = indicatif::ProgressStyle::with_template(
-                "{bar:40} {human_pos}/{human_len} points, {rate}, {eta} left",
-            ) {
-                bar.set_style(style.with_key(
-                    "rate",
-                    |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                        let _ = write!(w, "{:.0} points/s", s.per_sec());
-                    },
-                ));
-            }
-            bar
-        });
-        Progress {
-            bar,
-            start: std::time::Instant::now(),
-        }
-    }
-
-    fn advance(&self, n: usize) {
-        if let Some(bar) = &self.bar {
-            if bar.is_hidden() && self.start.elapsed().as_secs_f64() > 1.0 {
-                bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
-            }
-            bar.inc(n as u64);
-        }
-    }
-
-    fn finish(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
-        }
-    }
 }

@@ -34,10 +34,10 @@ pub fn fit(opts: &FitOptions) -> Result<FitOutcome> {
         RunPath::input("MEASUREMENTS", &opts.measurements),
     ];
     if let Some(p) = &opts.output {
-        paths.push(RunPath::output("-o", p));
+        paths.push(RunPath::output("output", p));
     }
     if let Some(p) = &opts.report {
-        paths.push(RunPath::output("--report", p));
+        paths.push(RunPath::output("report", p));
     }
     check_distinct(&paths)?;
     // NB: both outputs are opened before the fit, so an unwritable one fails it early.
@@ -83,7 +83,7 @@ pub struct DmaOptions {
 pub fn dma(opts: &DmaOptions) -> Result<DmaOutcome> {
     let mut paths = vec![RunPath::input("SERIES", &opts.series)];
     if let Some(p) = &opts.report {
-        paths.push(RunPath::output("--report", p));
+        paths.push(RunPath::output("report", p));
     }
     check_distinct(&paths)?;
     let mut report = opts.report.as_deref().map(Output::create).transpose()?;
@@ -104,7 +104,7 @@ pub fn simulate(
 ) -> Result<usize> {
     check_distinct(&[
         RunPath::input("TRUTH", truth),
-        RunPath::output("-o", output),
+        RunPath::output("output", output),
     ])?;
     let out = Output::create(output)?;
     let src = read_config(truth)?;
@@ -124,12 +124,16 @@ pub fn simulate_dma(
 ) -> Result<()> {
     check_distinct(&[
         RunPath::input("TRUTH", truth),
-        RunPath::output("-o", output),
+        RunPath::output("output", output),
     ])?;
     let out = Output::create(output)?;
     let src = crate::export::read_limited(truth, MAX_CONFIG_BYTES, "truth file")?;
-    let t: simulate::DmaTruth = toml::from_str(&src)
-        .map_err(|e| Error::Usage(format!("{}: {}", truth.display(), e.message().trim())))?;
+    let t: simulate::DmaTruth = toml::from_str(&src).map_err(|e| {
+        Error::Config(crate::error::ConfigError {
+            file: truth.display().to_string(),
+            issues: vec![crate::error::ConfigIssue::new("", None, e.message().trim())],
+        })
+    })?;
     let csv = simulate::simulate_dma(&t, seed, noise_force, noise_elongation)?;
     commit_text(out, output, &csv)
 }

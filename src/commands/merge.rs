@@ -22,9 +22,9 @@ pub struct MergeOptions {
 /// Merges the parts; returns the number of rows written.
 pub fn merge(opts: &MergeOptions) -> Result<u64> {
     if opts.parts.is_empty() {
-        return Err(Error::Usage("merge needs at least one part".into()));
+        return Err(Error::Unmet("merge needs at least one part".into()));
     }
-    let mut paths = vec![RunPath::output("-o", &opts.output)];
+    let mut paths = vec![RunPath::output("output", &opts.output)];
     for p in &opts.parts {
         paths.push(RunPath::input("PART", p));
         paths.push(RunPath::input(
@@ -40,7 +40,7 @@ pub fn merge(opts: &MergeOptions) -> Result<u64> {
     let (first_path, first) = (&parts[0].0.clone(), parts[0].1.clone());
     for (p, m) in &parts[1..] {
         let foreign = |what: &str, a: &str, b: &str| {
-            Error::Usage(format!(
+            Error::Mismatch(format!(
                 "{} is a foreign shard: its {what} is {a}, {} has {b}",
                 p.display(),
                 first_path.display()
@@ -74,7 +74,7 @@ pub fn merge(opts: &MergeOptions) -> Result<u64> {
     parts.sort_by_key(|(_, m)| m.shard.index);
     for w in parts.windows(2) {
         if w[0].1.shard.index == w[1].1.shard.index {
-            return Err(Error::Usage(format!(
+            return Err(Error::Mismatch(format!(
                 "shard {} is given twice: {} and {}",
                 w[0].1.shard,
                 w[0].0.display(),
@@ -89,7 +89,7 @@ pub fn merge(opts: &MergeOptions) -> Result<u64> {
         .map(|k| format!("{k}/{count}"))
         .collect();
     if !missing.is_empty() {
-        return Err(Error::Usage(format!(
+        return Err(Error::Mismatch(format!(
             "missing shard{}: {}",
             if missing.len() == 1 { "" } else { "s" },
             missing.join(", ")
@@ -98,7 +98,7 @@ pub fn merge(opts: &MergeOptions) -> Result<u64> {
     let mut next = 0;
     for (p, m) in &parts {
         if m.rows[0] != next {
-            return Err(Error::Usage(format!(
+            return Err(Error::Mismatch(format!(
                 "{} holds rows {}..{}, expected them to start at {next}",
                 p.display(),
                 m.rows[0],
@@ -108,7 +108,7 @@ pub fn merge(opts: &MergeOptions) -> Result<u64> {
         next = m.rows[1];
     }
     if next != first.grid_points {
-        return Err(Error::Usage(format!(
+        return Err(Error::Mismatch(format!(
             "the parts end at row {next} of {}",
             first.grid_points
         )));
@@ -137,10 +137,13 @@ fn copy_rows(path: &Path, meta: &RunMeta, out: &mut Output) -> Result<u64> {
     reader.read_until(b'\n', &mut header).map_err(rerr)?;
     let header = String::from_utf8_lossy(&header);
     if header.trim_end_matches(['\n', '\r']) != meta.header {
-        return Err(Error::Usage(format!(
-            "{}: its header does not match its sidecar",
-            path.display()
-        )));
+        return Err(Error::data(
+            path.display().to_string(),
+            None,
+            None,
+            "its header does not match its sidecar",
+            "",
+        ));
     }
     let mut tee = Tee {
         inner: reader,
@@ -165,10 +168,13 @@ fn copy_rows(path: &Path, meta: &RunMeta, out: &mut Output) -> Result<u64> {
                         e,
                     ));
                 }
-                return Err(Error::Usage(format!(
-                    "{}: not a valid voxel map: {e}",
-                    path.display()
-                )));
+                return Err(Error::data(
+                    path.display().to_string(),
+                    None,
+                    None,
+                    format!("not a valid voxel map: {e}"),
+                    "",
+                ));
             }
         }
     }
@@ -182,18 +188,26 @@ fn copy_rows(path: &Path, meta: &RunMeta, out: &mut Output) -> Result<u64> {
     }
     let expected = meta.rows[1] - meta.rows[0];
     if n != expected {
-        return Err(Error::Usage(format!(
-            "{} has {n} rows, its sidecar says {expected}: the part is incomplete or was edited",
-            path.display()
-        )));
+        return Err(Error::data(
+            path.display().to_string(),
+            None,
+            None,
+            format!("{n} rows, its sidecar says {expected}: the part is incomplete or was edited"),
+            "",
+        ));
     }
     let checksum = tee.checksum.hex();
     if checksum != meta.rows_checksum {
-        return Err(Error::Usage(format!(
-            "{}: the checksum of its rows is {checksum}, its sidecar says {}: the rows were edited or reordered",
-            path.display(),
-            meta.rows_checksum
-        )));
+        return Err(Error::data(
+            path.display().to_string(),
+            None,
+            None,
+            format!(
+                "the checksum of its rows is {checksum}, its sidecar says {}: the rows were edited or reordered",
+                meta.rows_checksum
+            ),
+            "",
+        ));
     }
     Ok(n)
 }

@@ -5,72 +5,41 @@ use super::ConfigSource;
 use crate::error::{Error, Result};
 use crate::export::{check_distinct, vtk, CreatedDir, Output, RunPath};
 use crate::plot::{
-    parse_range, parse_size, render, write_plot, Coloring, Format, Frame, Kind, PlotInfo, PlotSpec,
-    Section, Slice, View, VoxelMap, DEFAULT_SIZE,
+    render, write_plot, Format, Frame, Kind, PlotInfo, PlotSpec, Section, Slice, View, VoxelMap,
 };
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Options of `plot`, as given on the command line.
-#[derive(Debug, Clone, Default)]
+/// Options of `plot`: what to draw ([`PlotSpec`], its frame still to be loaded), from
+/// which map, to which picture.
+#[derive(Debug, Clone)]
 pub struct PlotOptions {
     /// The voxel-map CSV.
     pub input: PathBuf,
     /// The picture (`.png` or `.svg`).
     pub output: PathBuf,
-    /// `AXIS=VALUE`: draw one grid plane as a heat map.
-    pub slice: Option<String>,
-    /// A 3D view: `iso`, `front-x`, `back-x`, `front-y` or `back-y`.
-    pub view: Option<String>,
-    /// `quarter`: cut away the quarter nearest the viewer (3D views).
-    pub section: Option<String>,
-    /// `max_tension` (default), `feasible` or another numeric column.
-    pub color: Option<String>,
+    /// A 3D view or a slice, with its section, colouring, size and colour range; its
+    /// `frame` is replaced by the one of `frame` when that is given.
+    pub spec: PlotSpec,
     /// The config whose pulleys and tension limits to show.
     pub frame: Option<ConfigSource>,
-    /// `WIDTHxHEIGHT` in pixels.
-    pub size: Option<String>,
-    /// `MIN,MAX` of the colour scale.
-    pub range: Option<String>,
 }
 
 impl PlotOptions {
     /// Checks the options and turns them into what to draw.
     pub fn spec(&self) -> Result<PlotSpec> {
-        let kind = match (&self.slice, &self.view) {
-            (Some(_), Some(_)) => {
-                return Err(Error::Usage(
-                    "--slice and --view: a picture is a slice or a 3D view, give one".into(),
-                ))
-            }
-            (Some(s), None) => Kind::Slice(Slice::parse(s)?),
-            (None, Some(v)) => Kind::View(View::parse(v)?),
-            (None, None) => Kind::View(View::Iso),
-        };
-        let section = match &self.section {
-            Some(s) => Section::parse(s)?,
-            None => Section::Full,
-        };
-        if section != Section::Full && matches!(kind, Kind::Slice(_)) {
-            return Err(Error::Usage(
-                "--section: sections are for 3D views; a slice already shows the inside".into(),
-            ));
+        if self.spec.section != Section::Full && matches!(self.spec.kind, Kind::Slice(_)) {
+            return Err(Error::Combination {
+                option: "section",
+                other: "slice",
+                reason: "sections are for 3D views; a slice already shows the inside".into(),
+            });
         }
-        let frame = match &self.frame {
-            Some(src) => Some(load_frame(src)?),
-            None => None,
-        };
-        Ok(PlotSpec {
-            kind,
-            section,
-            coloring: Coloring::parse(self.color.as_deref().unwrap_or("max_tension")),
-            frame,
-            size: match &self.size {
-                Some(s) => parse_size(s)?,
-                None => DEFAULT_SIZE,
-            },
-            range: self.range.as_deref().map(parse_range).transpose()?,
-        })
+        let mut spec = self.spec.clone();
+        if let Some(src) = &self.frame {
+            spec.frame = Some(load_frame(src)?);
+        }
+        Ok(spec)
     }
 }
 
@@ -92,25 +61,28 @@ fn check_frame(map: &VoxelMap, frame: Option<&Frame>) -> Result<()> {
         return Ok(());
     }
     let names: Vec<&str> = frame.pulleys.iter().map(|(n, _)| n.as_str()).collect();
-    Err(Error::Usage(format!(
-        "--frame {}: its robot has {} cables ({}), but {} has {} (t1..t{}): the frame is not the robot of this map",
-        frame.source,
-        names.len(),
-        names.join(", "),
-        map.source,
-        map.cables,
-        map.cables
-    )))
+    Err(Error::option(
+        "frame",
+        &frame.source,
+        format!(
+            "its robot has {} cables ({}), but {} has {} (t1..t{}): the frame is not the robot of this map",
+            names.len(),
+            names.join(", "),
+            map.source,
+            map.cables,
+            map.cables
+        ),
+    ))
 }
 
 /// Draws the picture `opts` asks for; returns where things landed.
 pub fn plot(opts: &PlotOptions) -> Result<PlotInfo> {
     let mut paths = vec![
         RunPath::input("INPUT", &opts.input),
-        RunPath::output("-o", &opts.output),
+        RunPath::output("output", &opts.output),
     ];
     if let Some(f) = &opts.frame {
-        paths.push(RunPath::input("--frame", &f.path));
+        paths.push(RunPath::input_option("frame", &f.path));
     }
     check_distinct(&paths)?;
     let spec = opts.spec()?;
@@ -182,10 +154,11 @@ impl StandardSet {
     /// `frame` is given.
     pub fn open(csv: &Path, dir: &Path, frame: Option<Frame>) -> Result<StandardSet> {
         let not_a_dir = |what: &str| {
-            Error::Usage(format!(
-                "--plot {}: {what}; expected a directory for the pictures (created if missing)",
-                dir.display()
-            ))
+            Error::option(
+                "plot",
+                dir.display(),
+                format!("{what}; expected a directory for the pictures (created if missing)"),
+            )
         };
         match std::fs::metadata(dir) {
             Ok(m) if !m.is_dir() => return Err(not_a_dir("exists and is not a directory")),
@@ -231,7 +204,7 @@ impl StandardSet {
             if let Kind::Slice(s) = kind {
                 if map.lattice.plane(s.axis, s.value).is_none() {
                     warnings.push(format!(
-                        "--plot: the grid has no plane z = {} m; {} is not drawn",
+                        "the grid has no plane z = {} m; {} is not drawn",
                         s.value,
                         path.file_name()
                             .map(|n| n.to_string_lossy().into_owned())
@@ -268,7 +241,7 @@ pub struct ExportOptions {
 pub fn export(opts: &ExportOptions) -> Result<usize> {
     check_distinct(&[
         RunPath::input("INPUT", &opts.input),
-        RunPath::output("--vtk", &opts.vtk),
+        RunPath::output("vtk", &opts.vtk),
     ])?;
     let format = vtk::VtkFormat::of(&opts.vtk)?;
     let map = VoxelMap::read_file(&opts.input)?;

@@ -106,16 +106,18 @@ pub struct PoseReport {
     pub feasible: bool,
 }
 
-/// Evaluates one pose. An invalid pose is a usage error naming the cable.
+/// Evaluates one pose. An invalid pose is an error of the position option (`at`),
+/// naming the cable.
 pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
     let config = opts.source.load()?;
     let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
     let mut ev = analysis.evaluator();
-    ev.kinematics(opts.at).map_err(|why| {
-        Error::Usage(format!(
-            "invalid pose at ({}, {}, {}): {why}",
-            opts.at[0], opts.at[1], opts.at[2]
-        ))
+    ev.kinematics(opts.at).map_err(|fault| {
+        Error::option(
+            "at",
+            format!("{},{},{}", opts.at[0], opts.at[1], opts.at[2]),
+            format!("invalid pose: {fault}"),
+        )
     })?;
     let cables = config
         .routes
@@ -144,7 +146,7 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
             tensions,
             analysis.geometric_stiffness,
         )
-        .map_err(|e| Error::Usage(format!("cable model at this pose: {e}")))?
+        .map_err(|e| Error::Unmet(format!("cable model at this pose: {e}")))?
         else {
             return Ok(None);
         };

@@ -34,34 +34,34 @@ pub const SWEEP_HEADER: &str = "magnitude,ax,ay,az,points,feasible,feasible_frac
 pub fn sweep(opts: &SweepOptions) -> Result<usize> {
     check_distinct(&[
         RunPath::input("CONFIG", &opts.source.path),
-        RunPath::output("-o", &opts.output),
+        RunPath::output("output", &opts.output),
     ])?;
     let d = Vector3::from(opts.direction);
     if !(d.norm().is_finite() && d.norm() > 0.0) {
-        return Err(Error::Usage(format!(
-            "--accel-along: the direction must be non-zero, got {:?}",
-            opts.direction
-        )));
+        return Err(Error::option(
+            "accel-along",
+            format!("{:?}", opts.direction),
+            "the direction must be non-zero",
+        ));
     }
     let d = d.normalize();
     if opts.magnitudes.is_empty() || opts.magnitudes.iter().any(|m| !m.is_finite()) {
-        return Err(Error::Usage(
-            "--magnitudes: give one or more finite numbers, e.g. 0,10,20,50,100".into(),
+        return Err(Error::option(
+            "magnitudes",
+            "",
+            "give one or more finite numbers, e.g. 0,10,20,50,100",
         ));
     }
     // NB: the rule every config number obeys, so that the wrench stays finite.
     if let Some(m) = opts.magnitudes.iter().find(|m| m.abs() > MAX_MAGNITUDE) {
-        return Err(Error::Usage(format!(
-            "--magnitudes: {m:e} m/s^2 is more than {MAX_MAGNITUDE:e} in magnitude, the limit of every number in a config"
-        )));
+        return Err(Error::option(
+            "magnitudes",
+            "",
+            format!("{m:e} m/s^2 is more than {MAX_MAGNITUDE:e} in magnitude, the limit of every number in a config"),
+        ));
     }
     let base = opts.source.load()?;
-    let Some(grid) = base.grid.clone() else {
-        return Err(Error::Usage(format!(
-            "{}: sweep needs a [grid] table",
-            opts.source.path.display()
-        )));
-    };
+    let grid = super::analyze::required_grid(&base, &opts.source.path, "sweep")?;
     let pool = thread_pool(opts.threads)?;
     let mut out = Output::create(&opts.output)?;
     let name = out.name();

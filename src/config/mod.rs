@@ -1,5 +1,5 @@
 //! Loading a robot and analysis from TOML: parse into raw structs (unknown keys and
-//! arrays of the wrong length are errors), apply `--set` overrides, then validate into a
+//! arrays of the wrong length are errors), apply the overrides (`KEY=VALUE`), then validate into a
 //! [`Config`] whose numbers are finite, axes unit, limits ordered. Every problem is
 //! collected and reported at once (unknown keys are set aside so that the values of the
 //! rest are still checked), each with its dotted key and, where the file has it, its line.
@@ -57,12 +57,12 @@ pub struct Config {
     /// Where the modulus came from: `modulus`, or the DMA table at `cable.frequency`.
     pub modulus_source: Option<String>,
     /// Disagreements found in the `[[cable.dma]]` table (MODEL.md 7): warnings, or
-    /// errors under `--strict`.
+    /// errors in strict mode.
     pub dma_issues: Vec<ConfigIssue>,
     /// Things worth saying that are not errors (for example a grid that does not reach
     /// its upper bound).
     pub warnings: Vec<String>,
-    /// The effective config (the file with its `--set` overrides) re-serialised as
+    /// The effective config (the file with its overrides) re-serialised as
     /// TOML: what identifies a run's input, whatever the file's formatting.
     pub canonical: String,
 }
@@ -96,7 +96,7 @@ impl Config {
         Config::from_str_with_overrides(src, file, sets, None)
     }
 
-    /// [`Config::from_str_with_sets`], and with `accel` (`--accel`, m/s^2) one pure
+    /// [`Config::from_str_with_sets`], and with `accel` (m/s^2) one pure
     /// acceleration ([`acceleration_case`]) as the whole required wrench set. The
     /// canonical text records it, so that it identifies the run's input.
     pub fn from_str_with_overrides(
@@ -105,19 +105,34 @@ impl Config {
         sets: &[String],
         accel: Option<[f64; 3]>,
     ) -> Result<Config> {
+        Config::from_str_with_choices(src, file, sets, None, accel)
+    }
+
+    /// [`Config::from_str_with_overrides`], with the tension-distribution method
+    /// `solver` in place of the file's `solver.method` (after the overrides). The
+    /// canonical text records it as the file's key, so a run identifies its input the
+    /// same way whichever way the method was chosen.
+    pub fn from_str_with_choices(
+        src: &str,
+        file: &str,
+        sets: &[String],
+        solver: Option<crate::distribution::SolverMethod>,
+        accel: Option<[f64; 3]>,
+    ) -> Result<Config> {
         let config_error = |issues| {
             Error::Config(ConfigError {
                 file: file.to_string(),
                 issues,
             })
         };
-        let parse_issue = |e: &toml::de::Error| ConfigIssue {
-            key: e
-                .span()
-                .and_then(|s| path_at_offset(src, s.start))
-                .unwrap_or_default(),
-            line: e.span().map(|s| line_of_offset(src, s.start)),
-            message: explain_parse_message(e.message()),
+        let parse_issue = |e: &toml::de::Error| {
+            ConfigIssue::new(
+                e.span()
+                    .and_then(|s| path_at_offset(src, s.start))
+                    .unwrap_or_default(),
+                e.span().map(|s| line_of_offset(src, s.start)),
+                explain_parse_message(e.message()),
+            )
         };
         let mut doc =
             toml::de::DeTable::parse(src).map_err(|e| config_error(vec![parse_issue(&e)]))?;
@@ -150,18 +165,31 @@ impl Config {
         let mut set_keys = Vec::new();
         let mut raw = raw;
         for s in sets {
-            let (key, value) = parse_set(s).map_err(Error::Usage)?;
-            set::apply(&mut table, &key, value)
-                .map_err(|m| Error::Usage(format!("--set {s}: {m}")))?;
+            let (key, value) = parse_set(s)?;
+            set::apply(&mut table, &key, value).map_err(|m| Error::option("set", s, m))?;
             raw = toml::Value::Table(table.clone())
                 .try_into()
                 .map_err(|e: toml::de::Error| {
-                    Error::Usage(format!(
-                        "--set {s}: `{key}`: {}",
-                        explain_parse_message(e.message())
-                    ))
+                    Error::option(
+                        "set",
+                        s,
+                        format!("`{key}`: {}", explain_parse_message(e.message())),
+                    )
                 })?;
             set_keys.push(key);
+        }
+        if let Some(method) = solver {
+            set::apply(
+                &mut table,
+                "solver.method",
+                toml::Value::String(method.name().to_string()),
+            )
+            .map_err(|m| Error::option("solver", method.name(), m))?;
+            raw = toml::Value::Table(table.clone())
+                .try_into()
+                .map_err(|e: toml::de::Error| {
+                    Error::Internal(format!("solver.method: {}", e.message()))
+                })?;
         }
         let canonical = toml::to_string(&table).map_err(|e| Error::Internal(e.to_string()))?;
         let mut v = Validator {
@@ -176,13 +204,17 @@ impl Config {
         }
         if let Some(a) = accel {
             if a.iter().any(|v| !v.is_finite()) {
-                return Err(Error::Usage(format!(
-                    "--accel: values must be finite, got {a:?}"
-                )));
+                return Err(Error::option(
+                    "accel",
+                    format!("{a:?}"),
+                    "expected finite values",
+                ));
             }
             config.load_cases = vec![acceleration_case(a.into())];
             config
                 .canonical
+                // NB: not a message: this comment is part of the run hash of every
+                // sidecar already written, so it keeps its bytes.
                 .push_str(&format!("\n# --accel {},{},{}\n", a[0], a[1], a[2]));
         }
         Ok(config)
@@ -194,7 +226,7 @@ impl Config {
     }
 }
 
-/// The load case of `--accel`: one pure acceleration `a` (m/s^2), gravity added as for
+/// The load case of a single acceleration: one pure acceleration `a` (m/s^2), gravity added as for
 /// every case, named after its components.
 pub fn acceleration_case(a: Vector3<f64>) -> LoadCase {
     LoadCase::acceleration(format!("accel[{},{},{}]", a.x, a.y, a.z), a)
@@ -420,18 +452,15 @@ impl Validator<'_> {
             })
             .collect::<Vec<_>>()
             .join(".");
-        let mut message = message.into();
-        if self
+        let from_set = self
             .set_keys
             .iter()
-            .any(|k| dotted.starts_with(k.as_str()) || k.starts_with(&dotted))
-        {
-            message.push_str(" (value from --set)");
-        }
+            .any(|k| dotted.starts_with(k.as_str()) || k.starts_with(&dotted));
         self.issues.push(ConfigIssue {
             line: line_of_path(self.src, path),
             key,
-            message,
+            message: message.into(),
+            from_set,
         });
     }
 
@@ -478,7 +507,7 @@ impl Validator<'_> {
         Unit::new_normalize(a / scale)
     }
 
-    /// True if `dotted` (for example `cable.tension_min`) was given by `--set`.
+    /// True if `dotted` (for example `cable.tension_min`) was given by an override.
     fn given_by_set(&self, dotted: &str) -> bool {
         self.set_keys.iter().any(|k| k == dotted)
     }
@@ -535,7 +564,7 @@ impl Validator<'_> {
                 );
             }
             if tmin >= tmax {
-                // NB: blame the value that came from --set, and say so: the file's line
+                // NB: blame the value that came from an override, and say so: the file's line
                 // alone would point at a value the user did not change.
                 let (min_set, max_set) = (
                     self.given_by_set("cable.tension_min"),
@@ -549,10 +578,11 @@ impl Validator<'_> {
                         ),
                     );
                 } else {
-                    let from = if min_set { ", from --set" } else { "" };
+                    // NB: when both came from overrides, the issue of tension_max
+                    // already says its value is one.
                     self.issue(
                         &[Key("cable"), Key("tension_max")],
-                        format!("must be greater than tension_min ({tmin}{from}), got {tmax}"),
+                        format!("must be greater than tension_min ({tmin}), got {tmax}"),
                     );
                 }
             }
@@ -801,7 +831,7 @@ impl Validator<'_> {
     /// Reads the storage modulus at `cable.frequency` from the DMA table and checks the
     /// table (MODEL.md 7) with the relative `tolerance`. Only when an elastic model reads
     /// the table (`used`), rows that disagree and are not explained by the column known
-    /// to disagree (`known`) become one warning line and `dma_issues` (one per row, for `--strict`), in the
+    /// to disagree (`known`) become one warning line and `dma_issues` (one per row, for strict mode), in the
     /// same wording.
     fn dma(
         &mut self,
@@ -835,11 +865,11 @@ impl Validator<'_> {
             for row in check.unexplained(&known) {
                 let mut path = vec![Key("cable"), Key("dma"), Index(row.row)];
                 path.extend(row.blamed_column().map(|c| Key(c.name())));
-                dma_issues.push(ConfigIssue {
-                    key: display_path(&path),
-                    line: line_of_path(self.src, &path),
-                    message: row.detail(),
-                });
+                dma_issues.push(ConfigIssue::new(
+                    display_path(&path),
+                    line_of_path(self.src, &path),
+                    row.detail(),
+                ));
             }
         }
         let Some(f) = frequency else {
@@ -1005,7 +1035,7 @@ mod tests {
 
     const MINIMAL: &str = include_str!("../../configs/minimal.toml");
 
-    /// `--accel` is part of the validated input: the config holds its one load case, and
+    /// The acceleration override is part of the validated input: the config holds its one load case, and
     /// the canonical text (hashed into a shard's sidecar) records it after the file's.
     #[test]
     fn accel_replaces_the_load_cases_and_is_recorded_in_the_canonical_text() {
@@ -1032,10 +1062,7 @@ mod tests {
             Some([f64::NAN, 0.0, 0.0]),
         )
         .unwrap_err();
-        assert!(
-            matches!(&e, Error::Usage(m) if m.starts_with("--accel: values must be finite")),
-            "{e}"
-        );
+        assert!(matches!(&e, Error::Option { name: "accel", .. }), "{e}");
         let broken = MINIMAL.replace("mass = 1.0", "mass = -1.0");
         let e = Config::from_str_with_overrides(
             &broken,

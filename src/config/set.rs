@@ -1,19 +1,23 @@
-//! `--set KEY=VALUE`: override any config key by its dotted path with a TOML value.
+//! Overrides `KEY=VALUE`: set any config key by its dotted path to a TOML value.
 //! Arrays of tables are indexed from 0 or by the `name` of an entry
 //! (`cables.0.radius`, `cables.P1.radius`).
 
 /// Splits `KEY=VALUE` and parses VALUE as TOML (`0.05`, `[1, 2, 3]`, `"log"`); a VALUE
 /// that is not TOML is taken as a bare string, so `cable.model=log` works unquoted.
-pub fn parse_set(s: &str) -> Result<(String, toml::Value), String> {
+pub fn parse_set(s: &str) -> crate::Result<(String, toml::Value)> {
     let Some((key, value)) = s.split_once('=') else {
-        return Err(format!(
-            "--set {s}: expected KEY=VALUE, for example grid.step=0.05"
+        return Err(crate::Error::option(
+            "set",
+            s,
+            "expected KEY=VALUE, for example grid.step=0.05",
         ));
     };
     let key = key.trim();
     if key.is_empty() || key.split('.').any(|k| k.is_empty()) {
-        return Err(format!(
-            "--set {s}: the key must be a dotted path such as cable.tension_max"
+        return Err(crate::Error::option(
+            "set",
+            s,
+            "the key must be a dotted path such as cable.tension_max",
         ));
     }
     let value = value.trim();

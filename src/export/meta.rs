@@ -46,14 +46,23 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
 pub fn read_meta(csv: &Path) -> Result<RunMeta> {
     let path = sidecar_path(csv);
     let text = std::fs::read_to_string(&path).map_err(|e| {
-        Error::Usage(format!(
-            "{}: cannot read its sidecar {} ({e}); merge needs the parts written by analyze --shard",
-            csv.display(),
-            path.display()
-        ))
+        Error::data(
+            csv.display().to_string(),
+            None,
+            None,
+            format!("cannot read its sidecar {} ({e})", path.display()),
+            "the parts of a sharded analysis, each with its sidecar",
+        )
     })?;
-    serde_json::from_str(&text)
-        .map_err(|e| Error::Usage(format!("{}: not a valid sidecar: {e}", path.display())))
+    serde_json::from_str(&text).map_err(|e| {
+        Error::data(
+            path.display().to_string(),
+            None,
+            None,
+            format!("not a valid sidecar: {e}"),
+            "",
+        )
+    })
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@
 //! links, `./a` against `a` and symbolic links all count); an output that does not
 //! exist yet is compared by its canonical parent directory and file name. Character
 //! devices (`/dev/null`, a terminal) are exempt: writing to one destroys nothing and
-//! two outputs on a terminal are both shown, so `-o /dev/null --summary /dev/null` is
+//! two outputs on a terminal are both shown, so two outputs on `/dev/null` are
 //! fine. Standard output (`-`) is the file it is connected to: two outputs on `-` are
 //! refused when it is a file or a pipe (one would end in the middle of the other) and
 //! allowed on a terminal or `/dev/null`. Two inputs may be one file (`compare A A`).
@@ -31,11 +31,34 @@ pub enum Role {
     Output,
 }
 
+/// How the user gave a path: as a positional argument, by an option (its name, which
+/// the caller writes as it likes, see [`Error::render`]), or as the sidecar of one.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Given {
+    /// A positional argument, by its label: `CONFIG`, `PART`.
+    Argument(String),
+    /// An option, by its name: `output`, `summary`.
+    Option(&'static str),
+    /// The sidecar written beside the file of an option.
+    SidecarOf(&'static str),
+}
+
+impl Given {
+    /// How the path was given, with option names written by `option`.
+    pub fn render(&self, option: &dyn Fn(&str) -> String) -> String {
+        match self {
+            Given::Argument(label) => label.clone(),
+            Given::Option(name) => option(name),
+            Given::SidecarOf(name) => format!("the sidecar of {}", option(name)),
+        }
+    }
+}
+
 /// One path of a run and the option or argument it came from, for messages.
 #[derive(Debug, Clone)]
 pub struct RunPath {
-    /// How the user gave it, e.g. `CONFIG`, `-o`, `--summary`.
-    pub option: String,
+    /// How the user gave it.
+    pub given: Given,
     /// The path.
     pub path: PathBuf,
     /// Read or written.
@@ -43,19 +66,37 @@ pub struct RunPath {
 }
 
 impl RunPath {
-    /// An input given as `option`.
-    pub fn input(option: impl Into<String>, path: &Path) -> RunPath {
+    /// An input given as the positional argument `label`.
+    pub fn input(label: impl Into<String>, path: &Path) -> RunPath {
         RunPath {
-            option: option.into(),
+            given: Given::Argument(label.into()),
             path: path.to_path_buf(),
             role: Role::Input,
         }
     }
 
-    /// An output given as `option`.
-    pub fn output(option: impl Into<String>, path: &Path) -> RunPath {
+    /// An input given by the option `name`.
+    pub fn input_option(name: &'static str, path: &Path) -> RunPath {
         RunPath {
-            option: option.into(),
+            given: Given::Option(name),
+            path: path.to_path_buf(),
+            role: Role::Input,
+        }
+    }
+
+    /// An output given by the option `name`.
+    pub fn output(name: &'static str, path: &Path) -> RunPath {
+        RunPath {
+            given: Given::Option(name),
+            path: path.to_path_buf(),
+            role: Role::Output,
+        }
+    }
+
+    /// The sidecar `path` written beside the output of the option `name`.
+    pub fn sidecar_of(name: &'static str, path: &Path) -> RunPath {
+        RunPath {
+            given: Given::SidecarOf(name),
             path: path.to_path_buf(),
             role: Role::Output,
         }
@@ -91,14 +132,13 @@ pub fn check_distinct(paths: &[RunPath]) -> Result<()> {
             } else {
                 "one output would overwrite the other"
             };
-            return Err(Error::Usage(format!(
-                "{} {} and {} {} are the same file: {why}; give {} another path",
-                first.option,
-                shown(&first.path),
-                second.option,
-                shown(&second.path),
-                second.option,
-            )));
+            return Err(Error::SameFile {
+                first: first.given.clone(),
+                first_path: shown(&first.path),
+                second: second.given.clone(),
+                second_path: shown(&second.path),
+                why,
+            });
         }
     }
     Ok(())
@@ -217,22 +257,32 @@ pub fn read_limited(path: &Path, limit: u64, what: &str) -> Result<String> {
         .read_to_end(&mut bytes)
         .map_err(|e| Error::io("cannot read", path, e))?;
     if bytes.len() as u64 > limit {
-        return Err(Error::Usage(format!(
-            "{}: the {what} is larger than {}, the limit for a {what}; is it the right file?",
-            path.display(),
-            if limit >= 1 << 20 {
-                format!("{} MiB", limit >> 20)
-            } else {
-                format!("{limit} bytes")
-            }
-        )));
+        return Err(Error::data(
+            path.display().to_string(),
+            None,
+            None,
+            format!(
+                "the {what} is larger than {}, the limit for a {what}; is it the right file?",
+                if limit >= 1 << 20 {
+                    format!("{} MiB", limit >> 20)
+                } else {
+                    format!("{limit} bytes")
+                }
+            ),
+            "",
+        ));
     }
     String::from_utf8(bytes).map_err(|e| {
-        Error::Usage(format!(
-            "{}: the {what} is not UTF-8 text (invalid byte at offset {})",
-            path.display(),
-            e.utf8_error().valid_up_to()
-        ))
+        Error::data(
+            path.display().to_string(),
+            None,
+            None,
+            format!(
+                "the {what} is not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
+            "",
+        )
     })
 }
 
@@ -247,18 +297,18 @@ mod tests {
         std::fs::write(&a, "x").unwrap();
         let e = check_distinct(&[
             RunPath::input("CONFIG", &a),
-            RunPath::output("-o", &dir.path().join(".").join("a.toml")),
+            RunPath::output("output", &dir.path().join(".").join("a.toml")),
         ])
         .unwrap_err();
         let msg = e.to_string();
-        assert!(msg.contains("CONFIG") && msg.contains("-o"), "{msg}");
+        assert!(msg.contains("CONFIG") && msg.contains("`output`"), "{msg}");
         assert!(msg.contains("destroy the input"), "{msg}");
         // Two outputs not created yet, one through `..`.
         let sub = dir.path().join("sub");
         std::fs::create_dir(&sub).unwrap();
         let e = check_distinct(&[
-            RunPath::output("-o", &dir.path().join("x.csv")),
-            RunPath::output("--summary", &sub.join("..").join("x.csv")),
+            RunPath::output("output", &dir.path().join("x.csv")),
+            RunPath::output("summary", &sub.join("..").join("x.csv")),
         ])
         .unwrap_err();
         assert!(e.to_string().contains("overwrite the other"), "{e}");
@@ -266,13 +316,13 @@ mod tests {
         check_distinct(&[
             RunPath::input("REFERENCE", &a),
             RunPath::input("NEW", &a),
-            RunPath::output("--report", &dir.path().join("r.json")),
+            RunPath::output("report", &dir.path().join("r.json")),
         ])
         .unwrap();
         if Path::new("/dev/null").exists() {
             check_distinct(&[
-                RunPath::output("-o", Path::new("/dev/null")),
-                RunPath::output("--summary", Path::new("/dev/null")),
+                RunPath::output("output", Path::new("/dev/null")),
+                RunPath::output("summary", Path::new("/dev/null")),
             ])
             .unwrap();
         }
@@ -290,7 +340,7 @@ mod tests {
         std::os::unix::fs::symlink("a.csv", &soft).unwrap();
         for out in [&hard, &soft] {
             assert!(
-                check_distinct(&[RunPath::input("A", &a), RunPath::output("-o", out)]).is_err()
+                check_distinct(&[RunPath::input("A", &a), RunPath::output("output", out)]).is_err()
             );
         }
         // A dangling link resolves to the file it names.
@@ -298,8 +348,8 @@ mod tests {
         std::os::unix::fs::symlink("target.csv", &dangling).unwrap();
         assert_eq!(resolve_output(&dangling), dir.path().join("target.csv"));
         assert!(check_distinct(&[
-            RunPath::output("-o", &dangling),
-            RunPath::output("--summary", &dir.path().join("target.csv")),
+            RunPath::output("output", &dangling),
+            RunPath::output("summary", &dir.path().join("target.csv")),
         ])
         .is_err());
     }

@@ -52,10 +52,11 @@ impl VtkFormat {
         {
             Some("vti") => Ok(VtkFormat::ImageData),
             Some("vtu") => Ok(VtkFormat::UnstructuredGrid),
-            _ => Err(Error::Usage(format!(
-                "--vtk {}: unknown VTK format: expected a .vti or .vtu file name",
-                path.display()
-            ))),
+            _ => Err(Error::option(
+                "vtk",
+                path.display(),
+                "unknown VTK format: expected a .vti or .vtu file name",
+            )),
         }
     }
 }
@@ -144,14 +145,19 @@ pub fn vtk_text(map: &VoxelMap, format: VtkFormat) -> Result<String> {
                         && n <= MAX_POINTS_PER_ROW.saturating_mul(map.len()) + SPARSE_SLACK
                 })
                 .ok_or_else(|| {
-                    Error::Usage(format!(
-                        "{}: the positions span a lattice of {} x {} x {} points for {} rows, too many for a .vti: write a .vtu",
-                        map.source,
-                        l.counts[0],
-                        l.counts[1],
-                        l.counts[2],
-                        map.len()
-                    ))
+                    Error::data(
+                        &map.source,
+                        None,
+                        None,
+                        format!(
+                            "the positions span a lattice of {} x {} x {} points for {} rows, too many for a .vti: write a .vtu",
+                            l.counts[0],
+                            l.counts[1],
+                            l.counts[2],
+                            map.len()
+                        ),
+                        "",
+                    )
                 })?;
             let mut slots = Vec::with_capacity(total);
             for k in 0..l.counts[2] {

@@ -290,34 +290,43 @@ pub fn check_sampling(series: &DmaSeries, frequency: f64) -> Result<()> {
     let t = &series.time;
     for (i, w) in t.windows(2).enumerate() {
         if w[1] <= w[0] {
-            return Err(Error::Usage(format!(
-                "{}: column `time`: sample {} (t = {} s) is not after sample {} (t = {} s): the times must increase strictly",
-                series.file,
-                i + 2,
-                w[1],
-                i + 1,
-                w[0]
-            )));
+            return Err(Error::data(
+                &series.file,
+                None,
+                Some("time"),
+                format!(
+                    "sample {} (t = {} s) is not after sample {} (t = {} s)",
+                    i + 2,
+                    w[1],
+                    i + 1,
+                    w[0]
+                ),
+                "times that increase strictly",
+            ));
         }
     }
     let n = t.len();
     if n < 2 {
-        return Err(Error::Usage(format!(
-            "{}: {n} samples: a sinusoid needs at least 16",
-            series.file
-        )));
+        return Err(Error::data(
+            &series.file,
+            None,
+            None,
+            format!("{n} samples: a sinusoid needs at least 16"),
+            "",
+        ));
     }
     let span = t[n - 1] - t[0];
     let interval = span / (n - 1) as f64;
     let nyquist = 0.5 / interval;
     if frequency >= nyquist {
-        return Err(Error::Usage(format!(
-            "--frequency {frequency} Hz is at or above the Nyquist limit of {:.4} Hz of {}: {n} samples over {:.4} s, one every {:.3e} s on average, cannot resolve it",
-            nyquist,
-            series.file,
-            span,
-            interval
-        )));
+        return Err(Error::option(
+            "frequency",
+            format!("{frequency} Hz"),
+            format!(
+                "at or above the Nyquist limit of {:.4} Hz of {}: {n} samples over {:.4} s, one every {:.3e} s on average, cannot resolve it",
+                nyquist, series.file, span, interval
+            ),
+        ));
     }
     Ok(())
 }
@@ -325,14 +334,12 @@ pub fn check_sampling(series: &DmaSeries, frequency: f64) -> Result<()> {
 /// Fits the series: force sinusoid, naive elongation sinusoid, then the selection.
 pub fn run_dma(series: &DmaSeries, settings: &DmaSettings) -> Result<DmaOutcome> {
     for (name, v) in [
-        ("--frequency", settings.frequency),
-        ("--sample-length", settings.sample_length),
-        ("--diameter", settings.diameter),
+        ("frequency", settings.frequency),
+        ("sample-length", settings.sample_length),
+        ("diameter", settings.diameter),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(Error::Usage(format!(
-                "{name} must be finite and > 0, got {v}"
-            )));
+            return Err(Error::option(name, v, "must be finite and > 0"));
         }
     }
     check_sampling(series, settings.frequency)?;
@@ -349,10 +356,13 @@ pub fn run_dma(series: &DmaSeries, settings: &DmaSettings) -> Result<DmaOutcome>
         .ok_or_else(|| Error::Internal("force fit failed".into()))?;
     let fc: Vec<(f64, f64)> = (0..3).map(|j| (ffit.params[j], ffit.stderr[j])).collect();
     if fc[1].0.hypot(fc[2].0) <= 0.0 {
-        return Err(Error::Usage(format!(
-            "{}: the force has no component at {} Hz",
-            series.file, settings.frequency
-        )));
+        return Err(Error::data(
+            &series.file,
+            None,
+            Some("force"),
+            format!("the force has no component at {} Hz", settings.frequency),
+            "",
+        ));
     }
     let sel = select(&model).ok_or_else(|| Error::Internal("elongation fit failed".into()))?;
     let coef = |fit: &Fitted<DmaEffect>| -> Vec<(f64, f64)> {

@@ -35,11 +35,8 @@ pub struct Measurements {
 }
 
 fn bad(file: &str, line: u64, column: &str, msg: impl std::fmt::Display) -> Error {
-    if column.is_empty() {
-        Error::Usage(format!("{file}:{line}: {msg}"))
-    } else {
-        Error::Usage(format!("{file}:{line}: column `{column}`: {msg}"))
-    }
+    let column = (!column.is_empty()).then_some(column);
+    Error::data(file, Some(line), column, msg.to_string(), "")
 }
 
 struct Table {

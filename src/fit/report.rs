@@ -56,19 +56,27 @@ fn summary(fit: &Fitted<Effect>, config: &Config) -> serde_json::Value {
 pub fn run_fit(config: &Config, src: &str, meas: &Measurements) -> Result<FitOutcome> {
     let n = config.cable_count();
     if meas.samples.len() < 2 * HOLDOUT_EVERY {
-        return Err(Error::Usage(format!(
-            "{}: {} samples: at least {} are needed (every {HOLDOUT_EVERY}th is held out)",
-            meas.file,
-            meas.samples.len(),
-            2 * HOLDOUT_EVERY
-        )));
+        return Err(Error::data(
+            &meas.file,
+            None,
+            None,
+            format!(
+                "{} samples: at least {} are needed (every {HOLDOUT_EVERY}th is held out)",
+                meas.samples.len(),
+                2 * HOLDOUT_EVERY
+            ),
+            "",
+        ));
     }
     let model = RobotModel::new(config, meas)?;
     let sel = select(&model).ok_or_else(|| {
-        Error::Usage(format!(
-            "{}: the declared model cannot be evaluated at the measured poses (a cable's anchor is inside its pulley or on its swivel axis)",
-            meas.file
-        ))
+        Error::data(
+            &meas.file,
+            None,
+            None,
+            "the declared model cannot be evaluated at the measured poses (a cable's anchor is inside its pulley or on its swivel axis)",
+            "",
+        )
     })?;
     let findings = model.structure(&sel.fitted.residual);
     let unexplained = !findings.is_empty();

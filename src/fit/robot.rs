@@ -203,12 +203,17 @@ impl<'a> RobotModel<'a> {
                 };
                 let (t, distributed) = statics(config, &config.routes, &pose, dist.as_mut())
                     .ok_or_else(|| {
-                        crate::Error::Usage(format!(
-                            "{}: sample {} (data row {}): the pose is invalid for the declared geometry",
-                            meas.file,
-                            k + 1,
-                            k + 1
-                        ))
+                        crate::Error::data(
+                            &meas.file,
+                            None,
+                            None,
+                            format!(
+                                "sample {} (data row {}): the pose is invalid for the declared geometry",
+                                k + 1,
+                                k + 1
+                            ),
+                            "",
+                        )
                     })?;
                 if dist.is_some() && !distributed {
                     fallbacks += 1;

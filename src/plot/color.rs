@@ -6,7 +6,7 @@ use plotters::style::RGBColor;
 /// The picture's background (white): what an infeasible voxel of a 3D view shows.
 pub const BACKGROUND: RGBColor = RGBColor(255, 255, 255);
 
-/// The colour of every drawn voxel under `--color feasible`.
+/// The colour of every drawn voxel when colouring by feasibility ([`Coloring::Feasible`](super::Coloring::Feasible)).
 pub const FEASIBLE: RGBColor = RGBColor(70, 150, 90);
 
 /// Text, axes and outlines.

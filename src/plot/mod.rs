@@ -76,18 +76,6 @@ impl View {
         }
     }
 
-    /// Parses a view name.
-    pub fn parse(s: &str) -> Result<View> {
-        View::ALL
-            .into_iter()
-            .find(|v| v.name() == s.trim())
-            .ok_or_else(|| {
-                Error::Usage(format!(
-                    "--view: unknown view \"{s}\": expected iso, front-x, back-x, front-y or back-y"
-                ))
-            })
-    }
-
     /// Azimuth and elevation of the direction towards the viewer (degrees).
     pub fn angles(self) -> (f64, f64) {
         match self {
@@ -120,31 +108,6 @@ pub struct Slice {
     pub value: f64,
 }
 
-impl Slice {
-    /// Parses `z=0.4` (also `x=...`, `y=...`).
-    pub fn parse(s: &str) -> Result<Slice> {
-        let bad = |why: &str| {
-            Error::Usage(format!(
-                "--slice \"{s}\": {why}: expected AXIS=VALUE with AXIS x, y or z and VALUE in metres, e.g. z=0.4"
-            ))
-        };
-        let (axis, value) = s.split_once('=').ok_or_else(|| bad("no `=`"))?;
-        let axis = match axis.trim() {
-            "x" | "X" => 0,
-            "y" | "Y" => 1,
-            "z" | "Z" => 2,
-            _ => return Err(bad("unknown axis")),
-        };
-        let value: f64 = value
-            .trim()
-            .parse()
-            .ok()
-            .filter(|v: &f64| v.is_finite())
-            .ok_or_else(|| bad("the value is not a finite number"))?;
-        Ok(Slice { axis, value })
-    }
-}
-
 /// A 3D view or a slice.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Kind {
@@ -166,14 +129,14 @@ pub enum Section {
 }
 
 impl Section {
-    /// Parses `full` or `quarter`.
-    pub fn parse(s: &str) -> Result<Section> {
-        match s.trim() {
-            "full" | "none" => Ok(Section::Full),
-            "quarter" => Ok(Section::Quarter),
-            _ => Err(Error::Usage(format!(
-                "--section: unknown section \"{s}\": expected quarter"
-            ))),
+    /// Every section, in the order the help lists them.
+    pub const ALL: [Section; 2] = [Section::Full, Section::Quarter];
+
+    /// The section's name: `full` or `quarter`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Section::Full => "full",
+            Section::Quarter => "quarter",
         }
     }
 }
@@ -185,16 +148,6 @@ pub enum Coloring {
     Feasible,
     /// A numeric column of the map, `max_tension` by default.
     Column(String),
-}
-
-impl Coloring {
-    /// `feasible` or a column name.
-    pub fn parse(s: &str) -> Coloring {
-        match s.trim() {
-            "feasible" => Coloring::Feasible,
-            other => Coloring::Column(other.to_string()),
-        }
-    }
 }
 
 /// The robot frame, for drawing its pulleys and stating its tension limits.
@@ -255,42 +208,6 @@ impl Default for PlotSpec {
             size: DEFAULT_SIZE,
             range: None,
         }
-    }
-}
-
-/// Parses `WIDTHxHEIGHT` in pixels.
-pub fn parse_size(s: &str) -> Result<(u32, u32)> {
-    let bad = || {
-        Error::Usage(format!(
-            "--size \"{s}\": expected WIDTHxHEIGHT in pixels, each {} to {}, e.g. 1000x800",
-            SIZE_LIMITS.0, SIZE_LIMITS.1
-        ))
-    };
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let w: u32 = w.trim().parse().map_err(|_| bad())?;
-    let h: u32 = h.trim().parse().map_err(|_| bad())?;
-    let ok = |v: u32| (SIZE_LIMITS.0..=SIZE_LIMITS.1).contains(&v);
-    if ok(w) && ok(h) {
-        Ok((w, h))
-    } else {
-        Err(bad())
-    }
-}
-
-/// Parses `MIN,MAX` (N, or the column's unit) for the colour scale.
-pub fn parse_range(s: &str) -> Result<(f64, f64)> {
-    let bad = || {
-        Error::Usage(format!(
-            "--range \"{s}\": expected MIN,MAX, two finite numbers with MIN < MAX"
-        ))
-    };
-    let (a, b) = s.split_once(',').ok_or_else(bad)?;
-    let a: f64 = a.trim().parse().map_err(|_| bad())?;
-    let b: f64 = b.trim().parse().map_err(|_| bad())?;
-    if a.is_finite() && b.is_finite() && a < b {
-        Ok((a, b))
-    } else {
-        Err(bad())
     }
 }
 
@@ -863,10 +780,14 @@ fn check_size((w, h): (u32, u32)) -> Result<()> {
     if ok(w) && ok(h) {
         Ok(())
     } else {
-        Err(Error::Usage(format!(
-            "picture size {w}x{h}: expected each side {} to {} pixels",
-            SIZE_LIMITS.0, SIZE_LIMITS.1
-        )))
+        Err(Error::option(
+            "size",
+            format!("{w}x{h}"),
+            format!(
+                "expected each side {} to {} pixels",
+                SIZE_LIMITS.0, SIZE_LIMITS.1
+            ),
+        ))
     }
 }
 
@@ -930,10 +851,11 @@ impl Format {
         {
             Some("png") => Ok(Format::Png),
             Some("svg") => Ok(Format::Svg),
-            _ => Err(Error::Usage(format!(
-                "{}: unknown picture format: expected a .png or .svg file name",
-                path.display()
-            ))),
+            _ => Err(Error::option(
+                "output",
+                path.display(),
+                "unknown picture format: expected a .png or .svg file name",
+            )),
         }
     }
 }
@@ -965,35 +887,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn options_parse_or_say_what_is_expected() {
-        assert_eq!(
-            Slice::parse("z=0.4").unwrap(),
-            Slice {
-                axis: 2,
-                value: 0.4
-            }
-        );
-        assert_eq!(Slice::parse(" X = -0.1 ").unwrap().axis, 0);
-        for bad in ["z", "q=1", "z=", "z=inf", "z=1=2"] {
-            let e = Slice::parse(bad).unwrap_err();
-            assert_eq!(e.exit_code(), 2);
-            assert!(e.to_string().contains("expected AXIS=VALUE"), "{e}");
-        }
-        for v in View::ALL {
-            assert_eq!(View::parse(v.name()).unwrap(), v);
-        }
-        assert!(View::parse("top").is_err());
-        assert_eq!(Section::parse("quarter").unwrap(), Section::Quarter);
-        assert!(Section::parse("half").is_err());
-        assert_eq!(Coloring::parse("feasible"), Coloring::Feasible);
-        assert_eq!(Coloring::parse("t2"), Coloring::Column("t2".into()));
-        assert_eq!(parse_size("640x480").unwrap(), (640, 480));
-        for bad in ["640", "0x480", "640x99999", "axb"] {
-            assert!(parse_size(bad).is_err(), "{bad}");
-        }
-        assert_eq!(parse_range("0,4000").unwrap(), (0.0, 4000.0));
-        for bad in ["4000,0", "1,1", "a,1", "1"] {
-            assert!(parse_range(bad).is_err(), "{bad}");
+    fn picture_formats_by_extension() {
+        for s in Section::ALL {
+            assert!(!s.name().is_empty());
         }
         assert_eq!(Format::of(Path::new("a.PNG")).unwrap(), Format::Png);
         assert_eq!(Format::of(Path::new("a.svg")).unwrap(), Format::Svg);

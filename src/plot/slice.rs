@@ -22,15 +22,17 @@ pub(super) fn plane_axes(axis: usize) -> (usize, usize) {
 pub(super) fn plane_index(map: &VoxelMap, s: Slice) -> Result<usize> {
     let l = &map.lattice;
     l.plane(s.axis, s.value).ok_or_else(|| {
-        Error::Usage(format!(
-            "--slice {}={}: no grid plane there: {} = {}..{} m in steps of {} m",
-            axis_name(s.axis),
-            s.value,
-            axis_name(s.axis),
-            fmt_num(l.origin[s.axis], 6),
-            fmt_num(l.upper()[s.axis], 6),
-            fmt_num(l.step[s.axis], 6)
-        ))
+        Error::option(
+            "slice",
+            format!("{}={}", axis_name(s.axis), s.value),
+            format!(
+                "no grid plane there: {} = {}..{} m in steps of {} m",
+                axis_name(s.axis),
+                fmt_num(l.origin[s.axis], 6),
+                fmt_num(l.upper()[s.axis], 6),
+                fmt_num(l.step[s.axis], 6)
+            ),
+        )
     })
 }
 

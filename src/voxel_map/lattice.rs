@@ -3,7 +3,7 @@
 //! axis, inferred from the positions).
 
 use super::read::Table;
-use super::{MapError, PointStatus};
+use super::PointStatus;
 use crate::error::{Error, Result};
 use std::collections::HashMap;
 use std::fs::File;
@@ -91,17 +91,6 @@ pub struct VoxelMap {
     lookup: HashMap<[usize; 3], usize>,
 }
 
-fn read_error(e: MapError) -> Error {
-    match e {
-        MapError::Io { file, source } => Error::Io {
-            action: "cannot read",
-            path: file,
-            source,
-        },
-        other => Error::Usage(other.to_string()),
-    }
-}
-
 impl VoxelMap {
     /// Reads the voxel-map CSV at `path`.
     pub fn read_file(path: &Path) -> Result<VoxelMap> {
@@ -111,12 +100,16 @@ impl VoxelMap {
 
     /// Reads a voxel-map CSV from `input`; `name` is used in messages.
     pub fn read(name: &str, input: impl Read) -> Result<VoxelMap> {
-        let parsed = Table::read(name, input).map_err(read_error)?;
+        let parsed = Table::read(name, input)?;
         let rows = parsed.positions.len();
         if rows == 0 {
-            return Err(Error::Usage(format!(
-                "{name}: the voxel map has a header but no rows: expected one row per grid point"
-            )));
+            return Err(Error::data(
+                name,
+                None,
+                None,
+                "the voxel map has a header but no rows",
+                "one row per grid point",
+            ));
         }
         // `max_tension` and `t1..tN` are checked numbers; a further column is numeric
         // when every non-empty field is a number.
@@ -161,10 +154,16 @@ impl VoxelMap {
                 ijk[a] = ((p[a] - lattice.origin[a]) / lattice.step[a]).round() as usize;
             }
             if lookup.insert(ijk, row).is_some() {
-                return Err(Error::Usage(format!(
-                    "{name}: two rows fall on the lattice point near ({}, {}, {}): expected one row per grid point",
-                    p[0], p[1], p[2]
-                )));
+                return Err(Error::data(
+                    name,
+                    None,
+                    None,
+                    format!(
+                        "two rows fall on the lattice point near ({}, {}, {})",
+                        p[0], p[1], p[2]
+                    ),
+                    "one row per grid point",
+                ));
             }
             index.push(ijk);
         }
@@ -211,11 +210,13 @@ impl VoxelMap {
     pub fn column(&self, name: &str) -> Result<&Column> {
         self.columns.iter().find(|c| c.name == name).ok_or_else(|| {
             let names: Vec<&str> = self.columns.iter().map(|c| c.name.as_str()).collect();
-            Error::Usage(format!(
-                "{}: no numeric column `{name}`: expected `feasible` or one of {}",
-                self.source,
-                names.join(", ")
-            ))
+            Error::data(
+                &self.source,
+                None,
+                None,
+                format!("no numeric column `{name}`"),
+                format!("`feasible` or one of {}", names.join(", ")),
+            )
         })
     }
 
@@ -358,12 +359,18 @@ fn infer_lattice(name: &str, positions: &[[f64; 3]]) -> Result<Lattice> {
         }
         let n = ((hi[a] - origin[a]) / step[a]).round();
         if !(n.is_finite() && n < 1e7) {
-            return Err(Error::Usage(format!(
-                "{name}: the positions along {} span {} m in steps of {} m: too many grid planes to draw",
-                axis_name(a),
-                hi[a] - origin[a],
-                step[a]
-            )));
+            return Err(Error::data(
+                name,
+                None,
+                None,
+                format!(
+                    "the positions along {} span {} m in steps of {} m: too many grid planes to draw",
+                    axis_name(a),
+                    hi[a] - origin[a],
+                    step[a]
+                ),
+                "",
+            ));
         }
         counts[a] = n as usize + 1;
     }
@@ -371,13 +378,19 @@ fn infer_lattice(name: &str, positions: &[[f64; 3]]) -> Result<Lattice> {
         for a in 0..3 {
             let q = (p[a] - origin[a]) / step[a];
             if (q - q.round()).abs() > LATTICE_TOL {
-                return Err(Error::Usage(format!(
-                    "{name}: {} = {} is not on the grid of the other points (from {} in steps of {} m): expected a regular grid",
-                    axis_name(a),
-                    p[a],
-                    origin[a],
-                    step[a]
-                )));
+                return Err(Error::data(
+                    name,
+                    None,
+                    Some(axis_name(a)),
+                    format!(
+                        "{} = {} is not on the grid of the other points (from {} in steps of {} m)",
+                        axis_name(a),
+                        p[a],
+                        origin[a],
+                        step[a]
+                    ),
+                    "a regular grid",
+                ));
             }
         }
     }

@@ -1,7 +1,7 @@
 //! The voxel map: the CSV `analyze` writes, one row per grid point in grid order, and
 //! everything that reads it back. This module owns its column list ([`schema`]), the
 //! writer ([`mod@write`]), the checked reader shared by `compare`, `plot` and `export`
-//! ([`MapError`] for what it refuses), the lattice a map's positions lie on
+//! ([`Error::Data`](crate::Error::Data) for what it refuses), the lattice a map's positions lie on
 //! ([`VoxelMap`]) and the point status of its `status` column.
 //!
 //! Columns: `x,y,z,feasible,status,max_tension,worst_case,t1..tN,min_tension,
@@ -19,7 +19,7 @@ pub mod write;
 pub use crate::workspace::PointStatus;
 pub use lattice::{axis_name, Cell, Column, Lattice, VoxelMap, FALLBACK_STEP};
 pub(crate) use read::Table;
-pub use read::{MapError, Position, REQUIRED_COLUMNS};
+pub use read::{Position, REQUIRED_COLUMNS};
 pub use write::{format_record, header, push_number, push_text, CsvWriter};
 
 /// Which optional column groups a CSV has.

@@ -1,11 +1,12 @@
 //! The checked reader of the voxel-map CSV, for every command that reads one
 //! (`compare`, `plot`, `export`): the same checks (header, field counts, numbers,
-//! status, duplicate positions) and the same messages, naming file, line and column.
+//! status, duplicate positions) and the same messages, naming file, line and column
+//! ([`Error::Data`]).
 
 use super::{parse_status, PointStatus};
+use crate::error::{Error, Result};
 use std::collections::{HashMap, HashSet};
 use std::io::{self, BufRead, BufReader, Read};
-use thiserror::Error;
 
 /// Columns every voxel map must have, besides the cable tensions `t1..tN`.
 pub const REQUIRED_COLUMNS: [&str; 7] = [
@@ -26,150 +27,6 @@ const MAX_COORDINATE: f64 = 9.0e9;
 
 /// A grid position (x, y, z) in metres, as parsed from the file.
 pub type Position = [f64; 3];
-
-/// A voxel map that cannot be used: unreadable, malformed, or (for a comparison) not
-/// matching the other map or the options (exit code 2).
-#[derive(Debug, Error)]
-pub enum MapError {
-    /// A file could not be opened or read.
-    #[error("{file}: cannot read the file: {source}")]
-    Io {
-        /// The file.
-        file: String,
-        /// The underlying error.
-        #[source]
-        source: io::Error,
-    },
-    /// The file is empty: there is no header line.
-    #[error("{file}: no header line: expected a CSV header starting x,y,z,feasible,status,max_tension,worst_case,t1,...")]
-    NoHeader {
-        /// The file.
-        file: String,
-    },
-    /// A required column is absent from the header.
-    #[error("{file}, line {line}: the header has no column `{column}`: expected x,y,z,feasible,status,max_tension,worst_case and t1..tN")]
-    MissingColumn {
-        /// The file.
-        file: String,
-        /// Line number of the header.
-        line: u64,
-        /// The missing column.
-        column: String,
-    },
-    /// A column name appears twice in the header.
-    #[error("{file}, line {line}: column `{column}` appears twice in the header: expected each column once")]
-    DuplicateColumn {
-        /// The file.
-        file: String,
-        /// Line number of the header.
-        line: u64,
-        /// The repeated column.
-        column: String,
-    },
-    /// The two files describe robots with different numbers of cables.
-    #[error("cable counts differ: {ref_file} has {ref_cables} cables (t1..t{ref_cables}), {new_file} has {new_cables} (t1..t{new_cables}): expected the same robot in both files")]
-    CableCountMismatch {
-        /// The reference file.
-        ref_file: String,
-        /// Cable count of the reference file.
-        ref_cables: usize,
-        /// The new file.
-        new_file: String,
-        /// Cable count of the new file.
-        new_cables: usize,
-    },
-    /// A row has a different number of fields than the header.
-    #[error("{file}, line {line}: the row has {found} fields: expected {expected}, as many as the header")]
-    FieldCount {
-        /// The file.
-        file: String,
-        /// Line number of the row.
-        line: u64,
-        /// Number of fields in the header.
-        expected: u64,
-        /// Number of fields in the row.
-        found: u64,
-    },
-    /// A field could not be parsed.
-    #[error("{file}, line {line}, column `{column}`: cannot parse {value:?}: expected {expected}")]
-    Parse {
-        /// The file.
-        file: String,
-        /// Line number of the row.
-        line: u64,
-        /// The column.
-        column: String,
-        /// The field as written.
-        value: String,
-        /// What the field should have been.
-        expected: &'static str,
-    },
-    /// A number is NaN or infinite.
-    #[error("{file}, line {line}, column `{column}`: value {value:?} is not finite: expected a finite number")]
-    NonFinite {
-        /// The file.
-        file: String,
-        /// Line number of the row.
-        line: u64,
-        /// The column.
-        column: String,
-        /// The field as written.
-        value: String,
-    },
-    /// The fields of a row contradict each other.
-    #[error("{file}, line {line}, column `{column}`: {message}")]
-    Inconsistent {
-        /// The file.
-        file: String,
-        /// Line number of the row.
-        line: u64,
-        /// The column found wrong.
-        column: String,
-        /// What is wrong and what was expected.
-        message: String,
-    },
-    /// The same position appears twice in one file.
-    #[error("{file}, line {line}, columns x,y,z: position ({x}, {y}, {z}) already appears on line {first_line}: expected each position once")]
-    DuplicatePosition {
-        /// The file.
-        file: String,
-        /// Line number of the second occurrence.
-        line: u64,
-        /// Line number of the first occurrence.
-        first_line: u64,
-        /// x of the position in metres.
-        x: f64,
-        /// y of the position in metres.
-        y: f64,
-        /// z of the position in metres.
-        z: f64,
-    },
-    /// The file is not well-formed CSV (for example invalid UTF-8).
-    #[error("{file}, line {line}: malformed CSV: {message}")]
-    Csv {
-        /// The file.
-        file: String,
-        /// Line number, 0 when unknown.
-        line: u64,
-        /// The parser's message.
-        message: String,
-    },
-    /// A tolerance is negative, NaN or infinite.
-    #[error("option --{name}: {value} is not allowed: expected a finite number >= 0")]
-    InvalidOption {
-        /// The option.
-        name: &'static str,
-        /// The value given.
-        value: f64,
-    },
-}
-
-impl MapError {
-    /// Process exit code for unusable input: always 2.
-    pub fn exit_code(&self) -> i32 {
-        2
-    }
-}
 
 /// A voxel map as read and checked: column by column, one entry per row in file
 /// order.
@@ -202,7 +59,7 @@ impl Table {
     }
 
     /// Reads and checks a voxel map; `name` is used in messages.
-    pub(crate) fn read(name: &str, input: impl Read) -> Result<Table, MapError> {
+    pub(crate) fn read(name: &str, input: impl Read) -> Result<Table> {
         let mut rdr = csv::ReaderBuilder::new()
             .has_headers(true)
             .trim(csv::Trim::All)
@@ -213,9 +70,13 @@ impl Table {
             Err(e) => return Err(csv_error(name, rdr.get_ref(), e)),
         };
         if headers.is_empty() || (headers.len() == 1 && headers[0].is_empty()) {
-            return Err(MapError::NoHeader {
-                file: name.to_string(),
-            });
+            return Err(Error::data(
+                name,
+                None,
+                None,
+                "no header line",
+                "a CSV header starting x,y,z,feasible,status,max_tension,worst_case,t1,...",
+            ));
         }
         let header_line = rdr.get_ref().line_of(0);
         let header: Vec<String> = headers.iter().map(str::to_string).collect();
@@ -223,17 +84,23 @@ impl Table {
         let mut by_name: HashMap<&str, usize> = HashMap::new();
         for (i, h) in header.iter().enumerate() {
             if by_name.insert(h.as_str(), i).is_some() {
-                return Err(MapError::DuplicateColumn {
-                    file: name.to_string(),
-                    line: header_line,
-                    column: h.clone(),
-                });
+                return Err(Error::data(
+                    name,
+                    Some(header_line),
+                    None,
+                    format!("column `{h}` appears twice in the header"),
+                    "each column once",
+                ));
             }
         }
-        let missing = |column: String| MapError::MissingColumn {
-            file: name.to_string(),
-            line: header_line,
-            column,
+        let missing = |column: String| {
+            Error::data(
+                name,
+                Some(header_line),
+                None,
+                format!("the header has no column `{column}`"),
+                "x,y,z,feasible,status,max_tension,worst_case and t1..tN",
+            )
         };
         let mut req = [0usize; 7];
         for (slot, col) in req.iter_mut().zip(REQUIRED_COLUMNS) {
@@ -292,24 +159,27 @@ impl Table {
                 .position()
                 .map_or(0, |p| rdr.get_ref().line_of(p.record()));
             let field = |i: usize| rec.get(i).unwrap_or("");
-            let parse_err = |col: usize, expected: &'static str| MapError::Parse {
-                file: name.to_string(),
-                line,
-                column: header[col].clone(),
-                value: field(col).to_string(),
-                expected,
+            let parse_err = |col: usize, expected: &'static str| {
+                Error::data(
+                    name,
+                    Some(line),
+                    Some(&header[col]),
+                    format!("cannot parse {:?}", field(col)),
+                    expected,
+                )
             };
-            let finite = |col: usize, expected: &'static str| -> Result<f64, MapError> {
+            let finite = |col: usize, expected: &'static str| -> Result<f64> {
                 let v: f64 = field(col).parse().map_err(|_| parse_err(col, expected))?;
                 if v.is_finite() {
                     Ok(v)
                 } else {
-                    Err(MapError::NonFinite {
-                        file: name.to_string(),
-                        line,
-                        column: header[col].clone(),
-                        value: field(col).to_string(),
-                    })
+                    Err(Error::data(
+                        name,
+                        Some(line),
+                        Some(&header[col]),
+                        format!("value {:?} is not finite", field(col)),
+                        "a finite number",
+                    ))
                 }
             };
 
@@ -336,15 +206,16 @@ impl Table {
                 )
             })?;
             if feasible != (status == PointStatus::Feasible) {
-                return Err(MapError::Inconsistent {
-                    file: name.to_string(),
-                    line,
-                    column: header[istatus].clone(),
-                    message: format!(
-                        "status `{}` contradicts feasible = {feasible}: expected status `feasible` exactly when feasible is true",
+                return Err(Error::data(
+                    name,
+                    Some(line),
+                    Some(&header[istatus]),
+                    format!(
+                        "status `{}` contradicts feasible = {feasible}",
                         status.name()
                     ),
-                });
+                    "status `feasible` exactly when feasible is true",
+                ));
             }
 
             for (k, &col) in value_idx.iter().enumerate() {
@@ -394,14 +265,16 @@ impl Table {
 
             let row = table.positions.len();
             if let Some(&first) = table.index.get(&key) {
-                return Err(MapError::DuplicatePosition {
-                    file: name.to_string(),
-                    line,
-                    first_line: table.lines[first],
-                    x: pos[0],
-                    y: pos[1],
-                    z: pos[2],
-                });
+                return Err(Error::data(
+                    name,
+                    Some(line),
+                    Some("x,y,z"),
+                    format!(
+                        "position ({}, {}, {}) already appears on line {}",
+                        pos[0], pos[1], pos[2], table.lines[first]
+                    ),
+                    "each position once",
+                ));
             }
             table.index.insert(key, row);
             table.keys.push(key);
@@ -486,31 +359,33 @@ impl<R: BufRead> Read for LineFilter<R> {
     }
 }
 
-fn csv_error<R>(name: &str, lines: &LineFilter<R>, e: csv::Error) -> MapError {
-    let line = e.position().map_or(0, |p| lines.line_of(p.record()));
-    let file = name.to_string();
+fn csv_error<R>(name: &str, lines: &LineFilter<R>, e: csv::Error) -> Error {
+    let line = e.position().map(|p| lines.line_of(p.record()));
     match e.into_kind() {
-        csv::ErrorKind::Io(source) => MapError::Io { file, source },
+        csv::ErrorKind::Io(source) => Error::Io {
+            action: "cannot read",
+            path: name.to_string(),
+            source,
+        },
         csv::ErrorKind::UnequalLengths {
             expected_len, len, ..
-        } => MapError::FieldCount {
-            file,
+        } => Error::data(
+            name,
             line,
-            expected: expected_len,
-            found: len,
-        },
-        csv::ErrorKind::Utf8 { err, .. } => MapError::Csv {
-            file,
+            None,
+            format!("the row has {len} fields"),
+            format!("{expected_len}, as many as the header"),
+        ),
+        csv::ErrorKind::Utf8 { err, .. } => Error::data(
+            name,
             line,
-            message: format!(
-                "field {} is not valid UTF-8: expected UTF-8 text",
+            None,
+            format!(
+                "malformed CSV: field {} is not valid UTF-8",
                 err.field() + 1
             ),
-        },
-        other => MapError::Csv {
-            file,
-            line,
-            message: format!("{other:?}"),
-        },
+            "UTF-8 text",
+        ),
+        other => Error::data(name, line, None, format!("malformed CSV: {other:?}"), ""),
     }
 }

@@ -228,8 +228,31 @@ impl<'a> Analysis<'a> {
 }
 
 /// The detail of an invalid pose: the offending cable by name, and why.
-fn invalid_pose(config: &Config, (i, why): (usize, InvalidPose)) -> String {
-    format!("cable {}: {why}", config.routes[i].name)
+fn invalid_pose(config: &Config, (cable, why): (usize, InvalidPose)) -> PoseFault {
+    PoseFault {
+        cable,
+        name: config.routes[cable].name.clone(),
+        why,
+    }
+}
+
+/// Why a platform position cannot be evaluated: the first cable whose geometry is
+/// undefined there. At a grid point this is data (status `invalid_pose`, the fault as
+/// its detail), never an error.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PoseFault {
+    /// The cable's index (0-based).
+    pub cable: usize,
+    /// The cable's name.
+    pub name: String,
+    /// What is wrong with its geometry.
+    pub why: InvalidPose,
+}
+
+impl std::fmt::Display for PoseFault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "cable {}: {}", self.name, self.why)
+    }
 }
 
 /// One load case solved at one pose (for `pose` output).
@@ -257,7 +280,7 @@ pub struct PointEvaluator<'a> {
 impl PointEvaluator<'_> {
     /// Kinematics and structure matrix at `position`; `Err` names the first cable whose
     /// pose is invalid.
-    pub fn kinematics(&mut self, position: [f64; 3]) -> std::result::Result<(), String> {
+    pub fn kinematics(&mut self, position: [f64; 3]) -> std::result::Result<(), PoseFault> {
         let config = self.analysis.config;
         self.pose.position = Vector3::from(position);
         structure_matrix(
@@ -272,7 +295,10 @@ impl PointEvaluator<'_> {
     /// [`Self::kinematics`] as [`Self::evaluate`] needs it: without the cable lengths
     /// (and with [`Self::geometry`] left empty) for a rigid cable, whose analysis uses
     /// only the structure matrix.
-    fn kinematics_for_evaluation(&mut self, position: [f64; 3]) -> std::result::Result<(), String> {
+    fn kinematics_for_evaluation(
+        &mut self,
+        position: [f64; 3],
+    ) -> std::result::Result<(), PoseFault> {
         let config = self.analysis.config;
         if config.cable_law.model() != TensionModel::Rigid {
             return self.kinematics(position);
@@ -334,7 +360,7 @@ impl PointEvaluator<'_> {
         let mut rec = PointRecord::blank(position, PointStatus::Feasible);
         if let Err(why) = self.kinematics_for_evaluation(position) {
             rec.status = PointStatus::InvalidPose;
-            rec.detail = why;
+            rec.detail = why.to_string();
             return rec;
         }
         let mut best: Option<SmallVec<[f64; INLINE_CABLES]>> = None;

@@ -13,9 +13,11 @@ pub struct Shard {
     pub count: u64,
 }
 
-impl Shard {
+impl std::str::FromStr for Shard {
+    type Err = String;
+
     /// Parses `K/N` (`1 <= K <= N`).
-    pub fn parse(s: &str) -> Result<Shard, String> {
+    fn from_str(s: &str) -> Result<Shard, String> {
         let bad = || format!("expected K/N with 1 <= K <= N, for example 2/8, got \"{s}\"");
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
         let index: u64 = k.trim().parse().map_err(|_| bad())?;
@@ -25,7 +27,9 @@ impl Shard {
         }
         Ok(Shard { index, count })
     }
+}
 
+impl Shard {
     /// The point indices of this part of a grid of `len` points: part sizes differ by
     /// at most one, and the parts in order cover `0..len` exactly once.
     pub fn range(&self, len: u64) -> Range<u64> {
@@ -107,9 +111,9 @@ mod tests {
 
     #[test]
     fn parses_and_refuses() {
-        assert_eq!(Shard::parse("2/8"), Ok(Shard { index: 2, count: 8 }));
+        assert_eq!("2/8".parse(), Ok(Shard { index: 2, count: 8 }));
         for bad in ["0/3", "4/3", "3", "a/b", "1/0", ""] {
-            assert!(Shard::parse(bad).is_err(), "{bad}");
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
         }
         assert_eq!(
             Shard {

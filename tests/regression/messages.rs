@@ -1,6 +1,6 @@
 //! Options that were silently ignored or printed something meaningless.
 
-use crate::cli::common::{cdpr, config};
+use crate::cli::common::{cdpr, cdpr_in, config, tempdir};
 use cdpr_wfw::fit::{steps_table, Param, Step};
 
 /// `pose --compare-models` on a rigid cable printed nothing where the comparison goes.
@@ -130,4 +130,91 @@ fn fit_table_stays_aligned_with_long_step_names() {
         let (pos, _) = at.unwrap();
         assert_eq!(pos + held.len(), header_end, "misaligned:\n{table}");
     }
+}
+
+/// The minimal config without its `[grid]` table, written to `dir/nogrid.toml`.
+fn config_without_grid(dir: &std::path::Path) -> std::path::PathBuf {
+    let src = std::fs::read_to_string(config("minimal.toml")).unwrap();
+    let cut = src.find("[grid]").expect("minimal.toml has a [grid] table");
+    let path = dir.join("nogrid.toml");
+    std::fs::write(&path, &src[..cut]).unwrap();
+    path
+}
+
+/// A config without `[grid]` was a config error (key `grid`) in `analyze` but a
+/// free-text usage message without the key in `sweep`.
+#[test]
+fn sweep_without_a_grid_is_the_config_error_of_analyze() {
+    let dir = tempdir();
+    let cfg = config_without_grid(dir.path());
+    let c = cfg.to_str().unwrap();
+    let analyze = cdpr(["analyze", c, "-o", "-", "--quiet"]);
+    let sweep = cdpr([
+        "sweep",
+        c,
+        "--accel-along",
+        "x",
+        "--magnitudes",
+        "0,10",
+        "-o",
+        "-",
+    ]);
+    for (out, command) in [(&analyze, "analyze"), (&sweep, "sweep")] {
+        out.code(2).stderr_has(&[
+            "invalid config",
+            "1 problem",
+            "nogrid.toml: `grid`: ",
+            &format!("{command} needs a [grid] table with x, y, z and step"),
+        ]);
+        assert!(out.stdout.is_empty(), "{command}: {}", out.stdout);
+    }
+}
+
+/// `simulate` stopped at the first problem of the truth file's `[effects]`, so a
+/// file with three mistakes took three runs to fix.
+#[test]
+fn simulate_reports_every_problem_of_the_truth_file() {
+    let dir = tempdir();
+    let src = std::fs::read_to_string(config("minimal.toml")).unwrap();
+    let truth = format!(
+        "{src}\n[effects]\npulley_radius = -0.01\ndrift = {{ Z = 1e-6 }}\npath = \"zigzag\"\n\n[effects.elasticity]\nEA = -5.0\n"
+    );
+    std::fs::write(dir.path().join("truth.toml"), truth).unwrap();
+    let out = cdpr_in(
+        dir.path(),
+        ["simulate", "truth.toml", "--poses", "5", "-o", "m.csv"],
+    );
+    out.code(2).stderr_has(&[
+        "invalid config truth.toml: 4 problems",
+        "`effects.drift`: no cable named \"Z\"",
+        "`effects.elasticity.EA`: must be > 0",
+        "`effects.pulley_radius`: must be >= 0",
+        "`effects.path`: must be \"random\" or \"smooth\"",
+    ]);
+    assert!(!dir.path().join("m.csv").exists(), "nothing is written");
+}
+
+/// Library errors spelled command-line flags (`--set nokey: ...`), so a program
+/// using the library showed its users flags they never had; the flag is now added
+/// by the binary only.
+#[test]
+fn library_errors_name_options_without_flag_syntax() {
+    let src = std::fs::read_to_string(config("minimal.toml")).unwrap();
+    let e =
+        cdpr_wfw::Config::from_str_with_sets(&src, "minimal.toml", &["nokey".into()]).unwrap_err();
+    let text = e.to_string();
+    assert!(!text.contains("--"), "{text}");
+    assert!(text.contains("nokey: expected KEY=VALUE"), "{text}");
+    assert_eq!(e.exit_code(), 2);
+    // The binary still says which flag.
+    let out = cdpr([
+        "pose",
+        config("minimal.toml").to_str().unwrap(),
+        "--at",
+        "0,0,0.5",
+        "--set",
+        "nokey",
+    ]);
+    out.code(2)
+        .stderr_has(&["error: --set nokey: expected KEY=VALUE"]);
 }
