@@ -319,3 +319,85 @@ impl Error {
 
 /// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::export::paths::Given;
+
+    fn dashes(n: &str) -> String {
+        format!("--{n}")
+    }
+
+    #[test]
+    fn exit_codes_follow_from_the_variant() {
+        let io = || std::io::Error::other("x");
+        for (e, code) in [
+            (Error::data("m.csv", Some(3), Some("t1"), "p", "e"), 2),
+            (Error::option("threads", 0, "must be at least 1"), 2),
+            (Error::Mismatch("m".into()), 2),
+            (Error::Unmet("u".into()), 2),
+            (Error::io("cannot read", Path::new("a"), io()), 2),
+            (Error::Internal("i".into()), 1),
+        ] {
+            assert_eq!(e.exit_code(), code, "{e}");
+        }
+    }
+
+    #[test]
+    fn data_errors_name_file_line_and_column() {
+        let e = Error::data(
+            "m.csv",
+            Some(3),
+            Some("t1"),
+            "cannot parse \"x\"",
+            "a number",
+        );
+        assert_eq!(
+            e.to_string(),
+            "m.csv:3: column `t1`: cannot parse \"x\": expected a number"
+        );
+        let e = Error::data("m.csv", None, Some("x,y,z"), "twice", "");
+        assert_eq!(e.to_string(), "m.csv: columns x,y,z: twice");
+    }
+
+    #[test]
+    fn option_names_are_written_by_the_caller() {
+        let e = Error::option("threads", 0, "must be at least 1");
+        assert_eq!(e.to_string(), "`threads` 0: must be at least 1");
+        assert_eq!(e.render(&dashes), "--threads 0: must be at least 1");
+        let e = Error::Combination {
+            option: "refine",
+            other: "shard",
+            reason: "r".into(),
+        };
+        assert_eq!(
+            e.render(&dashes),
+            "--refine and --shard cannot be combined: r"
+        );
+        let e = Error::SameFile {
+            first: Given::Argument("CONFIG".into()),
+            first_path: "a".into(),
+            second: Given::SidecarOf("output"),
+            second_path: "a".into(),
+            why: "w",
+        };
+        assert_eq!(
+            e.render(&dashes),
+            "CONFIG a and the sidecar of --output a are the same file: w; give the sidecar of --output another path"
+        );
+        let mut issue = ConfigIssue::new("grid.step", Some(4), "must be > 0, got 0");
+        issue.from_set = true;
+        let e = Error::Config(ConfigError {
+            file: "c.toml".into(),
+            issues: vec![issue],
+        });
+        assert!(!e.to_string().contains("--"), "{e}");
+        assert!(
+            e.render(&dashes)
+                .ends_with("c.toml:4: `grid.step`: must be > 0, got 0 (value from --set)"),
+            "{}",
+            e.render(&dashes)
+        );
+    }
+}

@@ -605,13 +605,9 @@ pub struct DmaTruth {
     pub amplitude_trend: Option<f64>,
 }
 
-/// A simulated DMA series as CSV text (`time,force,elongation`).
-pub fn simulate_dma(
-    truth: &DmaTruth,
-    seed: u64,
-    noise_force: f64,
-    noise_elongation: f64,
-) -> Result<String> {
+/// Every problem of a DMA truth, each as an issue of its key.
+pub fn dma_truth_issues(truth: &DmaTruth) -> Vec<ConfigIssue> {
+    let mut issues = Vec::new();
     for (k, v) in [
         ("frequency", truth.frequency),
         ("sample_length", truth.sample_length),
@@ -621,37 +617,82 @@ pub fn simulate_dma(
         ("sample_rate", truth.sample_rate),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(Error::Unmet(format!("{k} must be finite and > 0, got {v}")));
+            issues.push(ConfigIssue::new(
+                k,
+                None,
+                format!("must be finite and > 0, got {v}"),
+            ));
         }
     }
     for (k, v) in [
-        ("phase_deg", truth.phase_deg),
         ("force_mean", truth.force_mean),
         ("force_amplitude", truth.force_amplitude),
-        ("noise_force", noise_force),
-        ("noise_elongation", noise_elongation),
     ] {
         if !v.is_finite() {
-            return Err(Error::Unmet(format!("{k} must be finite, got {v}")));
+            issues.push(ConfigIssue::new(
+                k,
+                None,
+                format!("must be finite, got {v}"),
+            ));
         }
     }
-    if noise_force < 0.0 || noise_elongation < 0.0 {
-        return Err(Error::Unmet("noise levels must be >= 0".into()));
-    }
     if !(0.0..90.0).contains(&truth.phase_deg) {
-        return Err(Error::Unmet(format!(
-            "phase_deg must be in [0, 90) degrees, got {}: the strain of a cable lags the stress by less than a quarter period (E' = E* cos delta > 0, E'' = E* sin delta >= 0)",
-            truth.phase_deg
-        )));
+        issues.push(ConfigIssue::new(
+            "phase_deg",
+            None,
+            format!(
+                "must be in [0, 90) degrees, got {}: the strain of a cable lags the stress by less than a quarter period (E' = E* cos delta > 0, E'' = E* sin delta >= 0)",
+                truth.phase_deg
+            ),
+        ));
+    }
+    let count = truth.duration * truth.sample_rate;
+    if count.is_finite() && count > 1e7 {
+        issues.push(ConfigIssue::new(
+            "duration",
+            None,
+            format!(
+                "{} s at {} Hz is more than 1e7 samples",
+                truth.duration, truth.sample_rate
+            ),
+        ));
+    }
+    issues
+}
+
+/// A simulated DMA series as CSV text (`time,force,elongation`). A truth with
+/// problems is a config error listing them all (its file named `DMA truth`: the
+/// caller that read it puts its path there).
+pub fn simulate_dma(
+    truth: &DmaTruth,
+    seed: u64,
+    noise_force: f64,
+    noise_elongation: f64,
+) -> Result<String> {
+    for (name, v) in [
+        ("noise-force", noise_force),
+        ("noise-elongation", noise_elongation),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(Error::option(
+                name,
+                v,
+                "noise levels must be finite and >= 0",
+            ));
+        }
+    }
+    let issues = dma_truth_issues(truth);
+    if !issues.is_empty() {
+        return Err(Error::Config(crate::error::ConfigError {
+            file: "DMA truth".into(),
+            issues,
+        }));
     }
     let area = std::f64::consts::PI * truth.diameter.powi(2) / 4.0;
     let compliance = truth.sample_length / (area * truth.complex_modulus);
     let delta = truth.phase_deg.to_radians();
     let omega = 2.0 * std::f64::consts::PI * truth.frequency;
     let count = (truth.duration * truth.sample_rate).round() as usize;
-    if count > 10_000_000 {
-        return Err(Error::Unmet("more than 1e7 samples".into()));
-    }
     let mut rng = SplitMix64::new(seed);
     let mut csv = String::from("time,force,elongation\n");
     let t_mid = 0.5 * truth.duration;

@@ -134,6 +134,13 @@ pub fn simulate_dma(
             issues: vec![crate::error::ConfigIssue::new("", None, e.message().trim())],
         })
     })?;
-    let csv = simulate::simulate_dma(&t, seed, noise_force, noise_elongation)?;
+    let csv =
+        simulate::simulate_dma(&t, seed, noise_force, noise_elongation).map_err(|e| match e {
+            Error::Config(mut c) => {
+                c.file = truth.display().to_string();
+                Error::Config(c)
+            }
+            other => other,
+        })?;
     commit_text(out, output, &csv)
 }

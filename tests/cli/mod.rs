@@ -12,4 +12,5 @@ mod recovery;
 mod reference;
 mod robustness;
 mod shards;
+mod typed_options;
 mod validation;
