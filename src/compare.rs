@@ -80,11 +80,7 @@ impl CompareOptions {
     fn validate(&self) -> Result<()> {
         for (name, value) in [("tension-tol", self.tension_tol), ("rel-tol", self.rel_tol)] {
             if !(value.is_finite() && value >= 0.0) {
-                return Err(Error::option(
-                    name,
-                    value,
-                    "is not allowed: expected a finite number >= 0",
-                ));
+                return Err(Error::option(name, value, "expected a finite number >= 0"));
             }
         }
         Ok(())
