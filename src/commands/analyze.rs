@@ -120,6 +120,7 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
     }
     let columns = csv::Columns {
         cable: opts.cable_columns && elastic,
+        orientations: config.orientation_set.as_ref().map(|s| s.require),
     };
     let pool = thread_pool(opts.threads)?;
     if opts.shard.is_some() && opts.output == Path::new("-") {

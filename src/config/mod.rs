@@ -4,6 +4,7 @@
 //! collected and reported at once (unknown keys are set aside so that the values of the
 //! rest are still checked), each with its dotted key and, where the file has it, its line.
 
+mod orientation_set;
 mod raw;
 mod set;
 
@@ -40,6 +41,8 @@ pub struct Config {
     pub orientation: Rotation3<f64>,
     /// Roll, pitch and yaw as configured (rad).
     pub orientation_rpy: [f64; 3],
+    /// The orientations of `[orientation_set]`, analysed in place of `orientation`.
+    pub orientation_set: Option<crate::orientation::OrientationSet>,
     /// Material and model of the cables.
     pub cable: CableProperties,
     /// Tension limits of every cable.
@@ -757,6 +760,7 @@ impl Validator<'_> {
 
         let solver = self.solver(raw.solver.as_ref());
         let grid = raw.grid.as_ref().and_then(|g| self.grid(g, &mut warnings));
+        let orientation_set = self.orientation_set(raw);
 
         Config {
             name: raw.name.clone(),
@@ -764,6 +768,7 @@ impl Validator<'_> {
             platform,
             orientation,
             orientation_rpy: rpy,
+            orientation_set,
             cable,
             limits: TensionLimits {
                 min: tmin,

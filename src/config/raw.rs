@@ -54,6 +54,7 @@ pub struct RawConfig {
     pub load_cases: Vec<RawLoadCase>,
     pub solver: Option<RawSolver>,
     pub grid: Option<RawGrid>,
+    pub orientation_set: Option<RawOrientationSet>,
 }
 
 /// `[platform]`.
@@ -150,4 +151,15 @@ pub struct RawGrid {
 pub enum RawStep {
     Uniform(f64),
     PerAxis(V3),
+}
+
+/// `[orientation_set]`: the product of three angle lists (rad) replaces
+/// `platform.orientation`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOrientationSet {
+    pub roll: Option<Vec<f64>>,
+    pub pitch: Option<Vec<f64>>,
+    pub yaw: Option<Vec<f64>>,
+    pub require: Option<String>,
 }

@@ -9,7 +9,9 @@
 //! `l1..lN` (commanded lengths, m), `dl1..dlN` (elongations, m), `k1..kN` (axial
 //! stiffness, N/m) under the worst case's tensions, then `k_min` (the smallest
 //! eigenvalue of the platform stiffness) and its direction
-//! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow.
+//! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow. With an orientation
+//! set, `orientations_feasible` (the count) and, under `require = "all"`, the first
+//! failing orientation `failed_roll,failed_pitch,failed_yaw` (rad) come last.
 
 mod lattice;
 mod read;
@@ -27,6 +29,10 @@ pub use write::{format_record, header, push_number, push_text, CsvWriter};
 pub struct Columns {
     /// The cable-model columns (`l`, `dl`, `k`, `k_min` and its direction).
     pub cable: bool,
+    /// The orientation-set columns: `orientations_feasible`, and under
+    /// `require = "all"` the first failing orientation `failed_roll,failed_pitch,
+    /// failed_yaw`.
+    pub orientations: Option<crate::orientation::Require>,
 }
 
 impl Columns {
@@ -35,6 +41,10 @@ impl Columns {
         match group {
             schema::Group::Base => true,
             schema::Group::Cable => self.cable,
+            schema::Group::Orientations => self.orientations.is_some(),
+            schema::Group::OrientationFailure => {
+                self.orientations == Some(crate::orientation::Require::All)
+            }
         }
     }
 }

@@ -9,6 +9,11 @@ pub enum Group {
     Base,
     /// With `Columns::cable`: the cable response under an elastic tension model.
     Cable,
+    /// With `Columns::orientations`: how the position fared over an orientation set.
+    Orientations,
+    /// With `Columns::orientations` under `require = "all"`: the first failing
+    /// orientation.
+    OrientationFailure,
 }
 
 /// The value a column holds, for the writer.
@@ -44,6 +49,10 @@ pub enum Field {
     KMin,
     /// Component 0..6 of its eigenvector (translation, rotation).
     KMinDirection(usize),
+    /// The number of orientations of the set found feasible.
+    OrientationsFeasible,
+    /// Roll (0), pitch (1) or yaw (2) of the first failing orientation (rad).
+    FailedOrientation(usize),
 }
 
 /// One column, or one per cable (`name` followed by the cable number from 1).
@@ -106,4 +115,33 @@ pub const COLUMNS: &[Column] = &[
     cable("k_min_rx", false, Field::KMinDirection(3)),
     cable("k_min_ry", false, Field::KMinDirection(4)),
     cable("k_min_rz", false, Field::KMinDirection(5)),
+    orientation(
+        "orientations_feasible",
+        Group::Orientations,
+        Field::OrientationsFeasible,
+    ),
+    orientation(
+        "failed_roll",
+        Group::OrientationFailure,
+        Field::FailedOrientation(0),
+    ),
+    orientation(
+        "failed_pitch",
+        Group::OrientationFailure,
+        Field::FailedOrientation(1),
+    ),
+    orientation(
+        "failed_yaw",
+        Group::OrientationFailure,
+        Field::FailedOrientation(2),
+    ),
 ];
+
+const fn orientation(name: &'static str, group: Group, field: Field) -> Column {
+    Column {
+        name,
+        per_cable: false,
+        group,
+        field,
+    }
+}

@@ -111,6 +111,18 @@ fn push_field(
         Field::AxialStiffness => push_cable(buf, rec, |c| c.axial_stiffness[i]),
         Field::KMin => push_cable(buf, rec, |c| c.k_min),
         Field::KMinDirection(k) => push_cable(buf, rec, |c| c.k_min_direction[k]),
+        Field::OrientationsFeasible => {
+            if let Some(o) = rec.orientations {
+                let _ = write!(buf, "{}", o.feasible);
+            }
+        }
+        Field::FailedOrientation(a) => {
+            let set = config.orientation_set.as_ref();
+            let failing = rec.orientations.and_then(|o| o.first_failing);
+            if let (Some(set), Some(k)) = (set, failing) {
+                push_number(buf, set.rpy[k as usize][a]);
+            }
+        }
     }
 }
 

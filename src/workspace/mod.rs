@@ -5,6 +5,7 @@
 //! choose which points a run evaluates.
 
 mod driver;
+mod orientations;
 mod point;
 mod refine;
 mod shard;

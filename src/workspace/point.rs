@@ -14,8 +14,9 @@ use crate::distribution::{Outcome, Solve, TensionDistributor};
 use crate::kinematics::{
     structure_matrix, structure_matrix_only, CableGeometry, InvalidPose, Pose,
 };
+use crate::orientation::OrientationTally;
 use crate::wrench::{required_wrench, LoadCase};
-use nalgebra::{DMatrix, Vector3, Vector6};
+use nalgebra::{DMatrix, Rotation3, Vector3, Vector6};
 use smallvec::SmallVec;
 
 /// The overall status of a grid point.
@@ -98,6 +99,8 @@ pub struct PointRecord {
     pub recoveries: [u32; 4],
     /// The cable response, for feasible points under an elastic tension model.
     pub cable: Option<CablePoint>,
+    /// How the position fared over the config's orientation set, when it has one.
+    pub orientations: Option<OrientationTally>,
 }
 
 impl PointRecord {
@@ -117,6 +120,7 @@ impl PointRecord {
             detail: String::new(),
             recoveries: [0; 4],
             cable: None,
+            orientations: None,
         }
     }
 }
@@ -223,6 +227,7 @@ impl<'a> Analysis<'a> {
             distributor: TensionDistributor::new(n, self.config.limits, self.config.solver.clone()),
             t: vec![0.0; n],
             spare: vec![0.0; n],
+            wrenches: self.wrenches.clone(),
         }
     }
 }
@@ -252,6 +257,8 @@ pub struct PointEvaluator<'a> {
     distributor: TensionDistributor,
     t: Vec<f64>,
     spare: Vec<f64>,
+    /// `w_req` per load case at the orientation `pose.rotation`.
+    wrenches: Vec<Vector6<f64>>,
 }
 
 impl PointEvaluator<'_> {
@@ -294,7 +301,7 @@ impl PointEvaluator<'_> {
     }
 
     fn cause(&mut self, case: usize) -> Option<InfeasibleCause> {
-        let w = &self.analysis.wrenches[case];
+        let w = &self.wrenches[case];
         match self
             .distributor
             .solve_without_upper_limit(&self.w_mat, w, &mut self.spare)
@@ -328,9 +335,33 @@ impl PointEvaluator<'_> {
             .collect()
     }
 
-    /// Evaluates one grid point over the whole required wrench set. Stops at the first
-    /// infeasible case: it settles the point.
+    /// Evaluates one grid point over the whole required wrench set, at the config's
+    /// orientation or over its orientation set ([`crate::orientation`]). Stops at the
+    /// first infeasible case: it settles the point.
     pub fn evaluate(&mut self, position: [f64; 3]) -> PointRecord {
+        match &self.analysis.config.orientation_set {
+            None => self.evaluate_pose(position),
+            Some(set) => super::orientations::evaluate_set(self, position, set),
+        }
+    }
+
+    /// [`Self::evaluate`] at `position` with the platform at `rotation`.
+    pub fn evaluate_at(&mut self, position: [f64; 3], rotation: &Rotation3<f64>) -> PointRecord {
+        self.orient(rotation);
+        self.evaluate_pose(position)
+    }
+
+    /// Turns the platform to `rotation`: the pose and the required wrenches.
+    fn orient(&mut self, rotation: &Rotation3<f64>) {
+        let config = self.analysis.config;
+        self.pose.rotation = *rotation;
+        for (w, case) in self.wrenches.iter_mut().zip(&self.analysis.load_cases) {
+            *w = required_wrench(&config.platform, rotation, &config.gravity, case);
+        }
+    }
+
+    /// Evaluates one position at the platform's current orientation.
+    fn evaluate_pose(&mut self, position: [f64; 3]) -> PointRecord {
         let mut rec = PointRecord::blank(position, PointStatus::Feasible);
         if let Err(why) = self.kinematics_for_evaluation(position) {
             rec.status = PointStatus::InvalidPose;
@@ -340,10 +371,10 @@ impl PointEvaluator<'_> {
         let mut best: Option<SmallVec<[f64; INLINE_CABLES]>> = None;
         let mut error: Option<(usize, String)> = None;
         let mut cable = CableTracker::default();
-        for c in 0..self.analysis.wrenches.len() {
-            let solve =
-                self.distributor
-                    .solve(&self.w_mat, &self.analysis.wrenches[c], &mut self.t);
+        for c in 0..self.wrenches.len() {
+            let solve = self
+                .distributor
+                .solve(&self.w_mat, &self.wrenches[c], &mut self.t);
             if let Some(r) = solve.recovered_by {
                 rec.recoveries[r.index()] += 1;
                 // NB: say which solves needed a recovery; a failure's reason replaces it.
@@ -447,7 +478,7 @@ impl PointEvaluator<'_> {
         // NB: one eigen-decomposition of a symmetric K serves both the compliance and,
         // for the worst case, the smallest eigenvalue (it replaces an SVD per case).
         let k = &resp.stiffness;
-        let w = &self.analysis.wrenches[c];
+        let w = &self.wrenches[c];
         let eig = if *k == k.transpose() {
             StiffnessEigen::new(k)
         } else {

@@ -6,6 +6,7 @@ mod compare;
 mod determinism;
 mod first_run;
 mod options;
+mod orientation;
 mod outputs;
 mod pose;
 mod recovery;

@@ -1,0 +1,171 @@
+//! `[orientation_set]`: a position analysed over several platform orientations, on the
+//! paper's robot (its grid of 343 points).
+
+use super::common::{analyze, analyze_ok, config, tempdir, VoxelMap};
+use std::path::{Path, PathBuf};
+
+/// Five degrees (rad), as the config gives it.
+const FIVE_DEG: f64 = 0.0872664626;
+
+/// The paper's config without its fixed orientation, with `table` appended, in `dir`.
+fn paper_with(dir: &Path, table: &str) -> PathBuf {
+    let text = std::fs::read_to_string(config("paper.toml")).unwrap();
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.starts_with("orientation = "))
+        .collect();
+    assert_eq!(kept.len() + 1, text.lines().count(), "one orientation line");
+    let path = dir.join("robot.toml");
+    std::fs::write(&path, format!("{}\n{table}\n", kept.join("\n"))).unwrap();
+    path
+}
+
+/// The set of one axis at -5, 0 and +5 degrees.
+fn set_of(axis: &str, require: &str) -> String {
+    format!(
+        "[orientation_set]\n{axis} = [{m}, 0.0, {FIVE_DEG}]\nrequire = \"{require}\"\n",
+        m = -FIVE_DEG
+    )
+}
+
+fn run(table: &str) -> VoxelMap {
+    let dir = tempdir();
+    let (_, csv) = analyze_ok(&paper_with(dir.path(), table), &[]);
+    VoxelMap::parse(&csv)
+}
+
+/// The paper's robot at one fixed orientation (`--set platform.orientation`).
+fn fixed(rpy: [f64; 3]) -> VoxelMap {
+    let set = format!("platform.orientation=[{},{},{}]", rpy[0], rpy[1], rpy[2]);
+    let (_, csv) = analyze_ok(&config("paper.toml"), &["--set", &set]);
+    VoxelMap::parse(&csv)
+}
+
+fn rpy(axis: &str, angle: f64) -> [f64; 3] {
+    let mut a = [0.0; 3];
+    a[["roll", "pitch", "yaw"]
+        .iter()
+        .position(|&n| n == axis)
+        .unwrap()] = angle;
+    a
+}
+
+/// Every cable of the paper's robot is parallel in plan to its neighbour's, so that any
+/// yaw gives all of their z-moments one sign: no tension can balance the platform. A
+/// yaw set of +-5 degrees is therefore infeasible everywhere, by `tension_min`, while
+/// roll and pitch sets of the same size keep most of the workspace.
+#[test]
+fn the_paper_robot_is_singular_in_yaw_but_not_in_roll_or_pitch() {
+    let yaw = run(&set_of("yaw", "all"));
+    assert_eq!(yaw.rows.len(), 343);
+    assert_eq!(yaw.feasible_count(), 0, "a yaw of 5 degrees anywhere");
+    for r in 0..yaw.rows.len() {
+        assert_eq!(yaw.get(r, "cause"), "tension_min", "row {r}");
+        assert_eq!(yaw.num(r, "failed_roll"), 0.0);
+        assert_eq!(yaw.num(r, "failed_pitch"), 0.0);
+        assert_ne!(
+            yaw.num(r, "failed_yaw"),
+            0.0,
+            "row {r}: yaw 0 is the paper's own orientation"
+        );
+    }
+    for axis in ["roll", "pitch"] {
+        let map = run(&set_of(axis, "all"));
+        assert!(
+            map.feasible_count() > 300,
+            "{axis}: {} feasible",
+            map.feasible_count()
+        );
+    }
+}
+
+/// `all` is the intersection and `any` the union of the runs at each fixed
+/// orientation, point by point; `orientations_feasible` counts those runs' feasible
+/// points (under `all`, up to the first failure, which is the first fixed run that
+/// failed).
+#[test]
+fn all_is_the_intersection_and_any_the_union_of_fixed_orientation_runs() {
+    for axis in ["roll", "pitch"] {
+        let angles = [-FIVE_DEG, 0.0, FIVE_DEG];
+        let singles: Vec<VoxelMap> = angles.iter().map(|&a| fixed(rpy(axis, a))).collect();
+        let all = run(&set_of(axis, "all"));
+        let any = run(&set_of(axis, "any"));
+        assert!(all.header.contains(&"failed_roll".to_string()));
+        assert!(!any.header.contains(&"failed_roll".to_string()));
+        let (mut some_mixed, mut some_failing) = (false, false);
+        for r in 0..all.rows.len() {
+            let each: Vec<bool> = singles.iter().map(|m| m.feasible(r)).collect();
+            let count = each.iter().filter(|&&f| f).count();
+            assert_eq!(all.feasible(r), count == 3, "{axis}, row {r}: {each:?}");
+            assert_eq!(any.feasible(r), count > 0, "{axis}, row {r}: {each:?}");
+            assert_eq!(any.num(r, "orientations_feasible"), count as f64);
+            let first_fail = each.iter().position(|f| !f);
+            assert_eq!(
+                all.num(r, "orientations_feasible"),
+                first_fail.unwrap_or(3) as f64,
+                "{axis}, row {r}"
+            );
+            match first_fail {
+                Some(k) => {
+                    some_failing = true;
+                    assert_eq!(all.num(r, &format!("failed_{axis}")), angles[k]);
+                    assert_eq!(all.get(r, "cause"), singles[k].get(r, "cause"));
+                }
+                None => {
+                    assert_eq!(all.get(r, "failed_roll"), "");
+                    // The worst orientation's largest tension.
+                    let worst = singles
+                        .iter()
+                        .map(|m| m.num(r, "max_tension"))
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    assert_eq!(all.num(r, "max_tension"), worst, "{axis}, row {r}");
+                }
+            }
+            some_mixed |= count == 1 || count == 2;
+        }
+        assert!(
+            some_mixed && some_failing,
+            "{axis}: the sets must differ somewhere"
+        );
+    }
+}
+
+#[test]
+fn an_orientation_set_beside_a_fixed_orientation_is_an_error() {
+    let dir = tempdir();
+    let path = dir.path().join("both.toml");
+    let text = std::fs::read_to_string(config("paper.toml")).unwrap();
+    std::fs::write(&path, format!("{text}\n{}", set_of("roll", "all"))).unwrap();
+    let (out, csv) = analyze(&path, &[]);
+    out.code(2)
+        .no_panic()
+        .stderr_has(&["orientation_set", "platform.orientation", "not both"]);
+    assert!(csv.is_none());
+}
+
+#[test]
+fn a_bad_orientation_set_names_its_key() {
+    let dir = tempdir();
+    for (table, needles) in [
+        (
+            "[orientation_set]\nroll = [0.0]\nrequire = \"most\"\n",
+            &["orientation_set.require", "\"all\" or \"any\"", "most"][..],
+        ),
+        (
+            "[orientation_set]\npitch = []\n",
+            &["orientation_set.pitch", "at least one angle"][..],
+        ),
+        (
+            "[orientation_set]\nroll = [0.0, nan]\n",
+            &["orientation_set.roll", "finite"][..],
+        ),
+        (
+            "[orientation_set]\nroll = [0.0]\ntilt = [0.1]\n",
+            &["tilt"][..],
+        ),
+    ] {
+        let (out, csv) = analyze(&paper_with(dir.path(), table), &[]);
+        out.code(2).no_panic().stderr_has(needles);
+        assert!(csv.is_none(), "{table}");
+    }
+}
