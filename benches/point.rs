@@ -108,5 +108,57 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+/// The paper robot (rigid cable, its own four load cases) over its grid of 343 points,
+/// at its fixed orientation, over a 3 x 3 roll-pitch set of +-5 degrees under
+/// `require = "all"` (which stops at a position's first failing orientation) and
+/// `"any"` (which evaluates all nine), and the nine orientations evaluated one by one:
+/// the set's cost per point against the sum of its orientations'.
+fn orientation_set(c: &mut Criterion) {
+    let src = std::fs::read_to_string("configs/paper.toml").expect("configs/paper.toml");
+    let free: String = src
+        .lines()
+        .filter(|l| !l.starts_with("orientation = "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let sets = ["cable.model=rigid".to_string()];
+    let one = Config::from_str_with_sets(&src, "paper.toml", &sets).expect("paper.toml");
+    let grid = one.grid.clone().expect("the paper grid");
+    let points: Vec<[f64; 3]> = (0..grid.len()).map(|i| grid.point(i)).collect();
+    let with_set = |require: &str| {
+        let text = format!(
+            "{free}\n[orientation_set]\nroll = [-0.0873, 0.0, 0.0873]\npitch = [-0.0873, 0.0, 0.0873]\nrequire = \"{require}\"\n"
+        );
+        Config::from_str_with_sets(&text, "paper.toml", &sets).expect("set")
+    };
+    let (all, any) = (with_set("all"), with_set("any"));
+    for (name, config) in [
+        ("orientation_set/1", &one),
+        ("orientation_set/9-all", &all),
+        ("orientation_set/9-any", &any),
+    ] {
+        let analysis = Analysis::new(config);
+        let mut ev = analysis.evaluator();
+        let mut k = 0;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                k = (k + 1) % points.len();
+                black_box(ev.evaluate(points[k]));
+            })
+        });
+    }
+    let rotations = all.orientation_set.as_ref().expect("set").rotations.clone();
+    let analysis = Analysis::new(&one);
+    let mut ev = analysis.evaluator();
+    let mut k = 0;
+    c.bench_function("orientation_set/9-one-by-one", |b| {
+        b.iter(|| {
+            k = (k + 1) % points.len();
+            for r in &rotations {
+                black_box(ev.evaluate_at(points[k], r));
+            }
+        })
+    });
+}
+
+criterion_group!(benches, bench, orientation_set);
 criterion_main!(benches);
