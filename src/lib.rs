@@ -12,6 +12,7 @@
 //!
 //! - [`kinematics`]: pulley wrap, cable lengths and directions, structure matrix (2, 3);
 //! - [`wrench`]: load cases and the required wrench (4);
+//! - [`motion`]: motion patterns, the wrench rows a robot balances;
 //! - [`orientation`]: orientation sets, a position analysed over several orientations;
 //! - [`distribution`]: the tension QP and the checks of its verdicts (5);
 //! - [`cable`]: tension models (6);
@@ -33,6 +34,7 @@ pub mod export;
 pub mod fit;
 pub mod grid;
 pub mod kinematics;
+pub mod motion;
 pub mod orientation;
 pub mod plot;
 pub mod simulate;

@@ -281,6 +281,17 @@ fn file_name(p: &Path) -> String {
 /// message says what to do instead.
 pub fn cable_count_message(config: &crate::Config) -> Option<String> {
     let n = config.cable_count();
+    let rows = config.motion.rows().len();
+    if rows < 6 {
+        // NB: a motion pattern says which rows are balanced; r rows need r + 1 cables.
+        return (n <= rows).then(|| {
+            format!(
+                "{n} cables for motion \"{}\", which balances {rows} wrench components: at least {} cables are needed for a wrench-feasible workspace, so few or no points will be feasible",
+                config.motion.name(),
+                rows + 1
+            )
+        });
+    }
     if n >= 7 {
         return None;
     }

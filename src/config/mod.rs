@@ -4,6 +4,7 @@
 //! collected and reported at once (unknown keys are set aside so that the values of the
 //! rest are still checked), each with its dotted key and, where the file has it, its line.
 
+mod motion;
 mod orientation_set;
 mod raw;
 mod set;
@@ -41,6 +42,8 @@ pub struct Config {
     pub orientation: Rotation3<f64>,
     /// Roll, pitch and yaw as configured (rad).
     pub orientation_rpy: [f64; 3],
+    /// The rows of the wrench the cables must balance (`platform.motion`).
+    pub motion: crate::motion::MotionPattern,
     /// The orientations of `[orientation_set]`, analysed in place of `orientation`.
     pub orientation_set: Option<crate::orientation::OrientationSet>,
     /// Material and model of the cables.
@@ -761,6 +764,7 @@ impl Validator<'_> {
         let solver = self.solver(raw.solver.as_ref());
         let grid = raw.grid.as_ref().and_then(|g| self.grid(g, &mut warnings));
         let orientation_set = self.orientation_set(raw);
+        let motion = self.motion(raw, &routes, &platform, grid.as_ref());
 
         Config {
             name: raw.name.clone(),
@@ -769,6 +773,7 @@ impl Validator<'_> {
             orientation,
             orientation_rpy: rpy,
             orientation_set,
+            motion,
             cable,
             limits: TensionLimits {
                 min: tmin,

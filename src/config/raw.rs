@@ -65,6 +65,7 @@ pub struct RawPlatform {
     pub inertia: RawInertia,
     pub orientation: Option<V3>,
     pub com: Option<V3>,
+    pub motion: Option<String>,
 }
 
 /// Inertia as 3 principal values or a full 3x3 matrix.

@@ -9,6 +9,7 @@
 
 mod clarabel_qp;
 mod nullspace;
+mod reduced;
 
 pub use clarabel_qp::ClarabelQp;
 pub use nullspace::{NullspaceOutcome, NullspaceSolver};
@@ -381,6 +382,8 @@ pub struct TensionDistributor {
     exact: NullspaceSolver,
     t_min: Vec<f64>,
     t_max: Vec<f64>,
+    /// The padded problem, when only some rows are balanced.
+    reduced: Option<Box<reduced::Reduced>>,
 }
 
 impl TensionDistributor {
@@ -393,7 +396,22 @@ impl TensionDistributor {
             t_min: vec![limits.min; n],
             t_max: vec![limits.max; n],
             settings,
+            reduced: None,
         }
+    }
+
+    /// Balances only the rows `kept` (increasing indices into `(fx, fy, fz, mx, my, mz)`,
+    /// as [`crate::motion::MotionPattern::rows`] gives them) of every wrench; the others
+    /// are neither balanced nor required. Verdicts stay certified (see the `reduced`
+    /// module).
+    pub fn with_rows(mut self, kept: &[usize]) -> Self {
+        let n = self.t_min.len();
+        let (limits, settings) = (self.limits, self.settings.clone());
+        self.reduced = reduced::Reduced::new(n, kept, |m| {
+            TensionDistributor::new(m, limits, settings.clone())
+        })
+        .map(Box::new);
+        self
     }
 
     /// The tension limits.
@@ -430,6 +448,9 @@ impl TensionDistributor {
     /// assert_eq!(d.solve(&w_mat, &too_much, &mut t).outcome, Outcome::Infeasible);
     /// ```
     pub fn solve(&mut self, w_mat: &DMatrix<f64>, w: &Vector6<f64>, t: &mut [f64]) -> Solve {
+        if let Some(r) = self.reduced.as_mut() {
+            return r.solve(w_mat, w, t);
+        }
         let settled = |outcome| Solve {
             outcome,
             recovered_by: None,
@@ -534,6 +555,9 @@ impl TensionDistributor {
         w: &Vector6<f64>,
         t: &mut [f64],
     ) -> Solve {
+        if let Some(r) = self.reduced.as_mut() {
+            return r.solve_without_upper_limit(w_mat, w, t);
+        }
         let wide = TensionLimits {
             min: self.limits.min,
             max: RELAXED_LIMIT_FACTOR * self.limits.max,

@@ -224,7 +224,8 @@ impl<'a> Analysis<'a> {
             },
             w_mat: DMatrix::zeros(6, n),
             geometry: Vec::with_capacity(n),
-            distributor: TensionDistributor::new(n, self.config.limits, self.config.solver.clone()),
+            distributor: TensionDistributor::new(n, self.config.limits, self.config.solver.clone())
+                .with_rows(self.config.motion.rows()),
             t: vec![0.0; n],
             spare: vec![0.0; n],
             wrenches: self.wrenches.clone(),

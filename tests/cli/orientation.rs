@@ -169,3 +169,49 @@ fn a_bad_orientation_set_names_its_key() {
         assert!(csv.is_none(), "{table}");
     }
 }
+
+/// The 4-cable crane is a point mass: as 6D its moment rows are zero, which the exact
+/// method cannot certify, so every point falls back to clarabel; as 3T the exact
+/// method answers alone, with the same verdicts and tensions.
+#[test]
+fn a_point_mass_crane_as_3t_matches_6d_without_a_fallback() {
+    let crane = super::common::fixture("crane-point-mass.toml");
+    let (six_out, six) = analyze_ok(&crane, &[]);
+    let (three_out, three) = analyze_ok(&crane, &["--set", "platform.motion=\"3T\""]);
+    six_out.stderr_has(&["clarabel_fallback"]);
+    assert!(
+        !three_out.stderr.contains("recovered"),
+        "{}",
+        three_out.stderr
+    );
+    let (six, three) = (VoxelMap::parse(&six), VoxelMap::parse(&three));
+    assert_eq!(six.header, three.header);
+    assert_eq!(six.rows.len(), 352);
+    for r in 0..six.rows.len() {
+        assert_eq!(six.get(r, "status"), three.get(r, "status"), "row {r}");
+        for i in 1..=4 {
+            let (a, b) = (six.num(r, &format!("t{i}")), three.num(r, &format!("t{i}")));
+            assert!(
+                (a - b).abs() <= 1e-6 * a.abs().max(1.0),
+                "row {r}, t{i}: {a} vs {b}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_planar_robot_with_too_few_cables_is_told_how_many_it_needs() {
+    let dir = tempdir();
+    let path = dir.path().join("planar.toml");
+    std::fs::write(
+        &path,
+        "[platform]\nmass = 1.0\ninertia = [0.01, 0.01, 0.01]\nmotion = \"1R2T\"\n\
+         [cable]\ndiameter = 0.004\ntension_min = 0.0\ntension_max = 100.0\n\
+         [[cables]]\nname = \"L\"\npulley = [-1.0, 0.0, 1.0]\nanchor = [-0.1, 0.0, 0.0]\n\
+         [[cables]]\nname = \"R\"\npulley = [1.0, 0.0, 1.0]\nanchor = [0.1, 0.0, 0.0]\n\
+         [grid]\nx = [-0.2, 0.2]\ny = [0.0, 0.0]\nz = [0.0, 0.4]\nstep = 0.2\n",
+    )
+    .unwrap();
+    let (out, _) = analyze_ok(&path, &[]);
+    out.stderr_has(&["2 cables for motion \"1R2T\"", "at least 4 cables"]);
+}
