@@ -271,6 +271,12 @@ pub struct AnalyzeArgs {
     /// Include the geometric term in the platform stiffness.
     #[arg(long)]
     pub geometric_stiffness: bool,
+    /// Add a column `largest_tilt`: at each feasible position, the largest angle (rad,
+    /// to 1e-4, up to pi/2) by which the platform can turn from its orientation about
+    /// x (roll), y (pitch), z (yaw), or any horizontal axis (cone), either way, and stay
+    /// feasible.
+    #[arg(long, value_name = "AXIS", value_enum)]
+    pub largest_tilt: Option<TiltArg>,
     /// Refine the feasibility boundary: subdivide only cells whose corners disagree,
     /// LEVELS times (down to step / 2^LEVELS), and write every point evaluated.
     #[arg(long, value_name = "LEVELS")]
@@ -289,6 +295,30 @@ pub struct AnalyzeArgs {
 pub enum ColumnGroup {
     /// Cable-model columns.
     Cable,
+}
+
+/// The axis of `--largest-tilt`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TiltArg {
+    /// About x.
+    Roll,
+    /// About y.
+    Pitch,
+    /// About z.
+    Yaw,
+    /// About any horizontal axis.
+    Cone,
+}
+
+impl From<TiltArg> for cdpr_wfw::workspace::TiltAxis {
+    fn from(a: TiltArg) -> Self {
+        match a {
+            TiltArg::Roll => Self::Roll,
+            TiltArg::Pitch => Self::Pitch,
+            TiltArg::Yaw => Self::Yaw,
+            TiltArg::Cone => Self::Cone,
+        }
+    }
 }
 
 /// `pose`.

@@ -133,6 +133,7 @@ fn run(cli: Cli) -> Result<u8> {
                 threads: a.threads,
                 cable_columns: a.columns.contains(&cli::ColumnGroup::Cable),
                 geometric_stiffness: a.geometric_stiffness,
+                largest_tilt: a.largest_tilt.map(Into::into),
                 shard: a.shard,
                 progress: !a.quiet,
                 refine: a.refine,

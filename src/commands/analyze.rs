@@ -28,6 +28,9 @@ pub struct AnalyzeOptions {
     pub cable_columns: bool,
     /// Include the geometric term in the platform stiffness.
     pub geometric_stiffness: bool,
+    /// Add the `largest_tilt` column: each feasible position's largest tilt about this
+    /// axis.
+    pub largest_tilt: Option<crate::workspace::TiltAxis>,
     /// Compute only this part of the grid (and write a sidecar for `merge`).
     pub shard: Option<Shard>,
     /// Refine the boundary by this many levels (`step / 2^levels`).
@@ -59,10 +62,13 @@ pub const MAX_THREADS: usize = 256;
 /// The hash that identifies a run's rows: the effective config and the options that
 /// change what the rows hold.
 pub fn run_hash(config: &crate::Config, opts: &AnalyzeOptions) -> String {
-    let text = format!(
+    let mut text = format!(
         "{}\n# columns cable={} geometric_stiffness={}\n",
         config.canonical, opts.cable_columns, opts.geometric_stiffness
     );
+    if let Some(axis) = opts.largest_tilt {
+        text.push_str(&format!("# largest_tilt={}\n", axis.name()));
+    }
     format!("{:016x}", fnv1a64(text.as_bytes()))
 }
 
@@ -121,7 +127,13 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
     let columns = csv::Columns {
         cable: opts.cable_columns && elastic,
         orientations: config.orientation_set.as_ref().map(|s| s.require),
+        largest_tilt: opts.largest_tilt.is_some(),
     };
+    if opts.largest_tilt.is_some() && config.orientation_set.is_some() {
+        return Err(Error::Usage(
+            "the largest tilt is measured from the fixed platform.orientation; it cannot be combined with an [orientation_set]".into(),
+        ));
+    }
     let pool = thread_pool(opts.threads)?;
     if opts.shard.is_some() && opts.output == Path::new("-") {
         return Err(Error::Usage(
@@ -178,7 +190,9 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
     let io_err = |e: std::io::Error| Error::io("cannot write output", Path::new(&out_name), e);
     let header = csv::header(n, columns);
     out.write_all(header.as_bytes()).map_err(io_err)?;
-    let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
+    let analysis = Analysis::new(&config)
+        .with_geometric_stiffness(opts.geometric_stiffness)
+        .with_largest_tilt(opts.largest_tilt);
     let writer = csv::CsvWriter::new(columns);
     let start = std::time::Instant::now();
     let refined = opts

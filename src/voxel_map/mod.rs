@@ -11,7 +11,8 @@
 //! eigenvalue of the platform stiffness) and its direction
 //! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow. With an orientation
 //! set, `orientations_feasible` (the count) and, under `require = "all"`, the first
-//! failing orientation `failed_roll,failed_pitch,failed_yaw` (rad) come last.
+//! failing orientation `failed_roll,failed_pitch,failed_yaw` (rad) come next, and with a
+//! tilt search `largest_tilt` (rad) last.
 
 mod lattice;
 mod read;
@@ -33,6 +34,8 @@ pub struct Columns {
     /// `require = "all"` the first failing orientation `failed_roll,failed_pitch,
     /// failed_yaw`.
     pub orientations: Option<crate::orientation::Require>,
+    /// The `largest_tilt` column (rad).
+    pub largest_tilt: bool,
 }
 
 impl Columns {
@@ -45,6 +48,7 @@ impl Columns {
             schema::Group::OrientationFailure => {
                 self.orientations == Some(crate::orientation::Require::All)
             }
+            schema::Group::LargestTilt => self.largest_tilt,
         }
     }
 }

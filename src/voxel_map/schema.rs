@@ -14,6 +14,8 @@ pub enum Group {
     /// With `Columns::orientations` under `require = "all"`: the first failing
     /// orientation.
     OrientationFailure,
+    /// With `Columns::largest_tilt`: the largest feasible tilt.
+    LargestTilt,
 }
 
 /// The value a column holds, for the writer.
@@ -53,6 +55,8 @@ pub enum Field {
     OrientationsFeasible,
     /// Roll (0), pitch (1) or yaw (2) of the first failing orientation (rad).
     FailedOrientation(usize),
+    /// The largest feasible tilt (rad), feasible points.
+    LargestTilt,
 }
 
 /// One column, or one per cable (`name` followed by the cable number from 1).
@@ -135,6 +139,7 @@ pub const COLUMNS: &[Column] = &[
         Group::OrientationFailure,
         Field::FailedOrientation(2),
     ),
+    orientation("largest_tilt", Group::LargestTilt, Field::LargestTilt),
 ];
 
 const fn orientation(name: &'static str, group: Group, field: Field) -> Column {

@@ -36,6 +36,7 @@ fn feasible(position: [f64; 3], n: usize, cable: bool) -> PointRecord {
             max_compliance: None,
         }),
         orientations: None,
+        largest_tilt: None,
     }
 }
 
@@ -54,6 +55,7 @@ fn infeasible(position: [f64; 3]) -> PointRecord {
         recoveries: [0; 4],
         cable: None,
         orientations: None,
+        largest_tilt: None,
     }
 }
 

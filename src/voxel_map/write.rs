@@ -123,6 +123,11 @@ fn push_field(
                 push_number(buf, set.rpy[k as usize][a]);
             }
         }
+        Field::LargestTilt => {
+            if let Some(t) = rec.largest_tilt {
+                push_number(buf, t);
+            }
+        }
     }
 }
 

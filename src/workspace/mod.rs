@@ -10,6 +10,7 @@ mod point;
 mod refine;
 mod shard;
 mod summary;
+mod tilt;
 
 pub use crate::grid::{Grid, COORDINATE_RESOLUTION, MAX_GRID_POINTS};
 pub use driver::{run_grid, run_points, CHUNK, FORMAT_BLOCK};
@@ -20,3 +21,4 @@ pub use point::{
 pub use refine::{fine_grid, refine, RefineStats, MAX_REFINE_LEVELS};
 pub use shard::{RowsChecksum, Shard};
 pub use summary::{CableSummary, Extreme, MaxTension, Summary};
+pub use tilt::{largest_tilt, TiltAxis, CONE_AZIMUTHS, MAX_TILT, TILT_TOLERANCE};

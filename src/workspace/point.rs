@@ -101,6 +101,8 @@ pub struct PointRecord {
     pub cable: Option<CablePoint>,
     /// How the position fared over the config's orientation set, when it has one.
     pub orientations: Option<OrientationTally>,
+    /// The largest feasible tilt (rad), when asked for and the position is feasible.
+    pub largest_tilt: Option<f64>,
 }
 
 impl PointRecord {
@@ -121,6 +123,7 @@ impl PointRecord {
             recoveries: [0; 4],
             cable: None,
             orientations: None,
+            largest_tilt: None,
         }
     }
 }
@@ -163,6 +166,8 @@ pub struct Analysis<'a> {
     /// The linear and log laws with the config's modulus, to compare their commanded
     /// lengths; `None` for a rigid cable.
     pub model_pair: Option<(CableLaw, CableLaw)>,
+    /// Also find each feasible position's largest tilt about this axis.
+    pub largest_tilt: Option<super::TiltAxis>,
 }
 
 impl<'a> Analysis<'a> {
@@ -182,6 +187,7 @@ impl<'a> Analysis<'a> {
             wrenches: Vec::new(),
             geometric_stiffness: GeometricStiffness::Exclude,
             model_pair,
+            largest_tilt: None,
         }
         .with_load_cases(config.load_cases.clone())
     }
@@ -210,6 +216,13 @@ impl<'a> Analysis<'a> {
         } else {
             GeometricStiffness::Exclude
         };
+        self
+    }
+
+    /// Also finds each feasible position's largest tilt about `axis` from the config's
+    /// orientation ([`super::largest_tilt`]).
+    pub fn with_largest_tilt(mut self, axis: Option<super::TiltAxis>) -> Self {
+        self.largest_tilt = axis;
         self
     }
 
@@ -340,10 +353,21 @@ impl PointEvaluator<'_> {
     /// orientation or over its orientation set ([`crate::orientation`]). Stops at the
     /// first infeasible case: it settles the point.
     pub fn evaluate(&mut self, position: [f64; 3]) -> PointRecord {
-        match &self.analysis.config.orientation_set {
+        let mut rec = match &self.analysis.config.orientation_set {
+            // NB: a tilt search leaves the platform turned; turn it back first.
+            None if self.analysis.largest_tilt.is_some() => {
+                self.evaluate_at(position, &self.analysis.config.orientation)
+            }
             None => self.evaluate_pose(position),
             Some(set) => super::orientations::evaluate_set(self, position, set),
+        };
+        if let Some(axis) = self.analysis.largest_tilt {
+            if rec.status == PointStatus::Feasible {
+                let base = self.analysis.config.orientation;
+                rec.largest_tilt = super::largest_tilt(self, position, &base, axis);
+            }
         }
+        rec
     }
 
     /// [`Self::evaluate`] at `position` with the platform at `rotation`.

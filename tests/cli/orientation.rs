@@ -50,10 +50,10 @@ fn rpy(axis: &str, angle: f64) -> [f64; 3] {
     a
 }
 
-/// Every cable of the paper's robot is parallel in plan to its neighbour's, so that any
-/// yaw gives all of their z-moments one sign: no tension can balance the platform. A
-/// yaw set of +-5 degrees is therefore infeasible everywhere, by `tension_min`, while
-/// roll and pitch sets of the same size keep most of the workspace.
+/// The paper's cables are nearly parallel in plan, so the platform resists a yaw
+/// hardly at all: a yaw set of +-5 degrees is infeasible everywhere, by `tension_min`
+/// (no tensions balance it), while roll and pitch sets of the same size keep most of
+/// the workspace.
 #[test]
 fn the_paper_robot_is_singular_in_yaw_but_not_in_roll_or_pitch() {
     let yaw = run(&set_of("yaw", "all"));
@@ -214,4 +214,80 @@ fn a_planar_robot_with_too_few_cables_is_told_how_many_it_needs() {
     .unwrap();
     let (out, _) = analyze_ok(&path, &[]);
     out.stderr_has(&["2 cables for motion \"1R2T\"", "at least 4 cables"]);
+}
+
+/// The paper's robot, rigid cable, at `position` turned to `rpy`: is it feasible?
+fn feasible_at(position: [f64; 3], rpy: [f64; 3]) -> bool {
+    let orientation = format!("platform.orientation=[{},{},{}]", rpy[0], rpy[1], rpy[2]);
+    let (_, csv) = analyze_ok(
+        &config("paper.toml"),
+        &["--set", "cable.model=\"rigid\"", "--set", &orientation],
+    );
+    let map = VoxelMap::parse(&csv);
+    map.feasible(map.find(position).expect("a grid position"))
+}
+
+/// The largest tilt found by bisection brackets the true limit: the fixed-orientation
+/// analysis is feasible both ways 2e-4 rad inside it and infeasible one way 2e-4 rad
+/// outside it.
+#[test]
+fn the_largest_tilt_is_where_fixed_orientations_stop_being_feasible() {
+    for (k, axis) in ["roll", "pitch", "yaw"].iter().enumerate() {
+        let (_, csv) = analyze_ok(
+            &config("paper.toml"),
+            &["--set", "cable.model=\"rigid\"", "--largest-tilt", axis],
+        );
+        let map = VoxelMap::parse(&csv);
+        for position in [[0.0, 0.0, 0.4], [0.1, -0.2, 0.2]] {
+            let r = map.find(position).unwrap();
+            let theta = map.num(r, "largest_tilt");
+            assert!(
+                theta > 0.01 && theta < 1.5,
+                "{axis} at {position:?}: {theta}"
+            );
+            let turned = |a: f64| {
+                let mut rpy = [0.0; 3];
+                rpy[k] = a;
+                rpy
+            };
+            let inside = theta - 2e-4;
+            assert!(feasible_at(position, turned(inside)), "{axis} {inside}");
+            assert!(feasible_at(position, turned(-inside)), "{axis} -{inside}");
+            let outside = theta + 2e-4;
+            assert!(
+                !(feasible_at(position, turned(outside))
+                    && feasible_at(position, turned(-outside))),
+                "{axis} at {position:?}: feasible beyond {theta}"
+            );
+        }
+    }
+}
+
+/// The tilt search turns the platform; the next position must be analysed at the
+/// config's orientation again, with the verdicts and tensions of a run without it.
+#[test]
+fn the_largest_tilt_leaves_every_other_column_alone() {
+    let (_, plain) = analyze_ok(&config("paper.toml"), &["--set", "cable.model=\"rigid\""]);
+    for axis in ["roll", "cone"] {
+        let (_, tilt) = analyze_ok(
+            &config("paper.toml"),
+            &["--set", "cable.model=\"rigid\"", "--largest-tilt", axis],
+        );
+        let (mut lines, mut with) = (plain.lines(), tilt.lines());
+        let header = with.next().unwrap();
+        assert_eq!(header, format!("{},largest_tilt", lines.next().unwrap()));
+        for (a, b) in lines.zip(with) {
+            let (kept, theta) = b.rsplit_once(',').unwrap();
+            assert_eq!(kept, a);
+            assert_eq!(theta.is_empty(), a.contains(",false,"), "{b}");
+        }
+    }
+    let dir = tempdir();
+    let (out, _) = analyze(
+        &paper_with(dir.path(), &set_of("roll", "all")),
+        &["--largest-tilt", "roll"],
+    );
+    out.code(2)
+        .no_panic()
+        .stderr_has(&["orientation_set", "largest tilt"]);
 }
