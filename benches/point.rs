@@ -160,5 +160,27 @@ fn orientation_set(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench, orientation_set);
+/// The paper robot (rigid cable, its own four load cases) over its grid with the
+/// largest-tilt search about x and about the cone of horizontal axes, against the plain
+/// evaluation (`orientation_set/1`).
+fn largest_tilt(c: &mut Criterion) {
+    use cdpr_wfw::workspace::TiltAxis;
+    let sets = ["cable.model=rigid".to_string()];
+    let config = Config::load("configs/paper.toml".as_ref(), &sets).expect("paper.toml");
+    let grid = config.grid.clone().expect("the paper grid");
+    let points: Vec<[f64; 3]> = (0..grid.len()).map(|i| grid.point(i)).collect();
+    for axis in [TiltAxis::Roll, TiltAxis::Cone] {
+        let analysis = Analysis::new(&config).with_largest_tilt(Some(axis));
+        let mut ev = analysis.evaluator();
+        let mut k = 0;
+        c.bench_function(&format!("largest_tilt/{}", axis.name()), |b| {
+            b.iter(|| {
+                k = (k + 1) % points.len();
+                black_box(ev.evaluate(points[k]));
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench, orientation_set, largest_tilt);
 criterion_main!(benches);
