@@ -298,6 +298,7 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 threads: a.threads,
                 cable_columns: a.columns.contains(&cli::ColumnGroup::Cable),
                 geometric_stiffness: a.geometric_stiffness,
+                largest_tilt: a.largest_tilt.map(Into::into),
                 extent: match (a.shard, a.refine) {
                     (Some(shard), _) => Extent::Shard(shard),
                     (None, Some(levels)) => Extent::Refine(levels),

@@ -28,6 +28,9 @@ pub struct AnalyzeOptions {
     pub cable_columns: bool,
     /// Include the geometric term in the platform stiffness.
     pub geometric_stiffness: bool,
+    /// Add the `largest_tilt` column: each feasible position's largest tilt about this
+    /// axis.
+    pub largest_tilt: Option<crate::workspace::TiltAxis>,
     /// Which points: the whole grid, a shard of it, or a refinement of its boundary.
     pub extent: Extent,
     /// Also draw the standard set of pictures into this directory (see
@@ -84,10 +87,13 @@ pub const MAX_THREADS: usize = 256;
 /// The hash that identifies a run's rows: the effective config and the options that
 /// change what the rows hold.
 pub fn run_hash(config: &crate::Config, opts: &AnalyzeOptions) -> String {
-    let text = format!(
+    let mut text = format!(
         "{}\n# columns cable={} geometric_stiffness={}\n",
         config.canonical, opts.cable_columns, opts.geometric_stiffness
     );
+    if let Some(axis) = opts.largest_tilt {
+        text.push_str(&format!("# largest_tilt={}\n", axis.name()));
+    }
     format!("{:016x}", fnv1a64(text.as_bytes()))
 }
 
@@ -157,7 +163,14 @@ pub fn analyze(
     let columns = csv::Columns {
         cable: opts.cable_columns && elastic,
         catenary: opts.cable_columns && config.cable.model == TensionModel::Catenary,
+        orientations: config.orientation_set.as_ref().map(|s| s.require),
+        largest_tilt: opts.largest_tilt.is_some(),
     };
+    if opts.largest_tilt.is_some() && config.orientation_set.is_some() {
+        return Err(Error::Mismatch(
+            "the largest tilt is measured from the fixed platform.orientation; it cannot be combined with a config's [orientation_set]".into(),
+        ));
+    }
     let pool = thread_pool(opts.threads)?;
     if let Extent::Refine(levels) = opts.extent {
         if !(1..=MAX_REFINE_LEVELS).contains(&levels) {
@@ -211,7 +224,9 @@ pub fn analyze(
     let io_err = |e: std::io::Error| Error::io("cannot write output", Path::new(&out_name), e);
     let header = csv::header(n, columns);
     out.write_all(header.as_bytes()).map_err(io_err)?;
-    let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
+    let analysis = Analysis::new(&config)
+        .with_geometric_stiffness(opts.geometric_stiffness)
+        .with_largest_tilt(opts.largest_tilt);
     let writer = csv::CsvWriter::new(columns);
     let start = std::time::Instant::now();
     let refined = match opts.extent {
@@ -327,6 +342,17 @@ fn file_name(p: &Path) -> String {
 /// message says what to do instead.
 pub fn cable_count_message(config: &crate::Config) -> Option<String> {
     let n = config.cable_count();
+    let rows = config.motion.rows().len();
+    if rows < 6 {
+        // NB: a motion pattern says which rows are balanced; r rows need r + 1 cables.
+        return (n <= rows).then(|| {
+            format!(
+                "{n} cables for motion \"{}\", which balances {rows} wrench components: at least {} cables are needed for a wrench-feasible workspace, so few or no points will be feasible",
+                config.motion.name(),
+                rows + 1
+            )
+        });
+    }
     if n >= 7 {
         return None;
     }

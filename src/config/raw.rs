@@ -54,6 +54,7 @@ pub struct RawConfig {
     pub load_cases: Vec<RawLoadCase>,
     pub solver: Option<RawSolver>,
     pub grid: Option<RawGrid>,
+    pub orientation_set: Option<RawOrientationSet>,
 }
 
 /// `[platform]`.
@@ -64,6 +65,7 @@ pub struct RawPlatform {
     pub inertia: RawInertia,
     pub orientation: Option<V3>,
     pub com: Option<V3>,
+    pub motion: Option<String>,
 }
 
 /// Inertia as 3 principal values or a full 3x3 matrix.
@@ -152,4 +154,15 @@ pub struct RawGrid {
 pub enum RawStep {
     Uniform(f64),
     PerAxis(V3),
+}
+
+/// `[orientation_set]`: the product of three angle lists (rad) replaces
+/// `platform.orientation`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOrientationSet {
+    pub roll: Option<Vec<f64>>,
+    pub pitch: Option<Vec<f64>>,
+    pub yaw: Option<Vec<f64>>,
+    pub require: Option<String>,
 }

@@ -10,7 +10,10 @@
 //! stiffness, N/m) under the worst case's tensions, then `k_min` (the smallest
 //! eigenvalue of the platform stiffness) and its direction
 //! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow; under the catenary
-//! model `tp1..tpN` (tension at the pulley end, N) and `sag1..sagN` (m) after them.
+//! model `tp1..tpN` (tension at the pulley end, N) and `sag1..sagN` (m) after them. With an orientation
+//! set, `orientations_feasible` (the count) and, under `require = "all"`, the first
+//! failing orientation `failed_roll,failed_pitch,failed_yaw` (rad) come next, and with a
+//! tilt search `largest_tilt` (rad) last.
 
 mod lattice;
 mod read;
@@ -31,6 +34,12 @@ pub struct Columns {
     /// The catenary model's columns `tp1..tpN` (tension at the pulley end, N) and
     /// `sag1..sagN` (m), after the cable columns.
     pub catenary: bool,
+    /// The orientation-set columns: `orientations_feasible`, and under
+    /// `require = "all"` the first failing orientation `failed_roll,failed_pitch,
+    /// failed_yaw`.
+    pub orientations: Option<crate::orientation::Require>,
+    /// The `largest_tilt` column (rad).
+    pub largest_tilt: bool,
 }
 
 impl Columns {
@@ -40,6 +49,11 @@ impl Columns {
             schema::Group::Base => true,
             schema::Group::Cable => self.cable,
             schema::Group::Catenary => self.catenary,
+            schema::Group::Orientations => self.orientations.is_some(),
+            schema::Group::OrientationFailure => {
+                self.orientations == Some(crate::orientation::Require::All)
+            }
+            schema::Group::LargestTilt => self.largest_tilt,
         }
     }
 }

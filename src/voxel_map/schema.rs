@@ -11,6 +11,13 @@ pub enum Group {
     Cable,
     /// With `Columns::catenary`: the catenary model's per-cable figures.
     Catenary,
+    /// With `Columns::orientations`: how the position fared over an orientation set.
+    Orientations,
+    /// With `Columns::orientations` under `require = "all"`: the first failing
+    /// orientation.
+    OrientationFailure,
+    /// With `Columns::largest_tilt`: the largest feasible tilt.
+    LargestTilt,
 }
 
 /// The value a column holds, for the writer.
@@ -50,6 +57,12 @@ pub enum Field {
     PulleyTension,
     /// Sag of a cable below its chord (m), catenary model.
     Sag,
+    /// The number of orientations of the set found feasible.
+    OrientationsFeasible,
+    /// Roll (0), pitch (1) or yaw (2) of the first failing orientation (rad).
+    FailedOrientation(usize),
+    /// The largest feasible tilt (rad), feasible points.
+    LargestTilt,
 }
 
 /// One column, or one per cable (`name` followed by the cable number from 1).
@@ -124,4 +137,34 @@ pub const COLUMNS: &[Column] = &[
         group: Group::Catenary,
         field: Field::Sag,
     },
+    orientation(
+        "orientations_feasible",
+        Group::Orientations,
+        Field::OrientationsFeasible,
+    ),
+    orientation(
+        "failed_roll",
+        Group::OrientationFailure,
+        Field::FailedOrientation(0),
+    ),
+    orientation(
+        "failed_pitch",
+        Group::OrientationFailure,
+        Field::FailedOrientation(1),
+    ),
+    orientation(
+        "failed_yaw",
+        Group::OrientationFailure,
+        Field::FailedOrientation(2),
+    ),
+    orientation("largest_tilt", Group::LargestTilt, Field::LargestTilt),
 ];
+
+const fn orientation(name: &'static str, group: Group, field: Field) -> Column {
+    Column {
+        name,
+        per_cable: false,
+        group,
+        field,
+    }
+}

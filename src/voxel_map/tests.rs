@@ -36,6 +36,8 @@ fn feasible(position: [f64; 3], n: usize, cable: bool) -> PointRecord {
             max_compliance: None,
             catenary: None,
         }),
+        orientations: None,
+        largest_tilt: None,
     }
 }
 
@@ -53,6 +55,8 @@ fn infeasible(position: [f64; 3]) -> PointRecord {
         detail: "a \"quoted\", detail".into(),
         recoveries: [0; 4],
         cable: None,
+        orientations: None,
+        largest_tilt: None,
     }
 }
 

@@ -113,6 +113,23 @@ fn push_field(
         Field::KMinDirection(k) => push_cable(buf, rec, |c| c.k_min_direction[k]),
         Field::PulleyTension => push_catenary(buf, rec, |c| c.pulley_tension[i]),
         Field::Sag => push_catenary(buf, rec, |c| c.sag[i]),
+        Field::OrientationsFeasible => {
+            if let Some(o) = rec.orientations {
+                let _ = write!(buf, "{}", o.feasible);
+            }
+        }
+        Field::FailedOrientation(a) => {
+            let set = config.orientation_set.as_ref();
+            let failing = rec.orientations.and_then(|o| o.first_failing);
+            if let (Some(set), Some(k)) = (set, failing) {
+                push_number(buf, set.rpy[k as usize][a]);
+            }
+        }
+        Field::LargestTilt => {
+            if let Some(t) = rec.largest_tilt {
+                push_number(buf, t);
+            }
+        }
     }
 }
 

@@ -16,8 +16,9 @@ use crate::distribution::{Outcome, Solve, TensionDistributor};
 use crate::kinematics::{
     structure_matrix, structure_matrix_only, CableGeometry, InvalidPose, Pose,
 };
+use crate::orientation::OrientationTally;
 use crate::wrench::{required_wrench, LoadCase};
-use nalgebra::{DMatrix, Vector3, Vector6};
+use nalgebra::{DMatrix, Rotation3, Vector3, Vector6};
 use smallvec::SmallVec;
 
 /// The overall status of a grid point.
@@ -100,6 +101,10 @@ pub struct PointRecord {
     pub recoveries: [u32; 4],
     /// The cable response, for feasible points under an elastic tension model.
     pub cable: Option<CablePoint>,
+    /// How the position fared over the config's orientation set, when it has one.
+    pub orientations: Option<OrientationTally>,
+    /// The largest feasible tilt (rad), when asked for and the position is feasible.
+    pub largest_tilt: Option<f64>,
 }
 
 impl PointRecord {
@@ -119,6 +124,8 @@ impl PointRecord {
             detail: String::new(),
             recoveries: [0; 4],
             cable: None,
+            orientations: None,
+            largest_tilt: None,
         }
     }
 }
@@ -175,6 +182,8 @@ pub struct Analysis<'a> {
     pub model_pair: Option<(CableLaw, CableLaw)>,
     /// The cables' catenary, under the catenary model with a weight.
     pub catenary: Option<ElasticCatenary>,
+    /// Also find each feasible position's largest tilt about this axis.
+    pub largest_tilt: Option<super::TiltAxis>,
 }
 
 impl<'a> Analysis<'a> {
@@ -195,6 +204,7 @@ impl<'a> Analysis<'a> {
             geometric_stiffness: GeometricStiffness::Exclude,
             model_pair,
             catenary: catenary_of(config),
+            largest_tilt: None,
         }
         .with_load_cases(config.load_cases.clone())
     }
@@ -226,6 +236,13 @@ impl<'a> Analysis<'a> {
         self
     }
 
+    /// Also finds each feasible position's largest tilt about `axis` from the config's
+    /// orientation ([`super::largest_tilt`]).
+    pub fn with_largest_tilt(mut self, axis: Option<super::TiltAxis>) -> Self {
+        self.largest_tilt = axis;
+        self
+    }
+
     /// A per-thread evaluator with its own buffers and solver.
     pub fn evaluator(&self) -> PointEvaluator<'_> {
         let n = self.config.cable_count();
@@ -237,11 +254,13 @@ impl<'a> Analysis<'a> {
             },
             w_mat: DMatrix::zeros(6, n),
             geometry: Vec::with_capacity(n),
-            distributor: TensionDistributor::new(n, self.config.limits, self.config.solver.clone()),
+            distributor: TensionDistributor::new(n, self.config.limits, self.config.solver.clone())
+                .with_rows(self.config.motion.rows()),
             t: vec![0.0; n],
             spare: vec![0.0; n],
             w_straight: DMatrix::zeros(6, n),
             catenary: Ok(Vec::new()),
+            wrenches: self.wrenches.clone(),
         }
     }
 }
@@ -302,13 +321,15 @@ pub struct PointEvaluator<'a> {
     w_straight: DMatrix<f64>,
     /// The last catenary solve's cables.
     catenary: Result<Vec<CatenaryCable>, String>,
+    /// `w_req` per load case at the orientation `pose.rotation`.
+    wrenches: Vec<Vector6<f64>>,
 }
 
 impl PointEvaluator<'_> {
     /// Solves load case `c` into `self.t`: the tension distribution, or under the
     /// catenary model its fixed point (see [`super::catenary`]).
     fn solve_case(&mut self, c: usize) -> Solve {
-        let w = &self.analysis.wrenches[c];
+        let w = &self.wrenches[c];
         let Some(cable) = &self.analysis.catenary else {
             return self.distributor.solve(&self.w_mat, w, &mut self.t);
         };
@@ -374,7 +395,7 @@ impl PointEvaluator<'_> {
     }
 
     fn cause(&mut self, case: usize) -> Option<InfeasibleCause> {
-        let w = &self.analysis.wrenches[case];
+        let w = &self.wrenches[case];
         match self
             .distributor
             .solve_without_upper_limit(&self.w_mat, w, &mut self.spare)
@@ -388,7 +409,7 @@ impl PointEvaluator<'_> {
 
     /// Solves every load case at the pose of the last [`Self::kinematics`] call.
     pub fn solve_cases(&mut self) -> Vec<CaseResult> {
-        (0..self.analysis.wrenches.len())
+        (0..self.wrenches.len())
             .map(|c| {
                 let solve = self.solve_case(c);
                 let feasible = solve.outcome == Outcome::Feasible;
@@ -410,9 +431,44 @@ impl PointEvaluator<'_> {
             .collect()
     }
 
-    /// Evaluates one grid point over the whole required wrench set. Stops at the first
-    /// infeasible case: it settles the point.
+    /// Evaluates one grid point over the whole required wrench set, at the config's
+    /// orientation or over its orientation set ([`crate::orientation`]). Stops at the
+    /// first infeasible case: it settles the point.
     pub fn evaluate(&mut self, position: [f64; 3]) -> PointRecord {
+        let mut rec = match &self.analysis.config.orientation_set {
+            // NB: a tilt search leaves the platform turned; turn it back first.
+            None if self.analysis.largest_tilt.is_some() => {
+                self.evaluate_at(position, &self.analysis.config.orientation)
+            }
+            None => self.evaluate_pose(position),
+            Some(set) => super::orientations::evaluate_set(self, position, set),
+        };
+        if let Some(axis) = self.analysis.largest_tilt {
+            if rec.status == PointStatus::Feasible {
+                let base = self.analysis.config.orientation;
+                rec.largest_tilt = super::largest_tilt(self, position, &base, axis);
+            }
+        }
+        rec
+    }
+
+    /// [`Self::evaluate`] at `position` with the platform at `rotation`.
+    pub fn evaluate_at(&mut self, position: [f64; 3], rotation: &Rotation3<f64>) -> PointRecord {
+        self.orient(rotation);
+        self.evaluate_pose(position)
+    }
+
+    /// Turns the platform to `rotation`: the pose and the required wrenches.
+    fn orient(&mut self, rotation: &Rotation3<f64>) {
+        let config = self.analysis.config;
+        self.pose.rotation = *rotation;
+        for (w, case) in self.wrenches.iter_mut().zip(&self.analysis.load_cases) {
+            *w = required_wrench(&config.platform, rotation, &config.gravity, case);
+        }
+    }
+
+    /// Evaluates one position at the platform's current orientation.
+    fn evaluate_pose(&mut self, position: [f64; 3]) -> PointRecord {
         let mut rec = PointRecord::blank(position, PointStatus::Feasible);
         if let Err(why) = self.kinematics_for_evaluation(position) {
             rec.status = PointStatus::InvalidPose;
@@ -422,7 +478,7 @@ impl PointEvaluator<'_> {
         let mut best: Option<SmallVec<[f64; INLINE_CABLES]>> = None;
         let mut error: Option<(usize, String)> = None;
         let mut cable = CableTracker::default();
-        for c in 0..self.analysis.wrenches.len() {
+        for c in 0..self.wrenches.len() {
             let solve = self.solve_case(c);
             if let Some(r) = solve.recovered_by {
                 rec.recoveries[r.index()] += 1;
@@ -547,7 +603,7 @@ impl PointEvaluator<'_> {
         // NB: one eigen-decomposition of a symmetric K serves both the compliance and,
         // for the worst case, the smallest eigenvalue (it replaces an SVD per case).
         let k = &resp.stiffness;
-        let w = &self.analysis.wrenches[c];
+        let w = &self.wrenches[c];
         // NB: under the log law (k = E A_c / L) K does not depend on the tensions, so
         // every load case has the same K: decompose it once, bit for bit the same.
         let eig = match tracker.last_eigen.take() {
