@@ -137,6 +137,49 @@ pub struct FitArgs {
     /// Write the JSON report here.
     #[arg(long, value_name = "FILE.json")]
     pub report: Option<PathBuf>,
+    /// Held-out samples: every:K, last:F (fraction, in time) or blocks:K (blocked
+    /// cross-validation) [default: last:0.2, or the config's `[fit] holdout`].
+    #[arg(long, value_name = "SPEC")]
+    pub holdout: Option<cdpr_wfw::fit::settings::Holdout>,
+    /// Bounds of an effect family in reported units (elasticity: EA in N), repeatable.
+    #[arg(long = "bound", value_name = "FAMILY=MIN:MAX", value_parser = parse_bound)]
+    pub bounds: Vec<(String, (f64, f64))>,
+    /// A 1-sigma prior on an effect family around the declared values, repeatable.
+    #[arg(long = "prior", value_name = "FAMILY=SIGMA", value_parser = parse_prior)]
+    pub priors: Vec<(String, f64)>,
+    /// Length measurement noise, 1 sigma (m): the final residual is tested against it.
+    #[arg(long, value_name = "SIGMA")]
+    pub noise_length: Option<f64>,
+    /// Tension measurement noise, 1 sigma (N).
+    #[arg(long, value_name = "SIGMA")]
+    pub noise_tension: Option<f64>,
+    /// Try only these effects (comma-separated).
+    #[arg(long, value_delimiter = ',', value_name = "EFFECTS")]
+    pub only: Option<Vec<String>>,
+    /// Do not try these effects (comma-separated).
+    #[arg(long, value_delimiter = ',', value_name = "EFFECTS")]
+    pub exclude: Vec<String>,
+    /// Keep these effects at the declared values (measured; comma-separated).
+    #[arg(long, value_delimiter = ',', value_name = "EFFECTS")]
+    pub fix: Vec<String>,
+    /// The encoders are relative: fit a zero per cable (default: when a reading is <= 0).
+    #[arg(long)]
+    pub relative_encoders: bool,
+}
+
+fn parse_bound(s: &str) -> Result<(String, (f64, f64)), String> {
+    let err = || format!("\"{s}\": expected FAMILY=MIN:MAX, e.g. pulley_radius=0:0.1");
+    let (f, r) = s.split_once('=').ok_or_else(err)?;
+    let (lo, hi) = r.split_once(':').ok_or_else(err)?;
+    let lo: f64 = lo.trim().parse().map_err(|_| err())?;
+    let hi: f64 = hi.trim().parse().map_err(|_| err())?;
+    Ok((f.trim().to_string(), (lo, hi)))
+}
+
+fn parse_prior(s: &str) -> Result<(String, f64), String> {
+    let err = || format!("\"{s}\": expected FAMILY=SIGMA, e.g. pulley_position=0.005");
+    let (f, v) = s.split_once('=').ok_or_else(err)?;
+    Ok((f.trim().to_string(), v.trim().parse().map_err(|_| err())?))
 }
 
 /// `dma`.

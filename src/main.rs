@@ -256,6 +256,17 @@ fn run(cli: Cli) -> Result<u8> {
                 measurements: f.measurements,
                 output: f.output,
                 report: f.report,
+                settings: cdpr_wfw::fit::settings::FitSettings {
+                    holdout: f.holdout,
+                    bounds: f.bounds,
+                    priors: f.priors,
+                    noise_length: f.noise_length,
+                    noise_tension: f.noise_tension,
+                    only: f.only,
+                    exclude: f.exclude,
+                    fix: f.fix,
+                    relative_encoders: f.relative_encoders.then_some(true),
+                },
             })?;
             say_raw(&out.table);
         }

@@ -10,6 +10,7 @@ use crate::export::{
 use crate::fit::dma::{run_dma, DmaOutcome, DmaSettings};
 use crate::fit::measurements::{read_dma_series, read_measurements};
 use crate::fit::report::{run_fit, FitOutcome};
+use crate::fit::settings::FitSettings;
 use crate::simulate::{self, SimulateOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -25,6 +26,8 @@ pub struct FitOptions {
     pub output: Option<PathBuf>,
     /// Where the JSON report goes.
     pub report: Option<PathBuf>,
+    /// Settings overriding the config's `[fit]` table.
+    pub settings: FitSettings,
 }
 
 /// Runs `fit`: reads, fits, writes the fitted config and the report.
@@ -45,8 +48,11 @@ pub fn fit(opts: &FitOptions) -> Result<FitOutcome> {
     let mut report = opts.report.as_deref().map(Output::create).transpose()?;
     let src = read_config(&opts.config)?;
     let config = Config::from_str_with_sets(&src, &opts.config.display().to_string(), &[])?;
+    let file = opts.config.display().to_string();
+    let settings = FitSettings::from_config_text(&src, &file)?.overridden_by(&opts.settings);
+    settings.check("fit settings")?;
     let meas = read_measurements(&opts.measurements, config.cable_count())?;
-    let outcome = run_fit(&config, &src, &meas)?;
+    let outcome = run_fit(&config, &src, &meas, &settings)?;
     if let (Some(p), Some(o)) = (&opts.output, out.as_mut()) {
         write_text_into(o, p, &outcome.fitted_toml)?;
     }

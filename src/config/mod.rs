@@ -163,7 +163,11 @@ impl Config {
                 })?;
             set_keys.push(key);
         }
-        let canonical = toml::to_string(&table).map_err(|e| Error::Internal(e.to_string()))?;
+        // NB: `[fit]` changes nothing `analyze` computes, so it is not part of a run's
+        // identity (a fitted config hashes as its geometry does).
+        let mut identity = table.clone();
+        identity.remove("fit");
+        let canonical = toml::to_string(&identity).map_err(|e| Error::Internal(e.to_string()))?;
         let mut v = Validator {
             src,
             issues,

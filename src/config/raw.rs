@@ -54,6 +54,9 @@ pub struct RawConfig {
     pub load_cases: Vec<RawLoadCase>,
     pub solver: Option<RawSolver>,
     pub grid: Option<RawGrid>,
+    /// `[fit]`: settings of `fit` only, read by `crate::fit::settings`.
+    #[allow(dead_code)]
+    pub fit: Option<toml::Table>,
 }
 
 /// `[platform]`.

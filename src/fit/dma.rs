@@ -387,6 +387,7 @@ pub fn run_dma(series: &DmaSeries, settings: &DmaSettings) -> Result<DmaOutcome>
     table.push_str(&steps_table(
         (sel.declared.rms, sel.declared.holdout_rms),
         &sel.steps,
+        (sel.fitted.rms, sel.fitted.holdout_rms),
         "um",
         1e6,
     ));

@@ -33,6 +33,8 @@ pub struct Contribution<'p> {
     pub sag: f64,
     /// The time lag (s).
     pub lag: Option<f64>,
+    /// The zero of relative encoders per cable (m, added to the reading's model).
+    pub zero: Option<&'p [f64]>,
 }
 
 /// One effect of the library.
@@ -49,6 +51,18 @@ pub trait FitEffect: Sync {
     }
     /// Parameter names, initial values and difference steps.
     fn layout(&self, config: &Config) -> Layout;
+    /// The physical bounds of the internal parameters (documented in docs/fit.md).
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)>;
+    /// The internal bounds of a user's range `[lo, hi]` given in reported units
+    /// (default: the same for every parameter).
+    fn bounds_from(&self, config: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
+        vec![(lo, hi); self.layout(config).initial.len()]
+    }
+    /// The internal 1-sigma of a user's prior `sigma` given in reported units (default:
+    /// the same for every parameter); `None` where it does not apply.
+    fn prior_sigma(&self, config: &Config, sigma: f64) -> Option<Vec<f64>> {
+        Some(vec![sigma; self.layout(config).initial.len()])
+    }
     /// Its part of a prediction with parameters `p`.
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>);
     /// The reported parameters from the fitted values `v` and standard errors `se`
@@ -74,6 +88,43 @@ pub trait FitEffect: Sync {
 // NB: forward-difference steps of ~1e-6 of each parameter's natural scale (m, rad,
 // relative); the lengths are nearly linear in every parameter, so the truncation
 // error of the difference stays far below the rounding of metre-sized lengths.
+
+/// The size of the robot: the largest distance between two pulley points (at least 1 m),
+/// the scale of the bounds on offsets.
+pub fn robot_extent(config: &Config) -> f64 {
+    let pts: Vec<_> = config.routes.iter().map(|r| r.pulley.point).collect();
+    let mut d = 1.0f64;
+    for a in &pts {
+        for b in &pts {
+            d = d.max((a - b).norm());
+        }
+    }
+    d
+}
+
+/// Pulley and anchor offsets: at most 0.5 % of the robot's size, at least 1 cm.
+pub fn offset_bound(config: &Config) -> f64 {
+    (0.005 * robot_extent(config)).max(0.01)
+}
+
+/// Largest pulley radius (m).
+pub const MAX_RADIUS: f64 = 0.25;
+/// Axial rigidity range (N): a 0.1 mm fibre to a 10 cm steel rope.
+pub const EA_RANGE: (f64, f64) = (1e2, 1e10);
+/// Largest relative encoder scale error.
+pub const MAX_SCALE: f64 = 0.05;
+/// Largest frame rotation (rad, about 2.9 degrees).
+pub const MAX_FRAME_ROTATION: f64 = 0.05;
+/// Largest cable mass per length (kg/m).
+pub const MAX_RHO: f64 = 1.0;
+/// Largest encoder drift (m/s).
+pub const MAX_DRIFT: f64 = 1e-3;
+/// Largest time lag (s).
+pub const MAX_LAG: f64 = 1.0;
+
+fn sym(b: f64, k: usize) -> Vec<(f64, f64)> {
+    vec![(-b, b); k]
+}
 
 fn cable_names(config: &Config) -> Vec<&str> {
     config.routes.iter().map(|r| r.name.as_str()).collect()
@@ -127,6 +178,9 @@ impl FitEffect for PulleyRadius {
             steps: vec![1e-6],
         }
     }
+    fn bounds(&self, _: &Config) -> Vec<(f64, f64)> {
+        vec![(0.0, MAX_RADIUS)]
+    }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.radius = Some(p[0].max(0.0));
     }
@@ -162,6 +216,9 @@ impl FitEffect for PulleyRadii {
             initial: config.routes.iter().map(|r| r.pulley.radius).collect(),
             ..per_cable(config, ".radius", 0.0, 1e-6)
         }
+    }
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        vec![(0.0, MAX_RADIUS); config.cable_count()]
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.radii = Some(p);
@@ -201,6 +258,18 @@ impl FitEffect for Elasticity {
             initial: vec![c0],
             steps: vec![1e-10],
         }
+    }
+    fn bounds(&self, _: &Config) -> Vec<(f64, f64)> {
+        vec![(1.0 / EA_RANGE.1, 1.0 / EA_RANGE.0)]
+    }
+    /// The range is of EA (N, > 0).
+    fn bounds_from(&self, _: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
+        vec![(1.0 / hi, 1.0 / lo.max(1e-300))]
+    }
+    /// The sigma is relative to the declared EA; none for a rigid declared cable.
+    fn prior_sigma(&self, config: &Config, sigma: f64) -> Option<Vec<f64>> {
+        let c0 = config.cable_law.axial_rigidity().map(|ea| 1.0 / ea)?;
+        Some(vec![sigma * c0])
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.law = Some((self.0, p[0]));
@@ -261,6 +330,9 @@ impl FitEffect for PulleyPosition {
             steps: vec![1e-6; 3 * n],
         }
     }
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(offset_bound(config), 3 * config.cable_count())
+    }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.pulley_offsets = Some(p);
     }
@@ -302,6 +374,14 @@ impl FitEffect for LengthOffset {
     fn layout(&self, config: &Config) -> Layout {
         per_cable(config, "", 0.0, 1e-6)
     }
+    /// At most 5 % of the robot's size, at least 5 cm (a relative encoder's unknown
+    /// zero is `encoder_zero`, not this).
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(
+            (0.05 * robot_extent(config)).max(0.05),
+            config.cable_count(),
+        )
+    }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.offset = Some(p);
     }
@@ -326,6 +406,17 @@ impl FitEffect for CableSag {
             initial: vec![0.0],
             steps: vec![1e-6],
         }
+    }
+    fn bounds(&self, _: &Config) -> Vec<(f64, f64)> {
+        vec![(0.0, MAX_RHO * MAX_RHO)]
+    }
+    /// The range is of rho (kg/m, >= 0).
+    fn bounds_from(&self, _: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
+        vec![(lo.max(0.0).powi(2), hi.max(0.0).powi(2))]
+    }
+    /// The sigma is of rho (kg/m) around 0: of rho^2, its square.
+    fn prior_sigma(&self, _: &Config, sigma: f64) -> Option<Vec<f64>> {
+        Some(vec![sigma * sigma])
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.sag = p[0];
@@ -358,6 +449,9 @@ impl FitEffect for LengthScale {
     fn layout(&self, config: &Config) -> Layout {
         per_cable(config, "", 0.0, 1e-7)
     }
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(MAX_SCALE, config.cable_count())
+    }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.scale = Some(p);
     }
@@ -384,6 +478,20 @@ impl FitEffect for FrameOffset {
             initial: vec![0.0; 6],
             steps: vec![1e-7; 6],
         }
+    }
+    /// Rotation: the same range on each component (rad); translation: 5 % of the
+    /// robot's size. A user's range applies to the rotation; the translation keeps its
+    /// default.
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        let t = 0.05 * robot_extent(config);
+        let mut b = sym(MAX_FRAME_ROTATION, 3);
+        b.extend(sym(t, 3));
+        b
+    }
+    fn bounds_from(&self, config: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
+        let mut b = vec![(lo, hi); 3];
+        b.extend_from_slice(&self.bounds(config)[3..]);
+        b
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.frame = Some(p);
@@ -413,6 +521,9 @@ impl FitEffect for Drift {
     fn layout(&self, config: &Config) -> Layout {
         per_cable(config, "", 0.0, 1e-9)
     }
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(MAX_DRIFT, config.cable_count())
+    }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.drift = Some(p);
     }
@@ -441,6 +552,9 @@ impl FitEffect for TimeLag {
             steps: vec![1e-4],
         }
     }
+    fn bounds(&self, _: &Config) -> Vec<(f64, f64)> {
+        vec![(-MAX_LAG, MAX_LAG)]
+    }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.lag = Some(p[0]);
     }
@@ -449,5 +563,31 @@ impl FitEffect for TimeLag {
     }
     fn comment(&self) -> Option<&'static str> {
         Some("time_lag (s, the encoder reads the length of tau seconds earlier)")
+    }
+}
+
+/// The unknown zero of relative encoders, per cable: always part of the model when the
+/// encoders are relative (not a candidate, not a finding).
+pub struct EncoderZero;
+
+impl FitEffect for EncoderZero {
+    fn name(&self) -> &'static str {
+        "encoder_zero"
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        per_cable(config, "", 0.0, 1e-6)
+    }
+    /// Within ten times the robot's size.
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(10.0 * robot_extent(config), config.cable_count())
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.zero = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        report_per_cable(config, v, se)
+    }
+    fn comment(&self) -> Option<&'static str> {
+        Some("encoder_zero (m, relative encoders: reading = length - zero)")
     }
 }

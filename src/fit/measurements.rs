@@ -183,7 +183,8 @@ impl Table {
     }
 }
 
-/// Reads a robot measurement CSV for a robot of `n_cables` cables.
+/// Reads a robot measurement CSV for a robot of `n_cables` cables. Lengths may be
+/// negative (relative encoders).
 pub fn read_measurements(path: &Path, n_cables: usize) -> Result<Measurements> {
     let t = read_table(path)?;
     let cx = [
@@ -235,16 +236,8 @@ pub fn read_measurements(path: &Path, n_cables: usize) -> Result<Measurements> {
             .iter()
             .map(|&c| t.value(line, rec, c))
             .collect::<Result<Vec<_>>>()?;
-        for (i, &l) in lengths.iter().enumerate() {
-            if l <= 0.0 {
-                return Err(bad(
-                    &t.file,
-                    line,
-                    &t.header[lc[i]],
-                    format!("length {l} must be > 0"),
-                ));
-            }
-        }
+        // NB: readings <= 0 are kept: relative encoders read from an unknown zero,
+        // which `fit` then fits (an `encoder_zero` per cable).
         let tensions = fc
             .as_ref()
             .map(|fc| {

@@ -4,8 +4,9 @@
 //! them ([`selection`]), and test what remains for structure ([`structure`]). The DMA
 //! counterpart (MODEL.md 7) is in [`dma`].
 //!
-//! Held-out samples: every fifth sample (index 4, 9, 14, ... counted from 0 in file
-//! order) is held out of every fit and used only to judge it.
+//! Held-out samples: chosen by [`settings::Holdout`] (for `fit` by default the last
+//! 20 % in time; for `dma` every fifth sample), held out of every fit and used only to
+//! judge it.
 
 pub mod dma;
 pub mod effects;
@@ -15,14 +16,17 @@ pub mod report;
 pub mod robot;
 pub mod sag;
 pub mod selection;
+pub mod settings;
 pub mod structure;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod trust_tests;
 
 use serde::Serialize;
 
-/// Every `HOLDOUT_EVERY`-th sample (the last of each group) is held out.
+/// Every `HOLDOUT_EVERY`-th sample (the last of each group) is held out (`dma`).
 pub const HOLDOUT_EVERY: usize = 5;
 
 /// Twice the log-likelihood ratio above which two alternative forms of an effect (with
@@ -102,9 +106,21 @@ pub struct Step {
     pub removed: Option<String>,
     /// Why the backward pass switched the effect to another of its forms.
     pub switched: Option<String>,
+    /// Parameters held at a physical bound (`effect.parameter`): the step is then a
+    /// fit, not a finding.
+    pub at_bound: Vec<String>,
+    /// Parameters the data cannot see, left at their declared values.
+    pub unseen: Vec<String>,
+    /// Parameter combinations the data cannot determine (not adjusted).
+    pub undetermined: Vec<String>,
 }
 
 impl Step {
+    /// Whether the step is a finding: kept, and no parameter at a bound.
+    pub fn is_finding(&self) -> bool {
+        self.removed.is_none() && self.at_bound.is_empty()
+    }
+
     /// The step as a JSON object with the report's keys.
     pub fn to_json(&self) -> serde_json::Value {
         let mut params = serde_json::Map::new();
@@ -125,6 +141,10 @@ impl Step {
             "unobservable_directions": self.unobservable_directions,
         });
         v["kept"] = serde_json::json!(self.removed.is_none());
+        v["finding"] = serde_json::json!(self.is_finding());
+        v["at_bound"] = serde_json::json!(self.at_bound);
+        v["unseen"] = serde_json::json!(self.unseen);
+        v["undetermined"] = serde_json::json!(self.undetermined);
         if let Some(why) = &self.removed {
             v["removed"] = serde_json::json!(why);
         }
@@ -171,8 +191,15 @@ pub fn mm(x: f64) -> String {
     }
 }
 
-/// The human-readable table of a selection (for standard error).
-pub fn steps_table(declared: (f64, f64), steps: &[Step], unit: &str, scale: f64) -> String {
+/// The human-readable table of a selection (for standard error); its last row is the
+/// final model (`fin`: training and held-out RMS).
+pub fn steps_table(
+    declared: (f64, f64),
+    steps: &[Step],
+    fin: (f64, f64),
+    unit: &str,
+    scale: f64,
+) -> String {
     let mut s = String::new();
     let f = |x: f64| {
         if x.is_finite() {
@@ -192,6 +219,8 @@ pub fn steps_table(declared: (f64, f64), steps: &[Step], unit: &str, scale: f64)
             };
             if st.removed.is_some() {
                 name.push_str(" [removed]");
+            } else if !st.at_bound.is_empty() {
+                name.push_str(" [at bound]");
             }
             name
         })
@@ -220,7 +249,13 @@ pub fn steps_table(declared: (f64, f64), steps: &[Step], unit: &str, scale: f64)
         let params: Vec<String> = st
             .parameters
             .iter()
-            .map(|p| format!("{} = {:.6e} ± {:.1e}", p.name, p.value, p.stderr))
+            .map(|p| {
+                if p.stderr.is_nan() {
+                    format!("{} = {:.6e} (unseen)", p.name, p.value)
+                } else {
+                    format!("{} = {:.6e} ± {:.1e}", p.name, p.value, p.stderr)
+                }
+            })
             .collect();
         s.push_str(&format!(
             "{:<w$} {:>12} {:>12} {:>10.1}  {}\n",
@@ -231,6 +266,13 @@ pub fn steps_table(declared: (f64, f64), steps: &[Step], unit: &str, scale: f64)
             params.join(", ")
         ));
     }
+    s.push_str(&format!(
+        "{:<w$} {:>12} {:>12} {:>10}  the kept steps together\n",
+        "final",
+        f(fin.0),
+        f(fin.1),
+        ""
+    ));
     for st in steps {
         for a in &st.alternatives {
             s.push_str(&format!(
@@ -251,6 +293,28 @@ pub fn steps_table(declared: (f64, f64), steps: &[Step], unit: &str, scale: f64)
     for st in steps {
         if let Some(why) = &st.switched {
             s.push_str(&format!("  {}: {why}\n", st.effect));
+        }
+    }
+    for st in steps.iter().filter(|st| st.removed.is_none()) {
+        if !st.at_bound.is_empty() {
+            s.push_str(&format!(
+                "  {}: at a physical bound: {} (a fit, not a finding)\n",
+                st.effect,
+                st.at_bound.join(", ")
+            ));
+        }
+        if !st.unseen.is_empty() {
+            s.push_str(&format!(
+                "  {}: the data cannot see {} (left at the declared values)\n",
+                st.effect,
+                st.unseen.join(", ")
+            ));
+        }
+        for d in &st.undetermined {
+            s.push_str(&format!(
+                "  {}: undetermined, not adjusted: {d}\n",
+                st.effect
+            ));
         }
     }
     for st in steps.iter().filter(|st| st.removed.is_some()) {

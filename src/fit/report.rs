@@ -3,9 +3,10 @@
 
 use super::measurements::Measurements;
 use super::robot::{fitted_config, Effect, RobotModel};
-use super::selection::{select, Fitted};
+use super::selection::{fit_effects, select, Fitted, Model};
+use super::settings::FitSettings;
 use super::structure::{CORRELATION_Z, PERIODIC_FAP};
-use super::{num, steps_table, Step, HOLDOUT_EVERY};
+use super::{num, steps_table, Step};
 use crate::config::Config;
 use crate::error::{Error, Result};
 use serde_json::json;
@@ -25,7 +26,7 @@ pub struct FitOutcome {
     pub unexplained: bool,
 }
 
-fn summary(fit: &Fitted<Effect>, config: &Config) -> serde_json::Value {
+fn summary(fit: &Fitted<Effect>, config: &Config, train: &[bool]) -> serde_json::Value {
     let n = config.cable_count();
     let m = fit.residual.len() / n.max(1);
     let mut per = serde_json::Map::new();
@@ -34,7 +35,7 @@ fn summary(fit: &Fitted<Effect>, config: &Config) -> serde_json::Value {
         for k in 0..m {
             let e = fit.residual[k * n + i];
             mx = mx.max(e.abs());
-            if super::is_training(k) {
+            if train[k * n + i] {
                 s0 += e * e;
                 n0 += 1;
             } else {
@@ -45,36 +46,113 @@ fn summary(fit: &Fitted<Effect>, config: &Config) -> serde_json::Value {
         per.insert(
             r.name.clone(),
             json!({"rms": num((s0 / n0.max(1) as f64).sqrt()),
-                   "holdout_rms": num((s1 / n1.max(1) as f64).sqrt()), "max": num(mx)}),
+                   "holdout_rms": if n1 == 0 { serde_json::Value::Null } else { num((s1 / n1 as f64).sqrt()) },
+                   "max": num(mx)}),
         );
     }
     let max = fit.residual.iter().fold(0.0f64, |a, e| a.max(e.abs()));
     json!({"rms": num(fit.rms), "holdout_rms": num(fit.holdout_rms), "max": num(max), "per_cable": per})
 }
 
-/// Runs the loop on `meas` from the declared `config` (whose text is `src`).
-pub fn run_fit(config: &Config, src: &str, meas: &Measurements) -> Result<FitOutcome> {
+/// Twice-sided: a chi-square excess with `z` above this (p < 0.001, one-sided) calls the
+/// residual larger than the stated noise.
+pub const NOISE_Z: f64 = 3.09;
+
+/// The final residual against the stated noise: `(ratio of the RMS to the expected
+/// RMS, Wilson-Hilferty z of the chi-square)`; `None` without a stated noise.
+fn noise_test(
+    model: &RobotModel,
+    fit: &Fitted<Effect>,
+    meas: &Measurements,
+    config: &Config,
+    settings: &FitSettings,
+) -> Option<(f64, f64, f64)> {
+    let sl = settings.noise_length.unwrap_or(0.0);
+    let st = settings.noise_tension.unwrap_or(0.0);
+    if settings.noise_length.is_none() && settings.noise_tension.is_none() {
+        return None;
+    }
+    // A tension error dT changes the stretched length by l dT / EA: the fitted 1/EA,
+    // else the declared one.
+    let c = fit
+        .blocks()
+        .iter()
+        .find(|(e, _, _)| e.name() == "elasticity")
+        .map(|(_, p, _)| p[0])
+        .or_else(|| config.cable_law.axial_rigidity().map(|ea| 1.0 / ea))
+        .unwrap_or(0.0);
     let n = config.cable_count();
-    if meas.samples.len() < 2 * HOLDOUT_EVERY {
+    let train = model.train();
+    let (mut chi2, mut count, mut var_sum) = (0.0, 0usize, 0.0);
+    for (j, r) in fit.residual.iter().enumerate() {
+        if !train[j] {
+            continue;
+        }
+        let l = meas.samples[j / n].lengths[j % n].abs();
+        let var = sl * sl + (st * l * c).powi(2);
+        if var <= 0.0 {
+            return None;
+        }
+        chi2 += r * r / var;
+        var_sum += var;
+        count += 1;
+    }
+    let dof = count.saturating_sub(fit.params.len()).max(1) as f64;
+    let a = 2.0 / (9.0 * dof);
+    let z = ((chi2 / dof).cbrt() - (1.0 - a)) / a.sqrt();
+    let expected = (var_sum / count.max(1) as f64).sqrt();
+    Some((fit.rms / expected, z, expected))
+}
+
+/// Runs the loop on `meas` from the declared `config` (whose text is `src`) with the
+/// user's `settings`.
+pub fn run_fit(
+    config: &Config,
+    src: &str,
+    meas: &Measurements,
+    settings: &FitSettings,
+) -> Result<FitOutcome> {
+    let n = config.cable_count();
+    if meas.samples.len() < 10 {
         return Err(Error::Usage(format!(
-            "{}: {} samples: at least {} are needed (every {HOLDOUT_EVERY}th is held out)",
+            "{}: {} samples: at least 10 are needed (some are held out)",
             meas.file,
             meas.samples.len(),
-            2 * HOLDOUT_EVERY
         )));
     }
-    let model = RobotModel::new(config, meas)?;
+    let mut model = RobotModel::new(config, meas, settings)?;
+    let holdout = settings.holdout.unwrap_or_default();
+    if !settings.priors.is_empty() && settings.noise_length.is_none() {
+        // NB: without a stated noise the priors weigh against the declared model's
+        // residual: a prior of sigma then counts as much as one such residual entry
+        // off by its RMS.
+        let declared = fit_effects(&model, &model.base(), &[]).ok_or_else(|| {
+            Error::Usage(format!(
+                "{}: the declared model cannot be evaluated at the measured poses",
+                meas.file
+            ))
+        })?;
+        model.prior_scale = declared.rms;
+    }
     let sel = select(&model).ok_or_else(|| {
         Error::Usage(format!(
             "{}: the declared model cannot be evaluated at the measured poses (a cable's anchor is inside its pulley or on its swivel axis)",
             meas.file
         ))
     })?;
+    if let Some(why) = model.check(&sel.fitted.param_blocks()) {
+        return Err(Error::Usage(format!(
+            "{}: the fitted model is refused: {why}",
+            meas.file
+        )));
+    }
     let findings = model.structure(&sel.fitted.residual);
-    let unexplained = !findings.is_empty();
+    let noise = noise_test(&model, &sel.fitted, meas, config, settings);
+    let noise_unexplained = noise.is_some_and(|(_, z, _)| z > NOISE_Z);
+    let unexplained = !findings.is_empty() || noise_unexplained;
     let mut sorted = findings.clone();
     sorted.sort_by(|a, b| b.strength.total_cmp(&a.strength));
-    let evidence = if unexplained {
+    let mut evidence = if !findings.is_empty() {
         let shown: Vec<String> = sorted.iter().take(6).map(|f| f.text.clone()).collect();
         format!(
             "{} finding(s) in the final residual; strongest: {}",
@@ -84,44 +162,136 @@ pub fn run_fit(config: &Config, src: &str, meas: &Measurements) -> Result<FitOut
     } else {
         format!("no structure: every cable's residual has |r| sqrt(n) <= {CORRELATION_Z} against x, y, z, time, measured length and the squared pose coordinates, and no periodogram peak with false-alarm probability < {PERIODIC_FAP}")
     };
+    if let Some((ratio, z, expected)) = noise {
+        evidence.push_str(&format!(
+            "; noise: training RMS {:.4} mm is {ratio:.2} times the stated noise {:.4} mm (chi-square z = {z:.1}, {} {NOISE_Z})",
+            sel.fitted.rms * 1e3,
+            expected * 1e3,
+            if z > NOISE_Z { ">" } else { "<=" }
+        ));
+    }
     let blocks = sel.fitted.blocks();
     let params: Vec<(Effect, Vec<crate::fit::Param>)> = blocks
         .iter()
-        .map(|(e, _, _)| {
+        .map(|(e, p, se)| {
             let step = sel
                 .steps
                 .iter()
                 .find(|s| s.removed.is_none() && s.effect == e.name());
-            (*e, step.map(|s| s.parameters.clone()).unwrap_or_default())
+            (
+                *e,
+                step.map(|s| s.parameters.clone())
+                    .unwrap_or_else(|| model.report_params(*e, p, se)),
+            )
         })
         .collect();
     let fitted_toml = fitted_config(src, config, &blocks, &params)
         .map_err(|e| Error::Internal(format!("cannot write the fitted config: {e}")))?;
+    let zero = model.relative.then(|| {
+        let (e, p, se) = blocks[0];
+        let ps = model.report_params(e, p, se);
+        serde_json::Value::Object(
+            ps.iter()
+                .map(|q| {
+                    (
+                        q.name.clone(),
+                        json!({"value": num(q.value), "stderr": num(q.stderr)}),
+                    )
+                })
+                .collect(),
+        )
+    });
+    let tried: Vec<&str> = {
+        let mut v: Vec<&str> = model.candidates().iter().map(|e| e.name()).collect();
+        v.dedup();
+        v
+    };
+    let bounds: serde_json::Map<String, serde_json::Value> = model
+        .candidates()
+        .iter()
+        .chain(model.base().iter())
+        .map(|e| {
+            let b = model.bounds(*e);
+            let names = model.layout(*e).names;
+            (
+                e.name().to_string(),
+                serde_json::Value::Object(
+                    names
+                        .iter()
+                        .zip(b)
+                        .map(|(n, (lo, hi))| (n.clone(), json!([num(lo), num(hi)])))
+                        .collect(),
+                ),
+            )
+        })
+        .collect();
     let report = json!({
-        "declared": summary(&sel.declared, config),
+        "declared": summary(&sel.declared, config, model.train()),
         "steps": sel.steps.iter().map(Step::to_json).collect::<Vec<_>>(),
-        "final": summary(&sel.fitted, config),
+        "final": summary(&sel.fitted, config, model.train()),
         "unexplained": unexplained,
         "evidence": evidence,
+        "noise": noise.map(|(ratio, z, expected)| json!({
+            "expected_rms": num(expected), "ratio": num(ratio), "chi2_z": num(z),
+            "unexplained": z > NOISE_Z,
+        })),
         "samples": meas.samples.len(),
         "cables": n,
-        "holdout": format!("every {HOLDOUT_EVERY}th sample in file order (0-based index 4, 9, 14, ...) is held out of every fit"),
+        "holdout": holdout.to_string(),
+        "holdout_description": holdout.describe(),
         "criterion": format!("forward selection: a candidate must lower BIC = n ln(SSR/n) + k ln(n) on the training entries by more than {} and lower the held-out RMS; the best held-out improvement is kept", super::selection::BIC_MARGIN),
         "tensions": model.tension_source.describe(),
+        "relative_encoders": model.relative,
+        "encoder_zero": zero,
+        "tried": tried,
+        "fixed": settings.fix,
+        "priors": settings.priors.iter().map(|(f, s)| (f.clone(), json!(s))).collect::<serde_json::Map<_, _>>(),
+        "prior_scale": if settings.priors.is_empty() { serde_json::Value::Null } else { num(model.prior_scale) },
+        "bounds": bounds,
+        "refused": sel.refused.iter().map(|(e, w)| json!({"effect": e, "why": w})).collect::<Vec<_>>(),
         "unit": "m",
     });
     let mut table = format!(
-        "fit: {} samples x {} cables, held out every {HOLDOUT_EVERY}th; tensions: {}\n",
+        "fit: {} samples x {} cables, held out: {}; tensions: {}\n",
         meas.samples.len(),
         n,
+        holdout.describe(),
         model.tension_source.describe()
     );
+    if let Some((e, _)) = params.first().filter(|_| model.relative) {
+        let list: Vec<String> = params[0]
+            .1
+            .iter()
+            .map(|p| format!("{} = {:.6e} ± {:.1e}", p.name, p.value, p.stderr))
+            .collect();
+        table.push_str(&format!(
+            "relative encoders: {} fitted in every model (not a finding): {}\n",
+            e.name(),
+            list.join(", ")
+        ));
+    }
+    if !settings.priors.is_empty() {
+        let list: Vec<String> = settings
+            .priors
+            .iter()
+            .map(|(f, s)| format!("{f} = {s}"))
+            .collect();
+        table.push_str(&format!(
+            "priors (1 sigma, Tikhonov rows weighted by {:.4} mm): {}\n",
+            model.prior_scale * 1e3,
+            list.join(", ")
+        ));
+    }
     table.push_str(&steps_table(
         (sel.declared.rms, sel.declared.holdout_rms),
         &sel.steps,
+        (sel.fitted.rms, sel.fitted.holdout_rms),
         "mm",
         1e3,
     ));
+    for (e, why) in &sel.refused {
+        table.push_str(&format!("  {e}: refused: {why}\n"));
+    }
     table.push_str(&format!("unexplained: {unexplained}: {evidence}\n"));
     Ok(FitOutcome {
         report,

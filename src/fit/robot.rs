@@ -9,7 +9,8 @@
 //!         (pulley_radius, else the config's)
 //! S     = L + w^2 h^2 L_c / (24 T^2)                 (cable_sag, w = rho |g|, see [`super::sag`])
 //! l     = S exp(-(T - T_0) / EA)  or  S / (1 + (T - T_0) / EA)   (MODEL.md 6; elasticity)
-//! l_enc = (1 + s_i) l + b_i + d_i time               (length_scale, length_offset, drift)
+//! l_enc = (1 + s_i) l + b_i + d_i time + z_i         (length_scale, length_offset, drift,
+//!                                                     encoder_zero of relative encoders)
 //! ```
 //!
 //! `T` is the measured tension, or where the file has none the statics of the declared
@@ -19,8 +20,9 @@
 use super::effects::{self, Contribution, FitEffect};
 use super::measurements::Measurements;
 use super::selection::{Layout, Model};
+use super::settings::FitSettings;
 use super::structure::{findings, Finding};
-use super::{is_training, Param};
+use super::Param;
 use crate::cable::TensionModel;
 use crate::config::Config;
 use crate::distribution::{Outcome, TensionDistributor};
@@ -60,6 +62,9 @@ impl Effect {
         Effect(&effects::Drift),
         Effect(&effects::TimeLag),
     ];
+
+    /// The zero of relative encoders (a base effect, not a candidate).
+    pub const ENCODER_ZERO: Effect = Effect(&effects::EncoderZero);
 
     /// The name in the report.
     pub fn name(self) -> &'static str {
@@ -128,6 +133,16 @@ pub struct RobotModel<'a> {
     /// Where they came from.
     pub tension_source: TensionSource,
     train: Vec<bool>,
+    folds: Vec<Vec<bool>>,
+    settings: FitSettings,
+    /// Whether the encoders are relative (an `encoder_zero` per cable in the base).
+    pub relative: bool,
+    zero_start: Vec<f64>,
+    /// The declared model's predicted lengths (for the pose-dependence check).
+    declared: Vec<f64>,
+    /// The residual scale of the priors' Tikhonov rows (m): the stated length noise,
+    /// else the declared model's training RMS.
+    pub prior_scale: f64,
     g: f64,
     gdir: Vector3<f64>,
     /// Per sample: the previous and next sample in time and the time between them.
@@ -178,8 +193,13 @@ pub fn statics(
 }
 
 impl<'a> RobotModel<'a> {
-    /// The model of `config` for `meas`; computes statics where no tensions were measured.
-    pub fn new(config: &'a Config, meas: &'a Measurements) -> crate::Result<Self> {
+    /// The model of `config` for `meas` under the user's `settings`; computes statics
+    /// where no tensions were measured.
+    pub fn new(
+        config: &'a Config,
+        meas: &'a Measurements,
+        settings: &FitSettings,
+    ) -> crate::Result<Self> {
         let n = config.cable_count();
         let rotations: Vec<Rotation3<f64>> = meas
             .samples
@@ -221,9 +241,26 @@ impl<'a> RobotModel<'a> {
                 TensionSource::LeastSquaresStatics
             }
         };
-        let train = (0..meas.samples.len() * n)
-            .map(|j| is_training(j / n))
-            .collect();
+        let m = meas.samples.len();
+        let time: Option<Vec<f64>> = meas
+            .has_time
+            .then(|| meas.samples.iter().map(|s| s.time.unwrap_or(0.0)).collect());
+        let holdout = settings.holdout.unwrap_or_default();
+        let per_entry = |mask: &[bool]| (0..m * n).map(|j| mask[j / n]).collect::<Vec<bool>>();
+        let masks = holdout.masks(m, time.as_deref());
+        let (train, folds) = if masks.len() == 1 {
+            (per_entry(&masks[0]), Vec::new())
+        } else {
+            (
+                vec![true; m * n],
+                masks.iter().map(|k| per_entry(k)).collect(),
+            )
+        };
+        let relative = settings.relative_encoders.unwrap_or_else(|| {
+            meas.samples
+                .iter()
+                .any(|s| s.lengths.iter().any(|l| *l <= 0.0))
+        });
         let neighbours = time_neighbours(meas);
         let g = config.gravity.norm();
         let gdir = if g > 0.0 {
@@ -231,17 +268,64 @@ impl<'a> RobotModel<'a> {
         } else {
             -Vector3::z()
         };
-        Ok(RobotModel {
+        let mut model = RobotModel {
             config,
             meas,
             rotations,
             tensions,
             tension_source,
             train,
+            folds,
+            settings: settings.clone(),
+            relative,
+            zero_start: vec![0.0; n],
+            declared: vec![0.0; m * n],
+            prior_scale: settings.noise_length.unwrap_or(0.0),
             g,
             gdir,
             neighbours,
-        })
+        };
+        let mut declared = vec![0.0; m * n];
+        if !model.predict(&[], &mut declared) {
+            return Err(crate::Error::Usage(format!(
+                "{}: the declared model cannot be evaluated at the measured poses (a cable's anchor is inside its pulley or on its swivel axis)",
+                meas.file
+            )));
+        }
+        if relative {
+            // The zero starts at the mean reading minus the mean declared length.
+            for i in 0..n {
+                model.zero_start[i] = (0..m)
+                    .map(|k| meas.samples[k].lengths[i] - declared[k * n + i])
+                    .sum::<f64>()
+                    / m as f64;
+            }
+        }
+        model.declared = declared;
+        Ok(model)
+    }
+
+    /// The user's settings.
+    pub fn settings(&self) -> &FitSettings {
+        &self.settings
+    }
+
+    /// The model's predictions of cable `i` against the declared model's, as the slope
+    /// of a least-squares line over the samples (`None`: the declared length does not
+    /// change).
+    fn pose_slope(&self, pred: &[f64], i: usize) -> Option<f64> {
+        let n = self.n();
+        let m = self.meas.samples.len();
+        let mean = |v: &dyn Fn(usize) -> f64| (0..m).map(v).sum::<f64>() / m as f64;
+        let gm = mean(&|k| self.declared[k * n + i]);
+        let pm = mean(&|k| pred[k * n + i]);
+        let (mut sgg, mut sgp) = (0.0, 0.0);
+        for k in 0..m {
+            let g = self.declared[k * n + i] - gm;
+            sgg += g * g;
+            sgp += g * (pred[k * n + i] - pm);
+        }
+        (sgg > 1e-18 * m as f64).then(|| sgp / sgg)
     }
 
     fn n(&self) -> usize {
@@ -267,6 +351,7 @@ impl<'a> RobotModel<'a> {
             frame,
             sag: q,
             lag,
+            zero,
         } = c;
         let declared = self.config.cable_law;
         let t0 = self.config.cable.reference_tension;
@@ -336,6 +421,9 @@ impl<'a> RobotModel<'a> {
                 }
                 if let Some(d) = drift {
                     l += d[i] * s.time.unwrap_or(0.0);
+                }
+                if let Some(z) = zero {
+                    l += z[i];
                 }
                 if !l.is_finite() {
                     return false;
@@ -452,7 +540,11 @@ impl Model for RobotModel<'_> {
     type Effect = Effect;
 
     fn base(&self) -> Vec<Effect> {
-        vec![]
+        if self.relative {
+            vec![Effect::ENCODER_ZERO]
+        } else {
+            vec![]
+        }
     }
 
     fn candidates(&self) -> Vec<Effect> {
@@ -460,7 +552,47 @@ impl Model for RobotModel<'_> {
             .iter()
             .copied()
             .filter(|e| !e.imp().needs_time() || self.meas.has_time)
+            .filter(|e| self.settings.tries(e.name()))
+            // NB: with an encoder zero in the model a length offset is the same thing.
+            .filter(|e| !(self.relative && e.name() == "length_offset"))
             .collect()
+    }
+
+    fn bounds(&self, e: Effect) -> Vec<(f64, f64)> {
+        match self.settings.bound(e.name()) {
+            Some((lo, hi)) => e.imp().bounds_from(self.config, lo, hi),
+            None => e.imp().bounds(self.config),
+        }
+    }
+
+    fn prior(&self, e: Effect) -> Option<Vec<f64>> {
+        let sigma = self.settings.prior(e.name())?;
+        let s = e.imp().prior_sigma(self.config, sigma)?;
+        Some(s.iter().map(|s| self.prior_scale / s).collect())
+    }
+
+    fn folds(&self) -> &[Vec<bool>] {
+        &self.folds
+    }
+
+    fn check(&self, effects: &[(Effect, &[f64])]) -> Option<String> {
+        let mut pred = vec![0.0; self.n_residuals()];
+        if !self.predict(effects, &mut pred) {
+            return Some("the model cannot be evaluated at the measured poses".into());
+        }
+        // NB: a prediction that no longer follows the pose (a scale of -1 with a
+        // length offset of the cable's length) can fit any reading: refused.
+        for (i, r) in self.config.routes.iter().enumerate() {
+            if let Some(slope) = self.pose_slope(&pred, i) {
+                if slope < 0.5 {
+                    return Some(format!(
+                        "with it the predicted length of cable {} no longer depends on the pose (slope {slope:.3} against the declared model's length; 1 expected)",
+                        r.name
+                    ));
+                }
+            }
+        }
+        None
     }
 
     fn name(&self, e: Effect) -> &'static str {
@@ -472,7 +604,11 @@ impl Model for RobotModel<'_> {
     }
 
     fn layout(&self, e: Effect) -> Layout {
-        e.imp().layout(self.config)
+        let mut l = e.imp().layout(self.config);
+        if e == Effect::ENCODER_ZERO {
+            l.initial = self.zero_start.clone();
+        }
+        l
     }
 
     fn n_residuals(&self) -> usize {

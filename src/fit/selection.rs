@@ -5,10 +5,14 @@
 //!
 //! Criterion: the Bayesian information criterion on the training entries,
 //! `BIC = n ln(SSR / n) + k ln n`; a candidate passes when it lowers the BIC by more
-//! than [`BIC_MARGIN`] and lowers the held-out RMS.
+//! than [`BIC_MARGIN`] and lowers the held-out RMS (the held-out criterion decides:
+//! the BIC counts correlated residual entries as independent). A candidate whose
+//! parameters the data cannot see at all, or that the model refuses
+//! ([`Model::check`]), is not accepted.
 
 use super::lm::{levenberg_marquardt, LmFit};
 use super::{Param, Step};
+use rayon::prelude::*;
 
 /// A candidate must lower the BIC by more than this to be accepted.
 // NB: 10 is "very strong evidence" on the Kass-Raftery scale; with k ln n on top it
@@ -27,9 +31,9 @@ pub struct Layout {
 }
 
 /// A model whose residual the selection loop works on.
-pub trait Model {
+pub trait Model: Sync {
     /// One effect (a variant may be an alternative form of the same named effect).
-    type Effect: Copy + PartialEq + std::fmt::Debug;
+    type Effect: Copy + PartialEq + std::fmt::Debug + Send + Sync;
     /// Effects that are always part of the model (not selected, not reported as steps).
     fn base(&self) -> Vec<Self::Effect>;
     /// The candidates, in a fixed order.
@@ -42,6 +46,23 @@ pub trait Model {
     }
     /// Parameters of the effect.
     fn layout(&self, e: Self::Effect) -> Layout;
+    /// Bounds of the effect's parameters (default: none).
+    fn bounds(&self, e: Self::Effect) -> Vec<(f64, f64)> {
+        vec![(f64::NEG_INFINITY, f64::INFINITY); self.layout(e).initial.len()]
+    }
+    /// Tikhonov weights of the effect's parameters around their layout's initial values
+    /// (the prior's `noise / sigma` per parameter; `None`: no prior).
+    fn prior(&self, _e: Self::Effect) -> Option<Vec<f64>> {
+        None
+    }
+    /// Training masks of a blocked cross-validation (empty: [`Model::train`] alone).
+    fn folds(&self) -> &[Vec<bool>] {
+        &[]
+    }
+    /// Why a fitted model is refused (`None`: acceptable).
+    fn check(&self, _effects: &[(Self::Effect, &[f64])]) -> Option<String> {
+        None
+    }
     /// Number of residual entries.
     fn n_residuals(&self) -> usize;
     /// Which entries are fitted (`true`) and which are held out.
@@ -74,6 +95,12 @@ pub struct Fitted<E> {
     pub n: usize,
     /// Directions dropped as unobservable.
     pub truncated: usize,
+    /// Those directions: unit vectors over all parameters (scaled coordinates).
+    pub undetermined: Vec<Vec<f64>>,
+    /// Parameters the data cannot see (left at their start).
+    pub unseen: Vec<bool>,
+    /// Parameters at a bound.
+    pub at_bound: Vec<bool>,
     /// The residual over all entries.
     pub residual: Vec<f64>,
 }
@@ -93,6 +120,26 @@ impl<E: Copy> Fitted<E> {
             .collect()
     }
 
+    /// Parameter slices per effect, without errors.
+    pub fn param_blocks(&self) -> Vec<(E, &[f64])> {
+        self.blocks().into_iter().map(|(e, p, _)| (e, p)).collect()
+    }
+
+    /// Names of all parameters: `effect.parameter` (the layout's names).
+    pub fn names<M: Model<Effect = E>>(&self, model: &M) -> Vec<String> {
+        self.effects
+            .iter()
+            .flat_map(|e| {
+                let name = model.name(*e);
+                model
+                    .layout(*e)
+                    .names
+                    .into_iter()
+                    .map(move |n| format!("{name}.{n}"))
+            })
+            .collect()
+    }
+
     /// The BIC of this fit.
     pub fn bic(&self) -> f64 {
         let n = self.n.max(1) as f64;
@@ -100,7 +147,8 @@ impl<E: Copy> Fitted<E> {
     }
 }
 
-/// Fits `effects` jointly, each starting from `start` where given (else its layout).
+/// Fits `effects` jointly, each starting from `start` where given (else its layout),
+/// within the model's bounds and with its priors.
 pub fn fit_effects<M: Model>(
     model: &M,
     effects: &[M::Effect],
@@ -110,13 +158,26 @@ pub fn fit_effects<M: Model>(
     let sizes: Vec<usize> = layouts.iter().map(|l| l.initial.len()).collect();
     let mut p0 = Vec::new();
     let mut steps = Vec::new();
+    let mut bounds = Vec::new();
+    // (parameter, centre, weight) of each prior row.
+    let mut priors: Vec<(usize, f64, f64)> = Vec::new();
     for (k, l) in layouts.iter().enumerate() {
+        let at = p0.len();
         match start.get(k).and_then(|s| s.as_ref()) {
             Some(s) => p0.extend_from_slice(s),
             None => p0.extend_from_slice(&l.initial),
         }
         steps.extend_from_slice(&l.steps);
+        bounds.extend(model.bounds(effects[k]));
+        if let Some(w) = model.prior(effects[k]) {
+            priors.extend(
+                w.iter()
+                    .enumerate()
+                    .map(|(j, w)| (at + j, l.initial[j], *w)),
+            );
+        }
     }
+    let n_res = model.n_residuals();
     let f = |p: &[f64], out: &mut [f64]| {
         let mut blocks = Vec::with_capacity(effects.len());
         let mut at = 0;
@@ -124,22 +185,51 @@ pub fn fit_effects<M: Model>(
             blocks.push((*e, &p[at..at + k]));
             at += k;
         }
-        model.residuals(&blocks, out)
+        for (q, &(j, c, w)) in priors.iter().enumerate() {
+            out[n_res + q] = (p[j] - c) * w;
+        }
+        model.residuals(&blocks, &mut out[..n_res])
     };
-    let n_res = model.n_residuals();
+    let with_priors = |mask: &[bool]| {
+        let mut t = mask.to_vec();
+        t.extend(std::iter::repeat_n(true, priors.len()));
+        t
+    };
+    let n_all = n_res + priors.len();
     let LmFit {
         params,
         stderr,
-        ssr,
         n,
         truncated,
+        undetermined,
+        unseen,
+        at_bound,
         ..
-    } = levenberg_marquardt(&f, &p0, &steps, n_res, model.train())?;
-    let mut residual = vec![0.0; n_res];
-    if !f(&params, &mut residual) {
+    } = levenberg_marquardt(&f, &p0, &steps, &bounds, n_all, &with_priors(model.train()))?;
+    let mut all = vec![0.0; n_all];
+    if !f(&params, &mut all) {
         return None;
     }
-    let (rms, holdout_rms) = split_rms(&residual, model.train());
+    let residual = all[..n_res].to_vec();
+    let (rms, mut holdout_rms) = split_rms(&residual, model.train());
+    // NB: the criterion's SSR and count are the data's, without the prior rows.
+    let n = n - priors.len();
+    let ssr = rms * rms * n as f64;
+    if !model.folds().is_empty() {
+        // Blocked cross-validation: each block's held-out RMS from a fit to the others,
+        // started at the fit to all samples; the criterion is their mean.
+        let folds = model.folds();
+        let hold: Vec<f64> = folds
+            .par_iter()
+            .map(|mask| {
+                let fit =
+                    levenberg_marquardt(&f, &params, &steps, &bounds, n_all, &with_priors(mask))?;
+                let mut out = vec![0.0; n_all];
+                f(&fit.params, &mut out).then(|| split_rms(&out[..n_res], mask).1)
+            })
+            .collect::<Option<Vec<f64>>>()?;
+        holdout_rms = hold.iter().sum::<f64>() / hold.len() as f64;
+    }
     Some(Fitted {
         effects: effects.to_vec(),
         params,
@@ -150,6 +240,9 @@ pub fn fit_effects<M: Model>(
         ssr,
         n,
         truncated,
+        undetermined,
+        unseen,
+        at_bound,
         residual,
     })
 }
@@ -183,6 +276,9 @@ type Alternatives<E> = Vec<(E, f64, f64, f64)>;
 /// and the fit after the move.
 type Move<E> = (usize, Option<E>, Fitted<E>);
 
+/// A candidate and its fit (`None`: it could not be fitted).
+type Tried<E> = (E, Option<Fitted<E>>);
+
 /// A passing candidate's fit and its alternatives.
 type Candidate<E> = (Fitted<E>, Alternatives<E>);
 
@@ -195,6 +291,8 @@ pub struct Selection<E> {
     pub steps: Vec<Step>,
     /// The final joint fit.
     pub fitted: Fitted<E>,
+    /// Candidates refused, with why.
+    pub refused: Vec<(String, String)>,
 }
 
 /// Runs the forward selection from the base effects.
@@ -204,21 +302,42 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
     let mut current = declared.clone();
     let mut remaining = model.candidates();
     let mut steps = Vec::new();
+    let mut refused: Vec<(String, String)> = Vec::new();
     loop {
         let mut best: Option<Candidate<M::Effect>> = None;
         let mut tried: Vec<(M::Effect, Fitted<M::Effect>)> = Vec::new();
-        for &c in &remaining {
-            let mut effects = current.effects.clone();
-            effects.push(c);
-            let mut start: Vec<Option<Vec<f64>>> = current
-                .blocks()
-                .iter()
-                .map(|(_, p, _)| Some(p.to_vec()))
-                .collect();
-            start.push(None);
-            if let Some(fit) = fit_effects(model, &effects, &start) {
-                tried.push((c, fit));
+        let fits: Vec<Tried<M::Effect>> = remaining
+            .par_iter()
+            .map(|&c| {
+                let mut effects = current.effects.clone();
+                effects.push(c);
+                let mut start: Vec<Option<Vec<f64>>> = current
+                    .blocks()
+                    .iter()
+                    .map(|(_, p, _)| Some(p.to_vec()))
+                    .collect();
+                start.push(None);
+                (c, fit_effects(model, &effects, &start))
+            })
+            .collect();
+        for (c, fit) in fits {
+            let Some(fit) = fit else { continue };
+            // The candidate's own parameters, all unseen: it adds nothing the data sees.
+            let own = fit.sizes.last().copied().unwrap_or(0);
+            if own > 0 && fit.unseen[fit.unseen.len() - own..].iter().all(|u| *u) {
+                note(
+                    &mut refused,
+                    model,
+                    c,
+                    "the data cannot see any of its parameters".into(),
+                );
+                continue;
             }
+            if let Some(why) = model.check(&fit.param_blocks()) {
+                note(&mut refused, model, c, why);
+                continue;
+            }
+            tried.push((c, fit));
         }
         for (_, fit) in &tried {
             let passes = fit.bic() < current.bic() - BIC_MARGIN
@@ -272,6 +391,9 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
             alternatives: Vec::new(),
             removed: None,
             switched: None,
+            at_bound: Vec::new(),
+            unseen: Vec::new(),
+            undetermined: Vec::new(),
         };
         {
             let blocks = fit.blocks();
@@ -321,7 +443,11 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
             let mut effects = current.effects.clone();
             effects.remove(j);
             if let Some(fit) = fit_effects(model, &effects, &start_without) {
-                if fit.bic() < current.bic() + BIC_MARGIN
+                // Removed when it no longer passes either test given the later steps.
+                let held_no_worse = fit.holdout_rms.is_finite()
+                    && current.holdout_rms.is_finite()
+                    && fit.holdout_rms <= current.holdout_rms;
+                if (fit.bic() < current.bic() + BIC_MARGIN || held_no_worse)
                     && best.as_ref().is_none_or(|(_, _, b)| fit.bic() < b.bic())
                 {
                     best = Some((j, None, fit));
@@ -366,8 +492,8 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
             match replacement {
                 None => {
                     step.removed = Some(format!(
-                        "removed after the later steps: with them in place it changes the BIC by {dbic:+.1} (an effect must lower it by more than {BIC_MARGIN}); held-out RMS without it {:.6e}",
-                        fit.holdout_rms
+                        "removed after the later steps: with them in place it changes the BIC by {dbic:+.1} (an effect must lower it by more than {BIC_MARGIN}) and the held-out RMS from {:.6e} to {:.6e} without it (an effect must lower it)",
+                        current.holdout_rms, fit.holdout_rms
                     ));
                 }
                 Some(alt) => {
@@ -384,19 +510,87 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
         }
         current = fit;
     }
-    // Parameters of the kept steps as they stand in the final joint fit.
+    // Parameters of the kept steps as they stand in the final joint fit, with what the
+    // identifiability analysis says about them.
+    let names = current.names(model);
     let blocks = current.blocks();
-    for (e, p, s) in blocks.iter().skip(base.len()) {
+    let mut at = 0;
+    for (k, (e, p, s)) in blocks.iter().enumerate() {
+        let range = at..at + current.sizes[k];
+        at += current.sizes[k];
+        if k < base.len() {
+            continue;
+        }
         if let Some(step) = steps
             .iter_mut()
             .find(|st| st.removed.is_none() && st.effect == model.name(*e))
         {
             step.parameters = model.report_params(*e, p, s);
+            step.at_bound = range
+                .clone()
+                .filter(|&j| current.at_bound[j])
+                .map(|j| names[j].clone())
+                .collect();
+            step.unseen = range
+                .clone()
+                .filter(|&j| current.unseen[j])
+                .map(|j| names[j].clone())
+                .collect();
+            step.undetermined = current
+                .undetermined
+                .iter()
+                .filter(|d| range.clone().any(|j| d[j].abs() > COMBINATION_SHOWN))
+                .map(|d| combination(d, &names))
+                .collect();
+            step.unobservable_directions = step.undetermined.len();
         }
     }
     Some(Selection {
         declared,
         steps,
         fitted: current,
+        refused,
     })
+}
+
+/// Components of an undetermined direction smaller than this are not shown.
+pub const COMBINATION_SHOWN: f64 = 0.1;
+
+/// An undetermined direction as text: `0.71 P1.x - 0.70 length_offset.P1`, largest
+/// components first (scaled coordinates: each parameter in units of its effect on the
+/// prediction).
+pub fn combination(d: &[f64], names: &[String]) -> String {
+    let mut terms: Vec<(f64, &String)> = d
+        .iter()
+        .zip(names)
+        .filter(|(v, _)| v.abs() > COMBINATION_SHOWN)
+        .map(|(v, n)| (*v, n))
+        .collect();
+    terms.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
+    let sign = terms.first().map(|t| t.0.signum()).unwrap_or(1.0);
+    let mut s = String::new();
+    for (i, (v, n)) in terms.iter().enumerate() {
+        let v = v * sign;
+        if i == 0 {
+            s.push_str(&format!("{v:.2} {n}"));
+        } else {
+            s.push_str(&format!(
+                " {} {:.2} {n}",
+                if v < 0.0 { '-' } else { '+' },
+                v.abs()
+            ));
+        }
+    }
+    s
+}
+
+/// Records a refused candidate (once per effect and reason).
+fn note<M: Model>(refused: &mut Vec<(String, String)>, model: &M, e: M::Effect, why: String) {
+    let name = match model.variant(e) {
+        Some(v) => format!("{} ({v})", model.name(e)),
+        None => model.name(e).to_string(),
+    };
+    if !refused.iter().any(|(n, w)| *n == name && *w == why) {
+        refused.push((name, why));
+    }
 }

@@ -12,12 +12,39 @@ use std::path::PathBuf;
 const ROBOT: &str = include_str!("test_robot.toml");
 const NOISE: f64 = 1e-4;
 
-fn temp_file(tag: &str, text: &str) -> PathBuf {
+pub(super) fn temp_file(tag: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("cdpr-wfw-fit-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(tag);
     std::fs::write(&path, text).unwrap();
     path
+}
+
+/// Runs a fitted config through `analyze` on its grid: it must load and evaluate (a
+/// fitted config always works).
+pub(super) fn analyze_fitted(tag: &str, fitted: &str) -> crate::workspace::Summary {
+    let config = temp_file(&format!("{tag}-fitted.toml"), fitted);
+    let output = config.with_file_name(format!("{tag}-fitted-map.csv"));
+    let out = crate::commands::analyze(&crate::commands::AnalyzeOptions {
+        source: crate::commands::ConfigSource {
+            path: config,
+            sets: vec![],
+            accel: None,
+            strict: false,
+        },
+        output,
+        summary: None,
+        threads: Some(1),
+        cable_columns: false,
+        geometric_stiffness: false,
+        shard: None,
+        refine: None,
+        progress: false,
+        plot: None,
+    })
+    .unwrap_or_else(|e| panic!("analyze refuses the fitted config: {e}\n{fitted}"));
+    assert!(out.summary.points > 0);
+    out.summary
 }
 
 /// Simulates `poses` measurements of the test robot with `effects` (TOML) and fits them
@@ -36,8 +63,9 @@ fn run(tag: &str, effects: &str, seed: u64, poses: usize, tensions: bool) -> Fit
     let path = temp_file(&format!("{tag}-{seed}.csv"), &csv);
     let declared = Config::from_str_with_sets(ROBOT, "robot.toml", &[]).unwrap();
     let meas = read_measurements(&path, declared.cable_count()).unwrap();
-    let out = run_fit(&declared, ROBOT, &meas).unwrap();
+    let out = run_fit(&declared, ROBOT, &meas, &Default::default()).unwrap();
     eprintln!("{tag} seed {seed}:\n{}", out.table);
+    analyze_fitted(&format!("{tag}-{seed}"), &out.fitted_toml);
     out
 }
 
@@ -491,7 +519,7 @@ fn scampi_measurements() {
     let path = temp_file("scampi.csv", &csv);
     let meas = read_measurements(&path, 4).unwrap();
     assert_eq!(meas.samples.len(), 1000);
-    let out = run_fit(&config, &src, &meas).unwrap();
+    let out = run_fit(&config, &src, &meas, &Default::default()).unwrap();
     eprintln!("{}", out.table);
     let declared = out.report["declared"]["holdout_rms"].as_f64().unwrap();
     let fin = out.report["final"]["holdout_rms"].as_f64().unwrap();
@@ -521,6 +549,7 @@ fn fit_command_writes_a_config_that_analyze_reads() {
         measurements: meas,
         output: Some(fitted.clone()),
         report: Some(report.clone()),
+        settings: Default::default(),
     })
     .unwrap();
     let json: serde_json::Value =

@@ -510,3 +510,207 @@ fn plot_refuses_a_frame_of_another_robot() {
     ]);
     assert!(!png.exists(), "no picture is drawn");
 }
+
+/// Simulates `poses` samples of the fixture `truth` into `dir/meas.csv` (0.1 mm noise).
+fn simulated(dir: &Path, truth: &str, poses: &str) -> PathBuf {
+    let meas = dir.join("meas.csv");
+    cdpr([
+        "simulate".as_ref(),
+        fixture(truth).as_os_str(),
+        "--poses".as_ref(),
+        poses.as_ref(),
+        "--seed".as_ref(),
+        "5".as_ref(),
+        "--noise-length".as_ref(),
+        "1e-4".as_ref(),
+        "-o".as_ref(),
+        meas.as_os_str(),
+    ])
+    .code(0);
+    meas
+}
+
+/// Runs `fit CONFIG MEAS --report r.json -o f.toml EXTRA`; returns the outcome, the
+/// report and the fitted config's path.
+fn fit_report(
+    dir: &Path,
+    config: &Path,
+    meas: &Path,
+    extra: &[&str],
+) -> (Outcome, serde_json::Value, PathBuf) {
+    let json = dir.join("r.json");
+    let fitted = dir.join("f.toml");
+    let mut args: Vec<std::ffi::OsString> = vec![
+        "fit".into(),
+        config.into(),
+        meas.into(),
+        "--report".into(),
+        json.clone().into(),
+        "-o".into(),
+        fitted.clone().into(),
+    ];
+    args.extend(extra.iter().map(Into::into));
+    let out = cdpr(args);
+    out.code(0);
+    let r = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    (out, r, fitted)
+}
+
+/// Each length column of `csv` made relative to its first reading.
+fn relative_lengths(csv: &str) -> String {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let mut out = header.join(",") + "\n";
+    for r in &rows {
+        let vals: Vec<String> = (0..r.len())
+            .map(|j| {
+                if header[j].starts_with('l') {
+                    format!("{}", r[j] - rows[0][j])
+                } else {
+                    format!("{}", r[j])
+                }
+            })
+            .collect();
+        out.push_str(&(vals.join(",") + "\n"));
+    }
+    out
+}
+
+/// Readings of a relative encoder (starting at 0, going negative) were refused with
+/// `length must be > 0`.
+#[test]
+fn fit_accepts_relative_encoder_readings() {
+    let dir = tempdir();
+    let meas = simulated(dir.path(), "fit4-truth.toml", "200");
+    let rel = relative_lengths(&std::fs::read_to_string(&meas).unwrap());
+    assert!(rel.contains(",-"), "some readings are negative");
+    std::fs::write(&meas, rel).unwrap();
+    let (_, r, fitted) = fit_report(dir.path(), &fixture("fit4.toml"), &meas, &[]);
+    assert_eq!(r["relative_encoders"], true);
+    assert!(r["encoder_zero"]["C1"]["value"].as_f64().is_some(), "{}", r);
+    analyze_ok(&fitted, &[]);
+}
+
+/// Every fifth row was held out by default: on a time series its neighbours are in the
+/// training set, so the held-out error matched the training error and protected against
+/// nothing. The default is now the last 20 % in time.
+#[test]
+fn fit_holds_out_the_end_of_a_time_series_by_default() {
+    let dir = tempdir();
+    let meas = simulated(dir.path(), "fit4-truth.toml", "200");
+    let (_, r, _) = fit_report(dir.path(), &fixture("fit4.toml"), &meas, &[]);
+    assert_eq!(r["holdout"], "last:0.2", "{}", r["holdout"]);
+}
+
+/// The printed table's last row was the last step taken, which a backward pass could
+/// have removed: it is now the final model.
+#[test]
+fn fit_table_ends_with_the_final_model() {
+    let dir = tempdir();
+    let meas = simulated(dir.path(), "fit4-truth.toml", "300");
+    let (out, r, _) = fit_report(dir.path(), &fixture("fit4.toml"), &meas, &[]);
+    let last = out
+        .stderr
+        .lines()
+        .take_while(|l| !l.starts_with("  ") && !l.starts_with("unexplained"))
+        .last()
+        .unwrap();
+    assert!(last.starts_with("final"), "{}", out.stderr);
+    let hold: f64 = last.split_whitespace().nth(2).unwrap().parse().unwrap();
+    let expected = r["final"]["holdout_rms"].as_f64().unwrap() * 1e3;
+    assert!((hold - expected).abs() < 1e-3, "{hold} vs {expected}");
+}
+
+/// Readings that do not follow the pose were fitted with a length scale of -1 and an
+/// offset of the cable's length, and the fitted config carried impossible values; the
+/// scale is now bounded and a model that no longer depends on the pose is refused.
+#[test]
+fn fit_keeps_no_parameter_outside_its_physical_bounds() {
+    let dir = tempdir();
+    let meas = simulated(dir.path(), "fit4-truth.toml", "200");
+    let text = std::fs::read_to_string(&meas).unwrap();
+    // Lengths replaced by constants (plus a small pattern): no pose dependence.
+    let flat: String = text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if k == 0 {
+                return l.to_string() + "\n";
+            }
+            let v: Vec<String> = l
+                .split(',')
+                .enumerate()
+                .map(|(j, x)| {
+                    if j >= 7 {
+                        format!("{}", 9.0 + 1e-4 * ((k + j) % 3) as f64)
+                    } else {
+                        x.to_string()
+                    }
+                })
+                .collect();
+            v.join(",") + "\n"
+        })
+        .collect();
+    std::fs::write(&meas, flat).unwrap();
+    let (_, r, fitted) = fit_report(dir.path(), &fixture("fit4.toml"), &meas, &[]);
+    for s in r["steps"].as_array().unwrap() {
+        if s["effect"] == "length_scale" {
+            for (_, p) in s["parameters"].as_object().unwrap() {
+                let v = p["value"].as_f64().unwrap();
+                assert!(v.abs() <= 0.05 + 1e-12, "scale {v}");
+            }
+        }
+        if s["effect"] == "elasticity" {
+            assert!(s["parameters"]["EA"]["value"].as_f64().unwrap() > 0.0);
+        }
+    }
+    analyze_ok(&fitted, &[]);
+}
+
+/// A planar robot's pulley was moved out of the wall plane, which its in-plane motion
+/// cannot see; it is now left where it was declared and reported as unseen.
+#[test]
+fn fit_does_not_move_a_planar_robots_pulley_out_of_its_plane() {
+    let dir = tempdir();
+    // Random in-plane poses; pulley A truly 1 cm along x and 2 cm off the plane.
+    let pulleys = [
+        [-0.99, 0.02, 2.0],
+        [1.0, 0.0, 2.0],
+        [-0.5, 0.0, 2.2],
+        [0.5, 0.0, 2.2],
+    ];
+    let mut csv = String::from("x,y,z,l1,l2,l3,l4\n");
+    for k in 0..300 {
+        let u = |a: u64| ((k as u64 * a + 17) % 1000) as f64 / 1000.0;
+        let (x, z) = (-0.4 + 0.8 * u(389), 0.6 + 0.8 * u(631));
+        let l: Vec<String> = pulleys
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let d = ((p[0] - x).powi(2) + p[1] * p[1] + (p[2] - z).powi(2)).sqrt();
+                format!("{}", d + 1e-4 * (u(97 + 13 * i as u64) - 0.5))
+            })
+            .collect();
+        csv.push_str(&format!("{x},0,{z},{}\n", l.join(",")));
+    }
+    let meas = dir.path().join("meas.csv");
+    std::fs::write(&meas, csv).unwrap();
+    let (_, r, fitted) = fit_report(dir.path(), &fixture("planar4.toml"), &meas, &[]);
+    let step = r["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["effect"] == "pulley_position")
+        .expect("pulley_position found");
+    for c in ["A", "B", "C", "D"] {
+        assert_eq!(step["parameters"][format!("{c}.y")]["value"], 0.0, "{step}");
+        assert!(step["parameters"][format!("{c}.y")]["stderr"].is_null());
+    }
+    assert_eq!(step["unseen"].as_array().unwrap().len(), 4, "{step}");
+    let text = std::fs::read_to_string(&fitted).unwrap();
+    let back = cdpr_wfw::Config::from_str_with_sets(&text, "f.toml", &[]).unwrap();
+    assert!(back.routes.iter().all(|r| r.pulley.point.y == 0.0));
+}

@@ -108,13 +108,16 @@ fn fit_table_stays_aligned_with_long_step_names() {
         alternatives: vec![],
         removed: removed.then(|| "no longer needed".to_string()),
         switched: None,
+        at_bound: vec![],
+        unseen: vec![],
+        undetermined: vec![],
     };
     let steps = [
         step("time_lag", None, false),
         step("pulley_radius", Some("per_pulley"), true),
     ];
-    let table = steps_table((3e-3, 3e-3), &steps, "mm", 1e3);
-    let lines: Vec<&str> = table.lines().take(4).collect();
+    let table = steps_table((3e-3, 3e-3), &steps, (1e-3, 1e-3), "mm", 1e3);
+    let lines: Vec<&str> = table.lines().take(5).collect();
     assert!(lines[3].contains("[removed]"), "{table}");
     // Every row's held-out column ends at the same character as the header's.
     let end = |line: &str, field: &str| line.find(field).map(|i| i + field.len());
