@@ -519,14 +519,42 @@ fn scampi_measurements() {
     let path = temp_file("scampi.csv", &csv);
     let meas = read_measurements(&path, 4).unwrap();
     assert_eq!(meas.samples.len(), 1000);
-    let out = run_fit(&config, &src, &meas, &Default::default()).unwrap();
+    // The config's [fit] table fixes the tracked pulley points.
+    let settings =
+        super::settings::FitSettings::from_config_text(&src, "configs/scampi.toml").unwrap();
+    assert_eq!(settings.fix, ["pulley_position"]);
+    let out = run_fit(&config, &src, &meas, &settings).unwrap();
     eprintln!("{}", out.table);
+    analyze_fitted("scampi", &out.fitted_toml);
+    assert_eq!(out.report["holdout"], "last:0.2");
     let declared = out.report["declared"]["holdout_rms"].as_f64().unwrap();
     let fin = out.report["final"]["holdout_rms"].as_f64().unwrap();
-    // The rigid straight-line model leaves about 12 mm.
-    assert!((0.010..0.015).contains(&declared), "declared {declared}");
-    assert!(fin < 0.5 * declared, "final {fin}");
+    // The rigid straight-line model leaves about 14 mm on the last 20 % in time; the
+    // fitted model at most 2.5 mm.
+    assert!((0.010..0.016).contains(&declared), "declared {declared}");
+    assert!(fin <= 2.5e-3, "final {fin}");
     assert!(out.steps.iter().any(|s| s.effect == "time_lag"));
+    // No pulley offset of 5 cm or more, no parameter at a bound, none undetermined.
+    let back = Config::from_str_with_sets(&out.fitted_toml, "fitted.toml", &[]).unwrap();
+    for (a, b) in config.routes.iter().zip(&back.routes) {
+        assert!(
+            (a.pulley.point - b.pulley.point).norm() < 0.05,
+            "{}",
+            a.name
+        );
+    }
+    for s in out.steps.iter().filter(|s| s.removed.is_none()) {
+        assert!(
+            s.at_bound.is_empty() && s.unseen.is_empty(),
+            "{}",
+            out.table
+        );
+        assert!(
+            s.parameters.iter().all(|p| p.stderr.is_finite()),
+            "{}",
+            out.table
+        );
+    }
 }
 
 #[test]

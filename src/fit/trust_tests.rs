@@ -186,7 +186,7 @@ fn parameter_beyond_its_bound_is_held_there_and_not_a_finding() {
 fn prior_pulls_towards_the_declared_value_and_is_reported() {
     let csv = measure(
         ROBOT,
-        "pulley_position = { P1 = [0.01, -0.005, 0.008] }\n",
+        "pulley_position = { P1 = [0.01, -0.005, 0.008], P6 = [-0.006, 0.004, 0.003] }\n",
         5,
         300,
         1e-4,
