@@ -501,7 +501,7 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
 }
 
 /// The truth of a DMA series (a TOML file for `simulate-dma`).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DmaTruth {
     /// Test frequency (Hz).
@@ -524,8 +524,14 @@ pub struct DmaTruth {
     pub sample_rate: f64,
     /// Creep `k t` (m/s).
     pub drift_linear: Option<f64>,
-    /// Creep `k ln(1 + t f)` (m).
+    /// Creep `k ln(1 + t / t0)` (m).
     pub drift_log: Option<f64>,
+    /// `t0` of the log creep (s, default one period `1 / f`).
+    pub drift_log_t0: Option<f64>,
+    /// A sudden elongation (m) at `slip_time`: outside the library of `dma`.
+    pub slip: Option<f64>,
+    /// When the slip happens (s, default mid-test).
+    pub slip_time: Option<f64>,
     /// 2nd harmonic amplitude of the elongation (m).
     pub harmonic2: Option<f64>,
     /// 3rd harmonic amplitude (m).
@@ -564,6 +570,12 @@ pub fn simulate_dma(
             return Err(Error::Usage(format!("{k} must be finite, got {v}")));
         }
     }
+    let t0 = truth.drift_log_t0.unwrap_or(1.0 / truth.frequency);
+    if !(t0.is_finite() && t0 > 0.0) {
+        return Err(Error::Usage(format!(
+            "drift_log_t0 must be finite and > 0, got {t0}"
+        )));
+    }
     if noise_force < 0.0 || noise_elongation < 0.0 {
         return Err(Error::Usage("noise levels must be >= 0".into()));
     }
@@ -593,7 +605,19 @@ pub fn simulate_dma(
             * (1.0 + truth.amplitude_trend.unwrap_or(0.0) * (t - t_mid));
         let mut e = compliance * truth.force_mean + amp * (wt - delta).cos();
         e += truth.drift_linear.unwrap_or(0.0) * t;
-        e += truth.drift_log.unwrap_or(0.0) * (1.0 + t * truth.frequency).ln();
+        if let Some(k) = truth.drift_log {
+            // NB: `t f` without a t0, as before it could be given: the same bits.
+            let x = match truth.drift_log_t0 {
+                Some(_) => t / t0,
+                None => t * truth.frequency,
+            };
+            e += k * (1.0 + x).ln();
+        }
+        if let Some(jump) = truth.slip {
+            if t >= truth.slip_time.unwrap_or(t_mid) {
+                e += jump;
+            }
+        }
         e += truth.harmonic2.unwrap_or(0.0) * (2.0 * wt - 2.0 * delta).cos();
         e += truth.harmonic3.unwrap_or(0.0) * (3.0 * wt - 3.0 * delta).cos();
         csv.push_str(&format!(

@@ -23,7 +23,8 @@ pub enum DmaEffect {
     Sinusoid,
     /// Creep `k t`.
     DriftLinear,
-    /// Creep `k ln(1 + t / tau)`, `tau = 1 / f`.
+    /// Creep `k ln(1 + t / t0)` with `t0` fitted (as `ln t0`, which keeps it > 0),
+    /// starting from one period.
     DriftLog,
     /// `c3 cos 2wt + c4 sin 2wt + c5 cos 3wt + c6 sin 3wt`.
     Harmonics,
@@ -108,7 +109,8 @@ impl Model for DmaModel<'_> {
     fn layout(&self, e: DmaEffect) -> Layout {
         let k = match e {
             DmaEffect::Sinusoid => 3,
-            DmaEffect::DriftLinear | DmaEffect::DriftLog => 1,
+            DmaEffect::DriftLinear => 1,
+            DmaEffect::DriftLog => 2,
             DmaEffect::Harmonics => 4,
             DmaEffect::AmplitudeTrend => 2,
         };
@@ -124,10 +126,16 @@ impl Model for DmaModel<'_> {
             .iter()
             .fold(0.0f64, |a, v| a.max(v.abs()))
             .max(1e-12);
+        let mut steps = vec![1e-4 * scale; k];
+        if e == DmaEffect::DriftLog {
+            // NB: `ln t0` is the one nonlinear parameter: a relative step of t0.
+            initial[1] = self.tau.ln();
+            steps[1] = 1e-4;
+        }
         Layout {
             names: (0..k).map(|j| format!("c{j}")).collect(),
             initial,
-            steps: vec![1e-4 * scale; k],
+            steps,
         }
     }
 
@@ -153,7 +161,7 @@ impl Model for DmaModel<'_> {
                 y += match eff {
                     DmaEffect::Sinusoid => p[0] + p[1] * wt.cos() + p[2] * wt.sin(),
                     DmaEffect::DriftLinear => p[0] * (t - self.t0),
-                    DmaEffect::DriftLog => p[0] * (1.0 + (t - self.t0) / self.tau).ln(),
+                    DmaEffect::DriftLog => p[0] * (1.0 + (t - self.t0) * (-p[1]).exp()).ln(),
                     DmaEffect::Harmonics => {
                         p[0] * (2.0 * wt).cos()
                             + p[1] * (2.0 * wt).sin()
@@ -178,6 +186,13 @@ impl Model for DmaModel<'_> {
             DmaEffect::Harmonics => &["h2_cos", "h2_sin", "h3_cos", "h3_sin"],
             DmaEffect::AmplitudeTrend => &["cos_rate", "sin_rate"],
         };
+        if e == DmaEffect::DriftLog {
+            let t0 = v[1].exp();
+            return vec![
+                Param::new("log_coefficient", v[0], se[0]),
+                Param::new("t0", t0, t0 * se[1]),
+            ];
+        }
         names
             .iter()
             .enumerate()
@@ -268,6 +283,26 @@ fn moduli(
     }
 }
 
+/// The final residual's RMS above this multiple of the noise estimated from the series
+/// ([`noise_from_differences`]) is `unexplained`.
+// NB: for white noise the ratio is 1 within about 1/sqrt(n) (0.03 for 1000 samples);
+// 1.5 is "well above" for any series long enough to fit a sinusoid to.
+pub const UNEXPLAINED_RATIO: f64 = 1.5;
+
+/// The noise of a series estimated from its successive differences (von Neumann):
+/// `sigma^2 = sum (r_{k+1} - r_k)^2 / (2 (n - 1))`, with `r` in time order. White noise
+/// of variance `sigma^2` gives differences of variance `2 sigma^2`; structure that varies
+/// slowly from one sample to the next (creep, drift, a missed slow term) hardly enters
+/// the differences, so the estimate sees the noise and not the structure. `NaN` for
+/// fewer than 2 values.
+pub fn noise_from_differences(r: &[f64]) -> f64 {
+    if r.len() < 2 {
+        return f64::NAN;
+    }
+    let s: f64 = r.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
+    (s / (2.0 * (r.len() - 1) as f64)).sqrt()
+}
+
 /// What `dma` produces.
 #[derive(Debug, Clone)]
 pub struct DmaOutcome {
@@ -281,6 +316,11 @@ pub struct DmaOutcome {
     pub naive: Moduli,
     /// The fit with the chosen effects.
     pub final_: Moduli,
+    /// The final residual's RMS is more than [`UNEXPLAINED_RATIO`] times the noise
+    /// estimated from it.
+    pub unexplained: bool,
+    /// The noise estimated from the final residual's successive differences (m).
+    pub noise: f64,
 }
 
 /// Refuses a series the sinusoid cannot be fitted to: times that do not increase
@@ -362,6 +402,16 @@ pub fn run_dma(series: &DmaSeries, settings: &DmaSettings) -> Result<DmaOutcome>
     let final_ = moduli(settings, &fc, &coef(&sel.fitted), &sel.fitted);
     let rel = (naive.complex.0 - final_.complex.0) / final_.complex.0;
     let dphase = naive.phase_deg.0 - final_.phase_deg.0;
+    // NB: the times increase strictly (check_sampling), so file order is time order.
+    let r = &sel.fitted.residual;
+    let noise = noise_from_differences(r);
+    let rms_all = (r.iter().map(|x| x * x).sum::<f64>() / r.len() as f64).sqrt();
+    let ratio = rms_all / noise;
+    let unexplained = ratio > UNEXPLAINED_RATIO;
+    let evidence = format!(
+        "final residual rms {rms_all:.3e} m is {ratio:.2} times the noise {noise:.3e} m estimated from its successive differences ({} {UNEXPLAINED_RATIO})",
+        if unexplained { "above" } else { "at most" }
+    );
     let report = json!({
         "naive": naive.to_json(),
         "steps": sel.steps.iter().map(Step::to_json).collect::<Vec<_>>(),
@@ -376,6 +426,10 @@ pub fn run_dma(series: &DmaSeries, settings: &DmaSettings) -> Result<DmaOutcome>
         "sample_length": settings.sample_length,
         "diameter": settings.diameter,
         "unit": "m of elongation",
+        "noise": num(noise),
+        "noise_ratio": num(ratio),
+        "unexplained": unexplained,
+        "evidence": evidence,
     });
     let mut table = format!(
         "dma: {} samples at {} Hz, sample length {} m, diameter {} m\n",
@@ -403,11 +457,14 @@ pub fn run_dma(series: &DmaSeries, settings: &DmaSettings) -> Result<DmaOutcome>
             dphase
         ));
     }
+    table.push_str(&format!("unexplained: {unexplained}: {evidence}\n"));
     Ok(DmaOutcome {
         report,
         table,
         steps: sel.steps,
         naive,
         final_,
+        unexplained,
+        noise,
     })
 }

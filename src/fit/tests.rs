@@ -347,10 +347,7 @@ fn dma_creep_is_found_and_corrected() {
         duration: 20.0,
         sample_rate: 50.0,
         drift_linear: Some(2e-6),
-        drift_log: None,
-        harmonic2: None,
-        harmonic3: None,
-        amplitude_trend: None,
+        ..DmaTruth::default()
     };
     let csv = simulate_dma(&truth, 3, 1.0, 2e-7).unwrap();
     let path = temp_file("dma-creep.csv", &csv);
@@ -579,4 +576,53 @@ fn effect_implementations_are_consistent() {
         assert!(!params.is_empty(), "{a:?}");
         assert!(params.iter().all(|p| p.value.is_finite()), "{a:?}");
     }
+}
+
+/// A sudden slip of the sample is outside the library: the residual stays well above
+/// the noise the series shows in its successive differences, and the report says so;
+/// the same series without the slip is explained.
+#[test]
+fn dma_slip_is_unexplained() {
+    let base = "frequency = 1.0\nsample_length = 0.2\ndiameter = 0.006\ncomplex_modulus = 100e9\nphase_deg = 7.0\nforce_mean = 1500.0\nforce_amplitude = 1000.0\nduration = 20.0\nsample_rate = 50.0\n";
+    let settings = DmaSettings {
+        frequency: 1.0,
+        sample_length: 0.2,
+        diameter: 0.006,
+    };
+    for (tag, extra, expected) in [("plain", "", false), ("slip", "slip = 3e-6\n", true)] {
+        let truth: DmaTruth = toml::from_str(&format!("{base}{extra}")).unwrap();
+        let csv = simulate_dma(&truth, 5, 1.0, 2e-7).unwrap();
+        let path = temp_file(&format!("dma-{tag}.csv"), &csv);
+        let out = run_dma(&read_dma_series(&path).unwrap(), &settings).unwrap();
+        eprintln!("{tag}:\n{}", out.table);
+        assert_eq!(
+            out.unexplained, expected,
+            "{tag}: {}",
+            out.report["evidence"]
+        );
+        assert_eq!(out.report["unexplained"], expected);
+        // The noise estimate sees the noise, not the slip.
+        assert!(
+            (out.noise / 2e-7 - 1.0).abs() < 0.1,
+            "{tag}: noise {}",
+            out.noise
+        );
+    }
+}
+
+#[test]
+fn noise_from_differences_of_white_noise_and_a_ramp() {
+    let mut rng = crate::simulate::SplitMix64::new(9);
+    let r: Vec<f64> = (0..20000).map(|_| 0.5 * rng.normal()).collect();
+    let s = super::dma::noise_from_differences(&r);
+    assert!((s - 0.5).abs() < 0.02, "{s}");
+    // A slow ramp adds only its step to the differences.
+    let ramp: Vec<f64> = r
+        .iter()
+        .enumerate()
+        .map(|(k, x)| x + 1e-3 * k as f64)
+        .collect();
+    let s2 = super::dma::noise_from_differences(&ramp);
+    assert!((s2 - 0.5).abs() < 0.02, "{s2}");
+    assert!(super::dma::noise_from_differences(&[1.0]).is_nan());
 }

@@ -189,3 +189,71 @@ fn clarabel_fallback_output_independent_of_threads_and_shards() {
         "3 shards merged differ from the unsharded run"
     );
 }
+
+/// Runs `simulate-dma` on `truth` (seed 1, 1 N and 0.2 um of noise) and `dma` on the
+/// series at `frequency` with the sample of the README (0.2 m, 6 mm); returns the report.
+fn dma_report(dir: &Path, truth: &str, frequency: &str) -> serde_json::Value {
+    let truth_path = dir.join("truth.toml");
+    std::fs::write(&truth_path, truth).unwrap();
+    let csv = dir.join("dma.csv");
+    let report = dir.join("dma.json");
+    let p = |p: &Path| p.display().to_string();
+    cdpr([
+        "simulate-dma",
+        &p(&truth_path),
+        "--seed",
+        "1",
+        "--noise-force",
+        "1",
+        "--noise-elongation",
+        "2e-7",
+        "-o",
+        &p(&csv),
+    ])
+    .code(0);
+    let o = cdpr([
+        "dma",
+        &p(&csv),
+        "--frequency",
+        frequency,
+        "--sample-length",
+        "0.2",
+        "--diameter",
+        "0.006",
+        "--report",
+        &p(&report),
+    ]);
+    o.code(0);
+    eprintln!("{}", o.stderr);
+    serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap()
+}
+
+/// At 0.1 Hz a log creep `c ln(1 + t/t0)` with t0 = 30 s (three periods) was fitted with
+/// t0 fixed at one period (10 s): the misfit leaked into the sinusoid and gave
+/// delta = 8.23 deg for a truth of 7.95 deg, with `unexplained` not reported. t0 is now
+/// fitted: delta = 7.955 +- 0.006 deg, t0 = 30.02 +- 0.02 s.
+#[test]
+fn dma_log_creep_fits_t0_at_0_1_hz() {
+    let dir = tempdir();
+    let truth = "frequency = 0.1\nsample_length = 0.2\ndiameter = 0.006\n\
+        complex_modulus = 93.456e9\nphase_deg = 7.95\nforce_mean = 1500.0\n\
+        force_amplitude = 1000.0\nduration = 200.0\nsample_rate = 10.0\n\
+        drift_log = 1.2e-4\ndrift_log_t0 = 30.0\n";
+    let r = dma_report(dir.path(), truth, "0.1");
+    let phase = r["final"]["phase_deg"].as_f64().unwrap();
+    let sphase = r["final"]["stderr"]["phase_deg"].as_f64().unwrap();
+    assert!(
+        (phase - 7.95).abs() < 3.0 * sphase && sphase < 0.02,
+        "delta = {phase} +- {sphase} deg, truth 7.95"
+    );
+    let step = &r["steps"][0];
+    assert_eq!(step["effect"], "drift");
+    assert_eq!(step["variant"], "log");
+    let t0 = &step["parameters"]["t0"];
+    let (v, s) = (
+        t0["value"].as_f64().unwrap(),
+        t0["stderr"].as_f64().unwrap(),
+    );
+    assert!((v - 30.0).abs() < 3.0 * s, "t0 = {v} +- {s}, truth 30");
+    assert_eq!(r["unexplained"], false, "{}", r["evidence"]);
+}
