@@ -5,7 +5,11 @@
 //! sag, the poses moved into the measurement frame, the encoder errors on the reading)
 //! and writes only the CSV: a fit never sees the truth.
 //!
-//! A truth file is a config with an optional `[effects]` table (read only here):
+//! A truth file is a config, whose calibration keys (`[[cables]]` `length_offset`,
+//! `length_scale`, `length_poly`, `anchor_offset`, `drift`, `[cable]
+//! weight_per_length`, `[measurement]`: see [`crate::config::Calibration`]) are the
+//! truth, as in the config `fit -o` writes, with an optional `[effects]` table (read
+//! only here) for the rest; one effect given both ways is an error:
 //!
 //! ```toml
 //! [effects]
@@ -24,6 +28,10 @@
 //! time_step = 1.0                           # s between samples
 //! path = "smooth"                           # continuous motion instead of random poses
 //! time_lag = 0.03                           # s: encoders read the length of 30 ms earlier
+//! anchor_position = { P1 = [0.01, 0.0, 0.0] }   # m, platform frame, per cable
+//! body_offset = [0.0, 0.02, 0.05]           # m: the tracked body's origin, platform frame
+//! length_poly = { P2 = 1e-3 }               # 1/m: q l^2 more on the encoder
+//! tilt = 0.1                                # rad: roll, pitch, yaw vary by up to this
 //! ```
 
 use crate::cable::TensionModel;
@@ -185,6 +193,17 @@ pub struct TruthEffects {
     /// The encoders read the lengths of `time_lag` seconds before the pose (needs
     /// `path = "smooth"`).
     pub time_lag: Option<f64>,
+    /// Anchor offsets per cable name (m, platform frame).
+    #[serde(default)]
+    pub anchor_position: BTreeMap<String, [f64; 3]>,
+    /// The tracked body's origin in the platform frame (m).
+    pub body_offset: Option<[f64; 3]>,
+    /// Quadratic encoder length errors per cable name (1/m).
+    #[serde(default)]
+    pub length_poly: BTreeMap<String, f64>,
+    /// Roll, pitch and yaw each vary around the config's orientation by up to this
+    /// (rad): uniformly for random poses, sinusoidally along a smooth path.
+    pub tilt: Option<f64>,
 }
 
 /// Splits a truth file into the config (validated as usual) and its `[effects]`.
@@ -215,6 +234,8 @@ pub fn truth_from_str(src: &str, file: &str) -> Result<(Config, TruthEffects)> {
         ("pulley_radii", effects.pulley_radii.keys().collect()),
         ("length_scale", effects.length_scale.keys().collect()),
         ("drift", effects.drift.keys().collect()),
+        ("anchor_position", effects.anchor_position.keys().collect()),
+        ("length_poly", effects.length_poly.keys().collect()),
     ] {
         if let Some(bad) = map.iter().find(|k| !names.contains(&k.as_str())) {
             return Err(Error::Usage(format!(
@@ -236,6 +257,67 @@ pub fn truth_from_str(src: &str, file: &str) -> Result<(Config, TruthEffects)> {
                     crate::config::one_of(&ELASTICITY_LAWS.map(TensionModel::name))
                 )));
             }
+        }
+    }
+    let cal = &config.calibration;
+    let m = &cal.measurement;
+    fn any(v: impl IntoIterator<Item = f64>) -> bool {
+        v.into_iter().any(|x| x != 0.0)
+    }
+    for (key, in_config, in_effects) in [
+        (
+            "[[cables]] length_offset",
+            any(cal.lengths.iter().map(|c| c.offset)),
+            !effects.length_offset.is_empty(),
+        ),
+        (
+            "[[cables]] length_scale",
+            any(cal.lengths.iter().map(|c| c.scale)),
+            !effects.length_scale.is_empty(),
+        ),
+        (
+            "[[cables]] length_poly",
+            any(cal.lengths.iter().map(|c| c.poly)),
+            !effects.length_poly.is_empty(),
+        ),
+        (
+            "[[cables]] drift",
+            any(cal.drift.iter().copied()),
+            !effects.drift.is_empty(),
+        ),
+        (
+            "[cable] weight_per_length",
+            config.cable.weight_per_length != 0.0,
+            effects.cable_sag.is_some(),
+        ),
+        (
+            "[measurement] time_lag",
+            m.time_lag != 0.0,
+            effects.time_lag.is_some(),
+        ),
+        (
+            "[measurement] frame_rotation and frame_translation",
+            any(m.frame.iter().copied()),
+            effects.frame_offset.is_some(),
+        ),
+        (
+            "[measurement] body_offset",
+            any(m.body_offset.iter().copied()),
+            effects.body_offset.is_some(),
+        ),
+    ] {
+        if in_config && in_effects {
+            let effect = key.rsplit(' ').next().unwrap_or(key);
+            return Err(Error::Usage(format!(
+                "{file}: the truth of one effect is given twice, by {key} and in [effects]: give it once (the config's keys are what `fit -o` writes; `{effect}`)"
+            )));
+        }
+    }
+    if let Some(t) = effects.tilt {
+        if !(t.is_finite() && (0.0..=1.0).contains(&t)) {
+            return Err(Error::Usage(format!(
+                "{file}: effects.tilt must be in [0, 1] rad, got {t}"
+            )));
         }
     }
     if effects
@@ -322,9 +404,18 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
             if let Some(rad) = effects.pulley_radii.get(&r.name) {
                 r.pulley.radius = rad.max(0.0);
             }
+            if let Some(d) = effects.anchor_position.get(&r.name) {
+                r.anchor += Vector3::from(*d);
+            }
             r
         })
         .collect();
+    // The encoder errors: the config's keys or [effects] (not both: truth_from_str).
+    let cal = &config.calibration;
+    let per_cable = |map: &BTreeMap<String, f64>, i: usize, cfg: f64| {
+        map.get(&config.routes[i].name).copied().unwrap_or(cfg)
+    };
+    let body = Vector3::from(effects.body_offset.unwrap_or(cal.measurement.body_offset));
     let law = match &effects.elasticity {
         Some(e) => {
             let model = elasticity_law(e.model.as_deref()).unwrap_or(TensionModel::Log);
@@ -340,7 +431,13 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
             Rotation3::new(Vector3::from(f.rotation)),
             Vector3::from(f.translation),
         ),
-        None => (Rotation3::identity(), Vector3::zeros()),
+        None => {
+            let f = cal.measurement.frame;
+            (
+                Rotation3::new(Vector3::new(f[0], f[1], f[2])),
+                Vector3::new(f[3], f[4], f[5]),
+            )
+        }
     };
     let g = config.gravity.norm();
     let gdir = if g > 0.0 {
@@ -348,7 +445,11 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
     } else {
         -Vector3::z()
     };
-    let w = effects.cable_sag.as_ref().map(|s| s.rho * g).unwrap_or(0.0);
+    let w = effects
+        .cable_sag
+        .as_ref()
+        .map(|s| s.rho * g)
+        .unwrap_or(config.cable.weight_per_length);
     let mut dist =
         (n >= 7).then(|| TensionDistributor::new(n, config.limits, config.solver.clone()));
     let mut rng = SplitMix64::new(opts.seed);
@@ -372,12 +473,13 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
             )))
         }
     };
-    let lag = effects.time_lag.unwrap_or(0.0);
+    let lag = effects.time_lag.unwrap_or(cal.measurement.time_lag);
     if lag != 0.0 && !smooth {
         return Err(Error::Usage(
-            "effects.time_lag needs a continuous motion: set effects.path = \"smooth\"".into(),
+            "a time lag (effects.time_lag or measurement.time_lag) needs a continuous motion: set effects.path = \"smooth\"".into(),
         ));
     }
+    let tilt = effects.tilt.unwrap_or(0.0);
     let mut written = 0;
     let mut tries = 0;
     let rpy = config.orientation_rpy;
@@ -416,9 +518,30 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
             );
             (p, p)
         };
+        // The orientation when the encoders read and when the tracker did.
+        let (rot_tracked, rot) = if tilt == 0.0 {
+            (config.orientation, config.orientation)
+        } else if smooth {
+            let t = (tries - 1) as f64 * dt;
+            let at = |t: f64| {
+                let a = |period: f64, phase: f64| {
+                    tilt * (2.0 * std::f64::consts::PI * t / period + phase).sin()
+                };
+                Rotation3::from_euler_angles(
+                    rpy[0] + a(191.0 * dt, 0.4),
+                    rpy[1] + a(241.0 * dt, 1.7),
+                    rpy[2] + a(313.0 * dt, 2.9),
+                )
+            };
+            (at(t), at(t - lag))
+        } else {
+            let mut a = || tilt * (2.0 * rng.uniform() - 1.0);
+            let r = Rotation3::from_euler_angles(rpy[0] + a(), rpy[1] + a(), rpy[2] + a());
+            (r, r)
+        };
         let pose = Pose {
             position: pos,
-            rotation: config.orientation,
+            rotation: rot,
         };
         let Some((t, distributed)) =
             crate::fit::robot::statics(config, &routes, &pose, dist.as_mut())
@@ -441,7 +564,7 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
         let mut lengths = Vec::with_capacity(n);
         let mut ok = true;
         for (i, r) in routes.iter().enumerate() {
-            let anchor = pos + config.orientation * r.anchor;
+            let anchor = pos + rot * r.anchor;
             let Ok(geo) = cable_geometry(&r.pulley, &anchor) else {
                 ok = false;
                 break;
@@ -462,9 +585,14 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
                     break;
                 }
             };
-            l *= 1.0 + effects.length_scale.get(&r.name).copied().unwrap_or(0.0);
-            l += effects.length_offset.get(&r.name).copied().unwrap_or(0.0);
-            l += effects.drift.get(&r.name).copied().unwrap_or(0.0) * time;
+            let l0 = l;
+            l *= 1.0 + per_cable(&effects.length_scale, i, cal.lengths[i].scale);
+            let q = per_cable(&effects.length_poly, i, cal.lengths[i].poly);
+            if q != 0.0 {
+                l += q * l0 * l0;
+            }
+            l += per_cable(&effects.length_offset, i, cal.lengths[i].offset);
+            l += per_cable(&effects.drift, i, cal.drift[i]) * time;
             if let Some(p) = &effects.periodic_length {
                 let phase = i as f64 * 0.7;
                 l += p.amplitude * (2.0 * std::f64::consts::PI * time / p.period + phase).sin();
@@ -477,9 +605,10 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
         if !ok {
             continue;
         }
-        // The tracker reports the pose in its own frame: G_m = R_f^T (G - t_f).
-        let pm = rf.inverse() * (tracked - tf);
-        let rm = rf.inverse() * config.orientation;
+        // The tracker reports its body's pose in its own frame:
+        // G_m = R_f^T (G + R b - t_f).
+        let pm = rf.inverse() * (tracked + rot_tracked * body - tf);
+        let rm = rf.inverse() * rot_tracked;
         let (roll, pitch, yaw) = rm.euler_angles();
         let _ = rpy;
         csv.push_str(&format!(

@@ -128,6 +128,9 @@ pub struct CableProperties {
     pub modulus: Option<f64>,
     /// Reference tension `T_0` at which unstretched lengths are measured (N).
     pub reference_tension: f64,
+    /// Weight per length `w` (N/m, `[cable] weight_per_length`, 0 without). The straight
+    /// cable laws do not use it; `fit` uses it in its first-order sag term.
+    pub weight_per_length: f64,
 }
 
 /// Invalid input to, or result of, a cable law.
@@ -637,6 +640,7 @@ mod tests {
             model,
             modulus,
             reference_tension: 10.0,
+            weight_per_length: 0.0,
         };
         let law = CableLaw::from_properties(&props(TensionModel::Log, Some(75e9))).unwrap();
         assert_eq!(

@@ -164,14 +164,18 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
             .zip(ev.geometry())
             .zip(&resp.states)
             .zip(tensions)
-            .map(|(((r, g), s), &t)| {
+            .enumerate()
+            .map(|(i, (((r, g), s), &t))| {
                 let pair = analysis.model_pair.as_ref();
+                // NB: commanded lengths include the encoder's calibrated length error.
+                let cal = config.calibration.lengths[i];
                 let l = |law: Option<&CableLaw>| {
                     law.and_then(|law| law.unstretched_length(g.length, t).ok().flatten())
+                        .map(|l| cal.commanded(l))
                 };
                 CableState {
                     name: r.name.clone(),
-                    unstretched_length: s.unstretched_length,
+                    unstretched_length: cal.commanded(s.unstretched_length),
                     elongation: s.elongation,
                     axial_stiffness: s.axial_stiffness,
                     unstretched_length_linear: l(pair.map(|p| &p.0)),

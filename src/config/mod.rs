@@ -4,9 +4,11 @@
 //! collected and reported at once (unknown keys are set aside so that the values of the
 //! rest are still checked), each with its dotted key and, where the file has it, its line.
 
+mod calibration;
 mod raw;
 mod set;
 
+pub use calibration::{Calibration, LengthCalibration, MeasurementSetup};
 pub use set::parse_set;
 
 use crate::cable::dma::{check_dma_rows, DmaColumn, DmaTable, DEFAULT_DMA_TOLERANCE};
@@ -65,6 +67,9 @@ pub struct Config {
     /// The effective config (the file with its `--set` overrides) re-serialised as
     /// TOML: what identifies a run's input, whatever the file's formatting.
     pub canonical: String,
+    /// What calibration found: encoder length errors, anchor offsets, drift and the
+    /// measurement setup (all zero without the keys).
+    pub calibration: Calibration,
 }
 
 /// Reads a config file's text, refusing one larger than
@@ -632,11 +637,23 @@ impl Validator<'_> {
             &[Key("cable"), Key("reference_tension")],
             &[reference_tension],
         );
+        let weight_per_length = c.weight_per_length.unwrap_or(0.0);
+        if self.finite(
+            &[Key("cable"), Key("weight_per_length")],
+            &[weight_per_length],
+        ) && weight_per_length < 0.0
+        {
+            self.issue(
+                &[Key("cable"), Key("weight_per_length")],
+                format!("must be >= 0 (N/m), got {weight_per_length}"),
+            );
+        }
         let cable = CableProperties {
             diameter: c.diameter,
             model,
             modulus,
             reference_tension,
+            weight_per_length,
         };
         // The properties were checked above; a law that still fails is reported once.
         let cable_law = match CableLaw::from_properties(&cable) {
@@ -670,6 +687,7 @@ impl Validator<'_> {
             self.issue(&[Key("cables")], "at least one [[cables]] entry is needed");
         }
         let mut routes = Vec::with_capacity(raw.cables.len());
+        let mut calibration = Calibration::default();
         let mut names = std::collections::HashSet::new();
         for (i, e) in raw.cables.iter().enumerate() {
             let base = [Key("cables"), Index(i)];
@@ -692,6 +710,7 @@ impl Validator<'_> {
                 Some(a) => self.axis(&at("axis"), a.0),
                 None => default_axis_unit,
             };
+            let anchor_offset = self.calibration_keys(e, &base, &mut calibration);
             routes.push(CableRoute {
                 name: e.name.clone(),
                 pulley: Pulley {
@@ -699,9 +718,10 @@ impl Validator<'_> {
                     radius,
                     axis,
                 },
-                anchor: Vector3::from(e.anchor.0),
+                anchor: Vector3::from(e.anchor.0) + anchor_offset,
             });
         }
+        calibration.measurement = self.measurement(raw.measurement.as_ref());
 
         // [[load_cases]]
         let mut load_cases = Vec::new();
@@ -778,6 +798,75 @@ impl Validator<'_> {
             dma_issues,
             warnings,
             canonical: String::new(),
+            calibration,
+        }
+    }
+
+    /// The calibration keys of one `[[cables]]` entry (at `base`) into `cal`; returns
+    /// its anchor offset.
+    fn calibration_keys(
+        &mut self,
+        e: &RawCableEntry,
+        base: &[Seg<'static>; 2],
+        cal: &mut Calibration,
+    ) -> Vector3<f64> {
+        let at = |k| [base[0], base[1], Seg::Key(k)];
+        let mut value = |v: Option<f64>, key: &'static str| {
+            let x = v.unwrap_or(0.0);
+            if self.finite(&at(key), &[x]) {
+                x
+            } else {
+                0.0
+            }
+        };
+        let offset = value(e.length_offset, "length_offset");
+        let scale = value(e.length_scale, "length_scale");
+        let poly = value(e.length_poly, "length_poly");
+        let drift = value(e.drift, "drift");
+        if scale <= -1.0 {
+            self.issue(
+                &at("length_scale"),
+                format!("must be > -1 (the encoder reads (1 + length_scale) times the length), got {scale}"),
+            );
+        }
+        let offset3 = self.vec3(&at("anchor_offset"), e.anchor_offset.map(|v| v.0), [0.0; 3]);
+        cal.lengths.push(LengthCalibration {
+            offset,
+            scale,
+            poly,
+        });
+        cal.anchor_offsets.push(offset3.into());
+        cal.drift.push(drift);
+        offset3
+    }
+
+    /// `[measurement]`.
+    fn measurement(&mut self, m: Option<&RawMeasurement>) -> MeasurementSetup {
+        use Seg::Key;
+        let Some(m) = m else {
+            return MeasurementSetup::default();
+        };
+        let lag = m.time_lag.unwrap_or(0.0);
+        self.finite(&[Key("measurement"), Key("time_lag")], &[lag]);
+        let r = self.vec3(
+            &[Key("measurement"), Key("frame_rotation")],
+            m.frame_rotation.map(|v| v.0),
+            [0.0; 3],
+        );
+        let t = self.vec3(
+            &[Key("measurement"), Key("frame_translation")],
+            m.frame_translation.map(|v| v.0),
+            [0.0; 3],
+        );
+        let b = self.vec3(
+            &[Key("measurement"), Key("body_offset")],
+            m.body_offset.map(|v| v.0),
+            [0.0; 3],
+        );
+        MeasurementSetup {
+            time_lag: if lag.is_finite() { lag } else { 0.0 },
+            frame: [r.x, r.y, r.z, t.x, t.y, t.z],
+            body_offset: b.into(),
         }
     }
 

@@ -54,6 +54,17 @@ pub struct RawConfig {
     pub load_cases: Vec<RawLoadCase>,
     pub solver: Option<RawSolver>,
     pub grid: Option<RawGrid>,
+    pub measurement: Option<RawMeasurement>,
+}
+
+/// `[measurement]`: how the measurements of `fit` were taken (see `calibration.rs`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMeasurement {
+    pub time_lag: Option<f64>,
+    pub frame_rotation: Option<V3>,
+    pub frame_translation: Option<V3>,
+    pub body_offset: Option<V3>,
 }
 
 /// `[platform]`.
@@ -89,6 +100,8 @@ pub struct RawCable {
     pub dma_tolerance: Option<f64>,
     /// A `[[cable.dma]]` column known to disagree: its disagreement is not warned.
     pub dma_known_inconsistent: Option<String>,
+    /// Weight per length (N/m).
+    pub weight_per_length: Option<f64>,
 }
 
 /// `[pulley]`: defaults for every cable.
@@ -108,6 +121,11 @@ pub struct RawCableEntry {
     pub anchor: V3,
     pub radius: Option<f64>,
     pub axis: Option<V3>,
+    pub length_offset: Option<f64>,
+    pub length_scale: Option<f64>,
+    pub length_poly: Option<f64>,
+    pub anchor_offset: Option<V3>,
+    pub drift: Option<f64>,
 }
 
 /// One `[[load_cases]]` entry.

@@ -33,6 +33,12 @@ pub struct Contribution<'p> {
     pub sag: f64,
     /// The time lag (s).
     pub lag: Option<f64>,
+    /// Quadratic encoder length errors per cable (1/m).
+    pub poly: Option<&'p [f64]>,
+    /// Platform anchor offsets, 3 per cable (m, platform frame).
+    pub anchor_offsets: Option<&'p [f64]>,
+    /// The tracked body's origin in the platform frame (m).
+    pub body: Option<&'p [f64]>,
 }
 
 /// One effect of the library.
@@ -45,6 +51,12 @@ pub trait FitEffect: Sync {
     }
     /// Whether the effect needs the measurements' time column.
     fn needs_time(&self) -> bool {
+        false
+    }
+    /// Whether the effect needs measured orientations that change: with one orientation
+    /// it cannot be told from others (an anchor offset from a pulley offset, a body
+    /// offset from a frame translation).
+    fn needs_rotation(&self) -> bool {
         false
     }
     /// Parameter names, initial values and difference steps.
@@ -106,6 +118,55 @@ fn cables_mut(table: &mut toml::Table) -> impl Iterator<Item = (usize, &mut toml
         .into_iter()
         .flat_map(|a| a.iter_mut().enumerate())
         .filter_map(|(i, c)| c.as_table_mut().map(|t| (i, t)))
+}
+
+/// Sets `key` of every `[[cables]]` entry to its value in `p`.
+fn write_per_cable(table: &mut toml::Table, key: &str, p: &[f64]) {
+    for (i, c) in cables_mut(table) {
+        if let Some(&v) = p.get(i) {
+            c.insert(key.into(), toml::Value::Float(v));
+        }
+    }
+}
+
+/// Sets `key` of the `[measurement]` table (created if absent).
+fn write_measurement(table: &mut toml::Table, key: &str, v: toml::Value) {
+    let m = table
+        .entry("measurement")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let Some(t) = m.as_table_mut() {
+        t.insert(key.into(), v);
+    }
+}
+
+fn floats(v: &[f64]) -> toml::Value {
+    toml::Value::Array(v.iter().map(|&x| toml::Value::Float(x)).collect())
+}
+
+fn report_xyz(config: &Config, v: &[f64], se: &[f64]) -> Vec<Param> {
+    cable_names(config)
+        .iter()
+        .enumerate()
+        .flat_map(|(i, c)| {
+            ["x", "y", "z"]
+                .iter()
+                .enumerate()
+                .map(move |(a, ax)| (i * 3 + a, format!("{c}.{ax}")))
+        })
+        .map(|(j, name)| Param::new(name, v[j], se[j]))
+        .collect()
+}
+
+fn xyz_layout(config: &Config) -> Layout {
+    let n = config.cable_count();
+    Layout {
+        names: cable_names(config)
+            .iter()
+            .flat_map(|c| ["x", "y", "z"].map(|a| format!("{c}.{a}")))
+            .collect(),
+        initial: vec![0.0; 3 * n],
+        steps: vec![1e-6; 3 * n],
+    }
 }
 
 /// A common pulley radius (MODEL.md 2).
@@ -251,31 +312,13 @@ impl FitEffect for PulleyPosition {
         "pulley_position"
     }
     fn layout(&self, config: &Config) -> Layout {
-        let n = config.cable_count();
-        Layout {
-            names: cable_names(config)
-                .iter()
-                .flat_map(|c| ["x", "y", "z"].map(|a| format!("{c}.{a}")))
-                .collect(),
-            initial: vec![0.0; 3 * n],
-            steps: vec![1e-6; 3 * n],
-        }
+        xyz_layout(config)
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.pulley_offsets = Some(p);
     }
     fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
-        cable_names(config)
-            .iter()
-            .enumerate()
-            .flat_map(|(i, c)| {
-                ["x", "y", "z"]
-                    .iter()
-                    .enumerate()
-                    .map(move |(a, ax)| (i * 3 + a, format!("{c}.{ax}")))
-            })
-            .map(|(j, name)| Param::new(name, v[j], se[j]))
-            .collect()
+        report_xyz(config, v, se)
     }
     fn write_back(&self, table: &mut toml::Table, config: &Config, p: &[f64], _: &mut Vec<String>) {
         for (i, c) in cables_mut(table) {
@@ -300,7 +343,15 @@ impl FitEffect for LengthOffset {
         "length_offset"
     }
     fn layout(&self, config: &Config) -> Layout {
-        per_cable(config, "", 0.0, 1e-6)
+        Layout {
+            initial: config
+                .calibration
+                .lengths
+                .iter()
+                .map(|c| c.offset)
+                .collect(),
+            ..per_cable(config, "", 0.0, 1e-6)
+        }
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.offset = Some(p);
@@ -308,8 +359,8 @@ impl FitEffect for LengthOffset {
     fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
         report_per_cable(config, v, se)
     }
-    fn comment(&self) -> Option<&'static str> {
-        Some("length_offset (m, added to the encoder length)")
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_per_cable(table, "length_offset", p);
     }
 }
 
@@ -320,15 +371,29 @@ impl FitEffect for CableSag {
     fn name(&self) -> &'static str {
         "cable_sag"
     }
-    fn layout(&self, _: &Config) -> Layout {
+    fn layout(&self, config: &Config) -> Layout {
+        let g = config.gravity.norm();
+        let rho = if g > 0.0 {
+            config.cable.weight_per_length / g
+        } else {
+            0.0
+        };
         Layout {
             names: vec!["rho^2".into()],
-            initial: vec![0.0],
+            initial: vec![rho * rho],
             steps: vec![1e-6],
         }
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.sag = p[0];
+    }
+    fn write_back(&self, table: &mut toml::Table, config: &Config, p: &[f64], _: &mut Vec<String>) {
+        // NB: the model takes rho^2 as fitted; a negative one (no sag the data can
+        // see) is written as no weight.
+        let w = p[0].max(0.0).sqrt() * config.gravity.norm();
+        if let Some(c) = table.get_mut("cable").and_then(|c| c.as_table_mut()) {
+            c.insert("weight_per_length".into(), toml::Value::Float(w));
+        }
     }
     fn report(&self, _: &Config, g: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
         let q = v[0];
@@ -343,9 +408,6 @@ impl FitEffect for CableSag {
             Param::new("weight_per_length", rho * g, srho * g),
         ]
     }
-    fn comment(&self) -> Option<&'static str> {
-        Some("cable_sag (the config has no sag model)")
-    }
 }
 
 /// A scale error per cable (drum radius).
@@ -356,7 +418,10 @@ impl FitEffect for LengthScale {
         "length_scale"
     }
     fn layout(&self, config: &Config) -> Layout {
-        per_cable(config, "", 0.0, 1e-7)
+        Layout {
+            initial: config.calibration.lengths.iter().map(|c| c.scale).collect(),
+            ..per_cable(config, "", 0.0, 1e-7)
+        }
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.scale = Some(p);
@@ -364,8 +429,8 @@ impl FitEffect for LengthScale {
     fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
         report_per_cable(config, v, se)
     }
-    fn comment(&self) -> Option<&'static str> {
-        Some("length_scale (relative, encoder length x (1 + s))")
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_per_cable(table, "length_scale", p);
     }
 }
 
@@ -378,10 +443,10 @@ impl FitEffect for FrameOffset {
     fn name(&self) -> &'static str {
         "frame_offset"
     }
-    fn layout(&self, _: &Config) -> Layout {
+    fn layout(&self, config: &Config) -> Layout {
         Layout {
             names: FRAME_PARAMS.map(String::from).to_vec(),
-            initial: vec![0.0; 6],
+            initial: config.calibration.measurement.frame.to_vec(),
             steps: vec![1e-7; 6],
         }
     }
@@ -395,8 +460,9 @@ impl FitEffect for FrameOffset {
             .map(|(j, name)| Param::new(*name, v[j], se[j]))
             .collect()
     }
-    fn comment(&self) -> Option<&'static str> {
-        Some("frame_offset (measurement frame -> robot frame: rotation vector rad, translation m)")
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_measurement(table, "frame_rotation", floats(&p[..3]));
+        write_measurement(table, "frame_translation", floats(&p[3..6]));
     }
 }
 
@@ -411,7 +477,10 @@ impl FitEffect for Drift {
         true
     }
     fn layout(&self, config: &Config) -> Layout {
-        per_cable(config, "", 0.0, 1e-9)
+        Layout {
+            initial: config.calibration.drift.clone(),
+            ..per_cable(config, "", 0.0, 1e-9)
+        }
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.drift = Some(p);
@@ -419,8 +488,8 @@ impl FitEffect for Drift {
     fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
         report_per_cable(config, v, se)
     }
-    fn comment(&self) -> Option<&'static str> {
-        Some("drift (m/s, encoder length + d time)")
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_per_cable(table, "drift", p);
     }
 }
 
@@ -434,10 +503,10 @@ impl FitEffect for TimeLag {
     fn needs_time(&self) -> bool {
         true
     }
-    fn layout(&self, _: &Config) -> Layout {
+    fn layout(&self, config: &Config) -> Layout {
         Layout {
             names: vec!["tau".into()],
-            initial: vec![0.0],
+            initial: vec![config.calibration.measurement.time_lag],
             steps: vec![1e-4],
         }
     }
@@ -447,7 +516,94 @@ impl FitEffect for TimeLag {
     fn report(&self, _: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
         vec![Param::new("tau", v[0], se[0])]
     }
-    fn comment(&self) -> Option<&'static str> {
-        Some("time_lag (s, the encoder reads the length of tau seconds earlier)")
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_measurement(table, "time_lag", toml::Value::Float(p[0]));
+    }
+}
+
+/// Offsets of the platform anchors (3 per cable, platform frame), on top of the
+/// config's `anchor_offset`.
+pub struct AnchorPosition;
+
+impl FitEffect for AnchorPosition {
+    fn name(&self) -> &'static str {
+        "anchor_position"
+    }
+    fn needs_rotation(&self) -> bool {
+        true
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        xyz_layout(config)
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.anchor_offsets = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        report_xyz(config, v, se)
+    }
+    fn write_back(&self, table: &mut toml::Table, config: &Config, p: &[f64], _: &mut Vec<String>) {
+        for (i, c) in cables_mut(table) {
+            let d0 = config.calibration.anchor_offsets[i];
+            let d: Vec<f64> = (0..3).map(|a| d0[a] + p[3 * i + a]).collect();
+            c.insert("anchor_offset".into(), floats(&d));
+        }
+    }
+}
+
+/// The origin of the tracked body in the platform frame: the tracker reports
+/// `G + R b`, not the platform centre `G`.
+pub struct BodyOffset;
+
+impl FitEffect for BodyOffset {
+    fn name(&self) -> &'static str {
+        "body_offset"
+    }
+    fn needs_rotation(&self) -> bool {
+        true
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        Layout {
+            names: ["bx", "by", "bz"].map(String::from).to_vec(),
+            initial: config.calibration.measurement.body_offset.to_vec(),
+            steps: vec![1e-6; 3],
+        }
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.body = Some(p);
+    }
+    fn report(&self, _: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        ["bx", "by", "bz"]
+            .iter()
+            .enumerate()
+            .map(|(j, name)| Param::new(*name, v[j], se[j]))
+            .collect()
+    }
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_measurement(table, "body_offset", floats(p));
+    }
+}
+
+/// A length error quadratic in the length per cable, `q l^2` (winch spooling: with
+/// `length_offset` and `length_scale` the quadratic polynomial of a winch calibration).
+pub struct LengthPoly;
+
+impl FitEffect for LengthPoly {
+    fn name(&self) -> &'static str {
+        "length_poly"
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        Layout {
+            initial: config.calibration.lengths.iter().map(|c| c.poly).collect(),
+            ..per_cable(config, "", 0.0, 1e-7)
+        }
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.poly = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        report_per_cable(config, v, se)
+    }
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_per_cable(table, "length_poly", p);
     }
 }

@@ -4,13 +4,20 @@
 //! Predicted length of cable i at sample k (all effects present; absent ones drop out):
 //!
 //! ```text
-//! G, R  = R_f G_m + t_f, R_f R_m                    (frame_offset: R_f = exp([w]x))
-//! L     = MODEL.md 2 length with pulley O_i + dO_i (pulley_position) and radius r
-//!         (pulley_radius, else the config's)
+//! G, R  = R_f G_m + t_f - R b, R_f R_m             (frame_offset: R_f = exp([w]x);
+//!                                                      body_offset b)
+//! L     = MODEL.md 2 length with pulley O_i + dO_i (pulley_position), anchor
+//!         e_i + de_i (anchor_position) and radius r (pulley_radius, else the config's)
 //! S     = L + w^2 h^2 L_c / (24 T^2)                 (cable_sag, w = rho |g|, see [`super::sag`])
 //! l     = S exp(-(T - T_0) / EA)  or  S / (1 + (T - T_0) / EA)   (MODEL.md 6; elasticity)
-//! l_enc = (1 + s_i) l + b_i + d_i time               (length_scale, length_offset, drift)
+//! l_enc = (1 + s_i) l + q_i l^2 + b_i + d_i time     (length_scale, length_poly,
+//!                                                      length_offset, drift)
 //! ```
+//!
+//! An effect that is absent takes the config's value where the config has one
+//! (`[[cables]]` `length_offset`, `length_scale`, `length_poly`, `drift`, `[cable]
+//! weight_per_length`, `[measurement]`; see [`crate::config::Calibration`]); an
+//! effect that is fitted starts from it and replaces it.
 //!
 //! `T` is the measured tension, or where the file has none the statics of the declared
 //! model at the measured pose (fewer than 7 cables: the least-squares tensions that
@@ -47,7 +54,7 @@ pub struct Effect(&'static dyn FitEffect);
 
 impl Effect {
     /// Every effect of the library, in the order they are tried.
-    pub const ALL: [Effect; 11] = [
+    pub const ALL: [Effect; 14] = [
         Effect(&effects::PulleyRadius),
         Effect(&effects::PulleyRadii),
         Effect(&effects::Elasticity(ELASTICITY_LAWS[0])),
@@ -59,6 +66,9 @@ impl Effect {
         Effect(&effects::FrameOffset),
         Effect(&effects::Drift),
         Effect(&effects::TimeLag),
+        Effect(&effects::AnchorPosition),
+        Effect(&effects::BodyOffset),
+        Effect(&effects::LengthPoly),
     ];
 
     /// The name in the report.
@@ -132,6 +142,72 @@ pub struct RobotModel<'a> {
     gdir: Vector3<f64>,
     /// Per sample: the previous and next sample in time and the time between them.
     neighbours: Vec<(usize, usize, f64)>,
+    /// Whether the measured orientations change (by more than [`MIN_ROTATION`]).
+    rotates: bool,
+    /// The config's calibration values, as the effects' parameters.
+    base: ConfigValues,
+}
+
+/// The smallest change of the measured orientation (rad) that lets anchor and body
+/// offsets be told from pulley offsets and a frame translation.
+pub const MIN_ROTATION: f64 = 1e-3;
+
+/// The config's calibration values laid out as the effects' parameters (`None`: zero).
+#[derive(Default)]
+struct ConfigValues {
+    offset: Option<Vec<f64>>,
+    scale: Option<Vec<f64>>,
+    poly: Option<Vec<f64>>,
+    drift: Option<Vec<f64>>,
+    frame: Option<[f64; 6]>,
+    body: Option<[f64; 3]>,
+    lag: Option<f64>,
+    sag: f64,
+}
+
+impl ConfigValues {
+    fn new(config: &Config) -> Self {
+        let cal = &config.calibration;
+        let nonzero = |v: Vec<f64>| v.iter().any(|&x| x != 0.0).then_some(v);
+        let lengths = |f: fn(&crate::config::LengthCalibration) -> f64| {
+            nonzero(cal.lengths.iter().map(f).collect())
+        };
+        let m = &cal.measurement;
+        let g = config.gravity.norm();
+        let rho = if g > 0.0 {
+            config.cable.weight_per_length / g
+        } else {
+            0.0
+        };
+        ConfigValues {
+            offset: lengths(|c| c.offset),
+            scale: lengths(|c| c.scale),
+            poly: lengths(|c| c.poly),
+            drift: nonzero(cal.drift.clone()),
+            frame: m.frame.iter().any(|&x| x != 0.0).then_some(m.frame),
+            body: m
+                .body_offset
+                .iter()
+                .any(|&x| x != 0.0)
+                .then_some(m.body_offset),
+            lag: (m.time_lag != 0.0).then_some(m.time_lag),
+            sag: rho * rho,
+        }
+    }
+
+    fn contribution(&self) -> Contribution<'_> {
+        Contribution {
+            offset: self.offset.as_deref(),
+            scale: self.scale.as_deref(),
+            poly: self.poly.as_deref(),
+            drift: self.drift.as_deref(),
+            frame: self.frame.as_ref().map(|f| &f[..]),
+            body: self.body.as_ref().map(|b| &b[..]),
+            lag: self.lag,
+            sag: self.sag,
+            ..Contribution::default()
+        }
+    }
 }
 
 /// For each sample, its neighbours in time order (itself at the ends) and their time
@@ -225,6 +301,9 @@ impl<'a> RobotModel<'a> {
             .map(|j| is_training(j / n))
             .collect();
         let neighbours = time_neighbours(meas);
+        let rotates = rotations
+            .iter()
+            .any(|r| r.rotation_to(&rotations[0]).angle() > MIN_ROTATION);
         let g = config.gravity.norm();
         let gdir = if g > 0.0 {
             config.gravity / g
@@ -241,6 +320,8 @@ impl<'a> RobotModel<'a> {
             g,
             gdir,
             neighbours,
+            rotates,
+            base: ConfigValues::new(config),
         })
     }
 
@@ -252,7 +333,7 @@ impl<'a> RobotModel<'a> {
     /// cannot be evaluated.
     pub fn predict(&self, effects: &[(Effect, &[f64])], out: &mut [f64]) -> bool {
         let n = self.n();
-        let mut c = Contribution::default();
+        let mut c = self.base.contribution();
         for (e, p) in effects {
             e.imp().contribute(p, &mut c);
         }
@@ -267,6 +348,9 @@ impl<'a> RobotModel<'a> {
             frame,
             sag: q,
             lag,
+            poly,
+            anchor_offsets,
+            body,
         } = c;
         let declared = self.config.cable_law;
         let t0 = self.config.cable.reference_tension;
@@ -297,11 +381,16 @@ impl<'a> RobotModel<'a> {
             None => (Rotation3::identity(), Vector3::zeros()),
         };
         let w2 = q * self.g * self.g;
+        let b = body.map_or(Vector3::zeros(), |b| Vector3::new(b[0], b[1], b[2]));
         for (k, s) in self.meas.samples.iter().enumerate() {
-            let position = rf * s.position + tf;
             let rotation = rf * self.rotations[k];
+            let position = rf * s.position + tf - rotation * b;
             for (i, route) in self.config.routes.iter().enumerate() {
-                let anchor = position + rotation * route.anchor;
+                let e = match anchor_offsets {
+                    Some(d) => route.anchor + Vector3::new(d[3 * i], d[3 * i + 1], d[3 * i + 2]),
+                    None => route.anchor,
+                };
+                let anchor = position + rotation * e;
                 let Ok(geo) = cable_geometry(&routes[i], &anchor) else {
                     return false;
                 };
@@ -327,9 +416,13 @@ impl<'a> RobotModel<'a> {
                         Err(_) => return false,
                     },
                 };
+                let l0 = l;
                 let mut l = l;
                 if let Some(sc) = scale {
                     l *= 1.0 + sc[i];
+                }
+                if let Some(qp) = poly {
+                    l += qp[i] * l0 * l0;
                 }
                 if let Some(b) = offset {
                     l += b[i];
@@ -460,6 +553,7 @@ impl Model for RobotModel<'_> {
             .iter()
             .copied()
             .filter(|e| !e.imp().needs_time() || self.meas.has_time)
+            .filter(|e| !e.imp().needs_rotation() || self.rotates)
             .collect()
     }
 
@@ -502,7 +596,8 @@ impl Model for RobotModel<'_> {
 }
 
 /// The config text with the fitted effects written in: a radius, moved pulley points,
-/// a modulus; effects the config cannot express are written as comments at the top.
+/// a modulus, the calibration keys ([`crate::config::Calibration`]); an effect the
+/// config could not express would be written as a comment at the top.
 pub fn fitted_config(
     src: &str,
     config: &Config,
@@ -513,9 +608,11 @@ pub fn fitted_config(
     let mut comments = vec![
         "# Fitted by `cdpr-wfw fit`: the input config with the effects the data supports"
             .to_string(),
-        "# written in. Effects the config cannot express are listed here and not used by"
+        "# written in ([[cables]] length_offset, length_scale, length_poly and anchor_offset"
             .to_string(),
-        "# `analyze`.".to_string(),
+        "# enter the commanded lengths of `analyze`; drift and [measurement] describe the"
+            .to_string(),
+        "# measurements and are read by `fit` and `simulate`).".to_string(),
     ];
     for (e, p, _) in blocks {
         e.imp().write_back(&mut table, config, p, &mut comments);

@@ -626,3 +626,138 @@ fn noise_from_differences_of_white_noise_and_a_ramp() {
     assert!((s2 - 0.5).abs() < 0.02, "{s2}");
     assert!(super::dma::noise_from_differences(&[1.0]).is_nan());
 }
+
+/// The orientations vary by up to 0.15 rad, so that anchor and body offsets can be told
+/// from pulley offsets and a frame translation.
+const TILT: &str = "tilt = 0.15\n";
+
+#[test]
+fn finds_anchor_position() {
+    let out = run(
+        "anchor",
+        &format!("{TILT}anchor_position = {{ P2 = [0.01, -0.008, 0.005], P5 = [-0.006, 0.004, 0.01] }}\n"),
+        31,
+        300,
+        true,
+    );
+    found_first(&out, "anchor_position");
+    for (name, v) in [
+        ("P2.x", 0.01),
+        ("P2.y", -0.008),
+        ("P2.z", 0.005),
+        ("P5.x", -0.006),
+        ("P5.y", 0.004),
+        ("P5.z", 0.01),
+        ("P1.x", 0.0),
+        ("P8.z", 0.0),
+    ] {
+        within(&out, "anchor_position", name, v, 3.0);
+    }
+}
+
+#[test]
+fn finds_body_offset() {
+    let out = run(
+        "body",
+        &format!("{TILT}body_offset = [0.02, -0.01, 0.03]\n"),
+        32,
+        300,
+        true,
+    );
+    found_first(&out, "body_offset");
+    for (name, v) in [("bx", 0.02), ("by", -0.01), ("bz", 0.03)] {
+        within(&out, "body_offset", name, v, 3.0);
+    }
+}
+
+#[test]
+fn finds_length_poly() {
+    // 2e-3 / m on 1.5-2.5 m cables: 4.5 to 12.5 mm, nearly a scale error and an
+    // offset; what they cannot take is its curvature.
+    let out = run(
+        "poly",
+        "length_poly = { P3 = 2e-3, P6 = -1.5e-3 }\n",
+        33,
+        300,
+        true,
+    );
+    within(&out, "length_poly", "P3", 2e-3, 3.0);
+    within(&out, "length_poly", "P6", -1.5e-3, 3.0);
+    within(&out, "length_poly", "P1", 0.0, 3.0);
+    let hold = out.report["final"]["holdout_rms"].as_f64().unwrap();
+    assert!(hold < 1.5 * NOISE, "held-out rms {hold}");
+}
+
+/// Anchor and body offsets are not candidates when the measured orientation never
+/// changes: they would be pulley offsets and a frame translation under another name.
+#[test]
+fn constant_orientation_leaves_out_anchor_and_body_offsets() {
+    let src = format!("{ROBOT}\n[effects]\nlength_offset = {{ P2 = 0.004 }}\n");
+    let (truth, eff) = truth_from_str(&src, "truth.toml").unwrap();
+    let opts = SimulateOptions {
+        poses: 50,
+        seed: 34,
+        noise_length: NOISE,
+        noise_tension: 0.5,
+        tensions: true,
+    };
+    let path = temp_file("still.csv", &simulate(&truth, &eff, &opts).unwrap());
+    let declared = Config::from_str_with_sets(ROBOT, "robot.toml", &[]).unwrap();
+    let meas = read_measurements(&path, 8).unwrap();
+    let model = super::robot::RobotModel::new(&declared, &meas).unwrap();
+    use super::selection::Model;
+    let names: Vec<&str> = model.candidates().iter().map(|e| e.name()).collect();
+    assert!(!names.contains(&"anchor_position"), "{names:?}");
+    assert!(!names.contains(&"body_offset"), "{names:?}");
+    assert!(names.contains(&"length_poly"), "{names:?}");
+}
+
+/// fit -> simulate -> fit: the fitted config written by the first fit is the truth of
+/// a second simulation (its keys read as truth), and a fit of that data from the same
+/// declared config finds the first fit's values again.
+#[test]
+fn fitted_config_round_trips_through_simulate() {
+    let truth_effects = format!(
+        "{TILT}length_offset = {{ P2 = 0.004 }}\nlength_scale = {{ P4 = 0.003 }}\nanchor_position = {{ P5 = [0.01, 0.0, -0.006] }}\nbody_offset = [0.015, 0.0, 0.02]\nframe_offset = {{ rotation = [0.0, 0.0, 0.004], translation = [0.003, 0.0, 0.0] }}\n"
+    );
+    let first = run("trip1", &truth_effects, 35, 300, true);
+    let fitted = first.fitted_toml.clone();
+    // What fit writes, analyze loads, with the anchor offsets in the anchors.
+    let back = Config::from_str_with_sets(&fitted, "fitted.toml", &[]).unwrap();
+    let declared = Config::from_str_with_sets(ROBOT, "robot.toml", &[]).unwrap();
+    let p5 = param(&first, "anchor_position", "P5.x").value;
+    assert!((back.routes[4].anchor.x - declared.routes[4].anchor.x - p5).abs() < 1e-12);
+    assert_eq!(
+        back.calibration.lengths[1].offset,
+        param(&first, "length_offset", "P2").value
+    );
+    // The fitted config is the truth; only the motion comes from [effects].
+    let (truth, eff) =
+        truth_from_str(&format!("{fitted}\n[effects]\n{TILT}"), "fitted.toml").unwrap();
+    let opts = SimulateOptions {
+        poses: 300,
+        seed: 36,
+        noise_length: 1e-6,
+        noise_tension: 0.0,
+        tensions: true,
+    };
+    let path = temp_file("trip2.csv", &simulate(&truth, &eff, &opts).unwrap());
+    let meas = read_measurements(&path, 8).unwrap();
+    let second = run_fit(&declared, ROBOT, &meas).unwrap();
+    eprintln!("second:\n{}", second.table);
+    for step in first.steps.iter().filter(|s| s.removed.is_none()) {
+        for p in &step.parameters {
+            let q = param(&second, &step.effect, &p.name);
+            assert!(
+                (q.value - p.value).abs() <= 0.05 * p.stderr,
+                "{}.{}: first {} ± {}, second {} ± {}",
+                step.effect,
+                p.name,
+                p.value,
+                p.stderr,
+                q.value,
+                q.stderr
+            );
+        }
+    }
+}

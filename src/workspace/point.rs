@@ -404,6 +404,13 @@ impl PointEvaluator<'_> {
         }
         rec.tensions = best.unwrap_or_default();
         rec.cable = cable.finish();
+        // What the winches are commanded includes the encoders' calibrated length error.
+        if let Some(c) = rec.cable.as_mut() {
+            self.analysis
+                .config
+                .calibration
+                .commanded_lengths(&mut c.unstretched);
+        }
         rec
     }
 
