@@ -6,6 +6,7 @@ mod compare;
 mod determinism;
 mod first_run;
 mod fit_effects;
+mod fit_trust;
 mod options;
 mod outputs;
 mod pose;
