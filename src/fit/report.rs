@@ -214,7 +214,10 @@ pub fn run_fit(
             let b = model.bounds(*e);
             let names = model.layout(*e).names;
             (
-                e.name().to_string(),
+                match e.variant() {
+                    Some(v) => format!("{}.{v}", e.name()),
+                    None => e.name().to_string(),
+                },
                 serde_json::Value::Object(
                     names
                         .iter()

@@ -60,7 +60,7 @@ fn fit_options_reach_the_fit_and_the_report() {
     assert_eq!(r["fixed"], serde_json::json!(["pulley_position"]));
     assert_eq!(r["priors"]["length_offset"], 0.01);
     assert_eq!(
-        r["bounds"]["pulley_radius"]["radius"],
+        r["bounds"]["pulley_radius.common"]["radius"],
         serde_json::json!([0.0, 0.1])
     );
     assert!(r["noise"]["ratio"].as_f64().is_some(), "{}", r["noise"]);
