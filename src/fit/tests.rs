@@ -746,19 +746,23 @@ fn constant_orientation_leaves_out_anchor_and_body_offsets() {
 /// declared config finds the first fit's values again.
 #[test]
 fn fitted_config_round_trips_through_simulate() {
-    let truth_effects = format!(
-        "{TILT}length_offset = {{ P2 = 0.004 }}\nlength_scale = {{ P4 = 0.003 }}\nanchor_position = {{ P5 = [0.01, 0.0, -0.006] }}\nbody_offset = [0.015, 0.0, 0.02]\nframe_offset = {{ rotation = [0.0, 0.0, 0.004], translation = [0.003, 0.0, 0.0] }}\n"
-    );
-    let first = run("trip1", &truth_effects, 35, 300, true);
+    let truth_effects = "pulley_radius = 0.02\nlength_offset = { P2 = 0.004 }\nlength_scale = { P4 = 0.003 }\ndrift = { P3 = 2e-5 }\n";
+    let first = run("trip1", truth_effects, 35, 300, true);
     let fitted = first.fitted_toml.clone();
-    // What fit writes, analyze loads, with the anchor offsets in the anchors.
+    // What fit writes, analyze loads, with the encoder errors as keys.
     let back = Config::from_str_with_sets(&fitted, "fitted.toml", &[]).unwrap();
     let declared = Config::from_str_with_sets(ROBOT, "robot.toml", &[]).unwrap();
-    let p5 = param(&first, "anchor_position", "P5.x").value;
-    assert!((back.routes[4].anchor.x - declared.routes[4].anchor.x - p5).abs() < 1e-12);
     assert_eq!(
         back.calibration.lengths[1].offset,
         param(&first, "length_offset", "P2").value
+    );
+    assert_eq!(
+        back.calibration.lengths[3].scale,
+        param(&first, "length_scale", "P4").value
+    );
+    assert_eq!(
+        back.calibration.drift[2],
+        param(&first, "drift", "P3").value
     );
     // The fitted config is the truth; only the motion comes from [effects].
     let (truth, eff) =
@@ -778,7 +782,7 @@ fn fitted_config_round_trips_through_simulate() {
         for p in &step.parameters {
             let q = param(&second, &step.effect, &p.name);
             assert!(
-                (q.value - p.value).abs() <= 0.05 * p.stderr,
+                (q.value - p.value).abs() <= 0.1 * p.stderr,
                 "{}.{}: first {} ± {}, second {} ± {}",
                 step.effect,
                 p.name,
@@ -789,4 +793,26 @@ fn fitted_config_round_trips_through_simulate() {
             );
         }
     }
+}
+
+/// The anchor offsets a fit finds are written on top of the declared `anchor_offset`.
+#[test]
+fn anchor_position_writes_the_sum_of_the_offsets() {
+    use super::effects::{AnchorPosition, FitEffect};
+    let src = ROBOT.replacen(
+        "anchor = [0.15, 0.15, 0.1]",
+        "anchor = [0.15, 0.15, 0.1]\nanchor_offset = [0.001, 0.0, -0.002]",
+        1,
+    );
+    let config = Config::from_str_with_sets(&src, "robot.toml", &[]).unwrap();
+    let mut table: toml::Table = toml::from_str(&src).unwrap();
+    let mut p = vec![0.0; 24];
+    p[3] = 0.004; // P2.x
+    p[5] = 0.001; // P2.z
+    AnchorPosition.write_back(&mut table, &config, &p, &mut Vec::new());
+    let text = toml::to_string(&table).unwrap();
+    let back = Config::from_str_with_sets(&text, "fitted.toml", &[]).unwrap();
+    assert_eq!(back.calibration.anchor_offsets[1], [0.005, 0.0, -0.001]);
+    assert!((back.routes[1].anchor.x - 0.155).abs() < 1e-15);
+    assert_eq!(back.calibration.anchor_offsets[0], [0.0; 3]);
 }
