@@ -114,11 +114,16 @@ pub fn run_fit(
 ) -> Result<FitOutcome> {
     let n = config.cable_count();
     if meas.samples.len() < 10 {
-        return Err(Error::Usage(format!(
-            "{}: {} samples: at least 10 are needed (some are held out)",
-            meas.file,
-            meas.samples.len(),
-        )));
+        return Err(Error::data(
+            &meas.file,
+            None,
+            None,
+            format!(
+                "{} samples: at least 10 are needed (some are held out)",
+                meas.samples.len()
+            ),
+            "",
+        ));
     }
     let mut model = RobotModel::new(config, meas, settings)?;
     let holdout = settings.holdout.unwrap_or_default();
@@ -127,7 +132,7 @@ pub fn run_fit(
         // residual: a prior of sigma then counts as much as one such residual entry
         // off by its RMS.
         let declared = fit_effects(&model, &model.base(), &[]).ok_or_else(|| {
-            Error::Usage(format!(
+            Error::Unmet(format!(
                 "{}: the declared model cannot be evaluated at the measured poses",
                 meas.file
             ))
@@ -135,13 +140,16 @@ pub fn run_fit(
         model.prior_scale = declared.rms;
     }
     let sel = select(&model).ok_or_else(|| {
-        Error::Usage(format!(
-            "{}: the declared model cannot be evaluated at the measured poses (a cable's anchor is inside its pulley or on its swivel axis)",
-            meas.file
-        ))
+        Error::data(
+            &meas.file,
+            None,
+            None,
+            "the declared model cannot be evaluated at the measured poses (a cable's anchor is inside its pulley or on its swivel axis)",
+            "",
+        )
     })?;
     if let Some(why) = model.check(&sel.fitted.param_blocks()) {
-        return Err(Error::Usage(format!(
+        return Err(Error::Unmet(format!(
             "{}: the fitted model is refused: {why}",
             meas.file
         )));

@@ -142,7 +142,7 @@ pub struct FitSettings {
 }
 
 fn bad(file: &str, key: &str, msg: impl std::fmt::Display) -> Error {
-    Error::Usage(format!("{file}: [fit] {key}: {msg}"))
+    Error::Unmet(format!("{file}: [fit] {key}: {msg}"))
 }
 
 fn names(file: &str, key: &str, v: &toml::Value) -> Result<Vec<String>> {
@@ -166,7 +166,7 @@ impl FitSettings {
     /// the defaults.
     pub fn from_config_text(src: &str, file: &str) -> Result<FitSettings> {
         let table: toml::Table =
-            toml::from_str(src).map_err(|e| Error::Usage(format!("{file}: {}", e.message())))?;
+            toml::from_str(src).map_err(|e| Error::Unmet(format!("{file}: {}", e.message())))?;
         let mut s = FitSettings::default();
         let Some(fit) = table.get("fit") else {
             return Ok(s);
@@ -272,7 +272,7 @@ impl FitSettings {
             .chain(self.priors.iter().map(|(f, _)| ("priors", f.as_str())));
         for (key, name) in all {
             if !known(name) {
-                return Err(Error::Usage(format!(
+                return Err(Error::Unmet(format!(
                     "{what}: {key} `{name}`: no such effect (expected one of {})",
                     list()
                 )));
@@ -280,14 +280,14 @@ impl FitSettings {
         }
         for (f, (lo, hi)) in &self.bounds {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(Error::Usage(format!(
+                return Err(Error::Unmet(format!(
                     "{what}: bounds of `{f}`: [{lo}, {hi}] must be finite with min < max"
                 )));
             }
         }
         for (f, s) in &self.priors {
             if !(s.is_finite() && *s > 0.0) {
-                return Err(Error::Usage(format!(
+                return Err(Error::Unmet(format!(
                     "{what}: prior of `{f}`: sigma {s} must be finite and > 0"
                 )));
             }
@@ -298,7 +298,7 @@ impl FitSettings {
         ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v >= 0.0) {
-                    return Err(Error::Usage(format!(
+                    return Err(Error::Unmet(format!(
                         "{what}: {k} {v} must be finite and >= 0"
                     )));
                 }
@@ -306,7 +306,7 @@ impl FitSettings {
         }
         if let Some(Holdout::Last(f)) = self.holdout {
             if !(f > 0.0 && f < 1.0) {
-                return Err(Error::Usage(format!("{what}: holdout last:{f}: 0 < F < 1")));
+                return Err(Error::Unmet(format!("{what}: holdout last:{f}: 0 < F < 1")));
             }
         }
         Ok(())

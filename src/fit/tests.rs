@@ -25,10 +25,11 @@ pub(super) fn temp_file(tag: &str, text: &str) -> PathBuf {
 pub(super) fn analyze_fitted(tag: &str, fitted: &str) -> crate::workspace::Summary {
     let config = temp_file(&format!("{tag}-fitted.toml"), fitted);
     let output = config.with_file_name(format!("{tag}-fitted-map.csv"));
-    let out = crate::commands::analyze(&crate::commands::AnalyzeOptions {
+    let opts = crate::commands::AnalyzeOptions {
         source: crate::commands::ConfigSource {
             path: config,
             sets: vec![],
+            solver: None,
             accel: None,
             strict: false,
         },
@@ -37,11 +38,10 @@ pub(super) fn analyze_fitted(tag: &str, fitted: &str) -> crate::workspace::Summa
         threads: Some(1),
         cable_columns: false,
         geometric_stiffness: false,
-        shard: None,
-        refine: None,
-        progress: false,
+        extent: Default::default(),
         plot: None,
-    })
+    };
+    let out = crate::commands::analyze(&opts, &|_, _| {})
     .unwrap_or_else(|e| panic!("analyze refuses the fitted config: {e}\n{fitted}"));
     assert!(out.summary.points > 0);
     out.summary
