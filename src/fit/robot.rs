@@ -299,12 +299,17 @@ impl<'a> RobotModel<'a> {
                 };
                 let (t, distributed) = statics(config, &config.routes, &pose, dist.as_mut())
                     .ok_or_else(|| {
-                        crate::Error::Usage(format!(
-                            "{}: sample {} (data row {}): the pose is invalid for the declared geometry",
-                            meas.file,
-                            k + 1,
-                            k + 1
-                        ))
+                        crate::Error::data(
+                            &meas.file,
+                            None,
+                            None,
+                            format!(
+                                "sample {} (data row {}): the pose is invalid for the declared geometry",
+                                k + 1,
+                                k + 1
+                            ),
+                            "",
+                        )
                     })?;
                 if dist.is_some() && !distributed {
                     fallbacks += 1;
@@ -368,7 +373,7 @@ impl<'a> RobotModel<'a> {
         };
         let mut declared = vec![0.0; m * n];
         if !model.predict(&[], &mut declared) {
-            return Err(crate::Error::Usage(format!(
+            return Err(crate::Error::Unmet(format!(
                 "{}: the declared model cannot be evaluated at the measured poses (a cable's anchor is inside its pulley or on its swivel axis)",
                 meas.file
             )));

@@ -147,7 +147,7 @@ fn fit_output_is_loaded_by_analyze_and_read_by_simulate() {
         &p(&d.join("twice.csv")),
     ])
     .code(2)
-    .stderr_has(&["[measurement] body_offset", "[effects]"]);
+    .stderr_has(&["[measurement] body_offset", "effects.body_offset"]);
     std::fs::write(
         d.join("again.toml"),
         format!("{fitted}\n[effects]\ntilt = 0.15\n"),
