@@ -42,7 +42,7 @@ pub(super) fn analyze_fitted(tag: &str, fitted: &str) -> crate::workspace::Summa
         plot: None,
     };
     let out = crate::commands::analyze(&opts, &|_, _| {})
-    .unwrap_or_else(|e| panic!("analyze refuses the fitted config: {e}\n{fitted}"));
+        .unwrap_or_else(|e| panic!("analyze refuses the fitted config: {e}\n{fitted}"));
     assert!(out.summary.points > 0);
     out.summary
 }
