@@ -138,7 +138,9 @@ pub struct CableProperties {
     pub modulus: Option<f64>,
     /// Reference tension `T_0` at which unstretched lengths are measured (N).
     pub reference_tension: f64,
-    /// Weight per unstretched length `w` (N/m) of the catenary model; 0 otherwise.
+    /// Weight per unstretched length `w` (N/m, `[cable] weight_per_length`, 0 without):
+    /// the catenary model hangs the cable by it; the straight laws do not use it, `fit`
+    /// uses it in its first-order sag term and `simulate` in its truth.
     pub weight_per_length: f64,
 }
 

@@ -6,9 +6,11 @@
 
 mod motion;
 mod orientation_set;
+mod calibration;
 mod raw;
 mod set;
 
+pub use calibration::{Calibration, LengthCalibration, MeasurementSetup};
 pub use set::parse_set;
 
 use crate::cable::dma::{check_dma_rows, DmaColumn, DmaTable, DEFAULT_DMA_TOLERANCE};
@@ -71,6 +73,9 @@ pub struct Config {
     /// The effective config (the file with its overrides) re-serialised as
     /// TOML: what identifies a run's input, whatever the file's formatting.
     pub canonical: String,
+    /// What calibration found: encoder length errors, anchor offsets, drift and the
+    /// measurement setup (all zero without the keys).
+    pub calibration: Calibration,
 }
 
 /// Reads a config file's text, refusing one larger than
@@ -197,7 +202,11 @@ impl Config {
                     Error::Internal(format!("solver.method: {}", e.message()))
                 })?;
         }
-        let canonical = toml::to_string(&table).map_err(|e| Error::Internal(e.to_string()))?;
+        // NB: `[fit]` changes nothing `analyze` computes, so it is not part of a run's
+        // identity (a fitted config hashes as its geometry does).
+        let mut identity = table.clone();
+        identity.remove("fit");
+        let canonical = toml::to_string(&identity).map_err(|e| Error::Internal(e.to_string()))?;
         let mut v = Validator {
             src,
             issues,
@@ -708,6 +717,7 @@ impl Validator<'_> {
             self.issue(&[Key("cables")], "at least one [[cables]] entry is needed");
         }
         let mut routes = Vec::with_capacity(raw.cables.len());
+        let mut calibration = Calibration::default();
         let mut names = std::collections::HashSet::new();
         for (i, e) in raw.cables.iter().enumerate() {
             let base = [Key("cables"), Index(i)];
@@ -730,6 +740,7 @@ impl Validator<'_> {
                 Some(a) => self.axis(&at("axis"), a.0),
                 None => default_axis_unit,
             };
+            let anchor_offset = self.calibration_keys(e, &base, &mut calibration);
             routes.push(CableRoute {
                 name: e.name.clone(),
                 pulley: Pulley {
@@ -737,9 +748,10 @@ impl Validator<'_> {
                     radius,
                     axis,
                 },
-                anchor: Vector3::from(e.anchor.0),
+                anchor: Vector3::from(e.anchor.0) + anchor_offset,
             });
         }
+        calibration.measurement = self.measurement(raw.measurement.as_ref());
 
         // [[load_cases]]
         let mut load_cases = Vec::new();
@@ -820,6 +832,75 @@ impl Validator<'_> {
             dma_issues,
             warnings,
             canonical: String::new(),
+            calibration,
+        }
+    }
+
+    /// The calibration keys of one `[[cables]]` entry (at `base`) into `cal`; returns
+    /// its anchor offset.
+    fn calibration_keys(
+        &mut self,
+        e: &RawCableEntry,
+        base: &[Seg<'static>; 2],
+        cal: &mut Calibration,
+    ) -> Vector3<f64> {
+        let at = |k| [base[0], base[1], Seg::Key(k)];
+        let mut value = |v: Option<f64>, key: &'static str| {
+            let x = v.unwrap_or(0.0);
+            if self.finite(&at(key), &[x]) {
+                x
+            } else {
+                0.0
+            }
+        };
+        let offset = value(e.length_offset, "length_offset");
+        let scale = value(e.length_scale, "length_scale");
+        let poly = value(e.length_poly, "length_poly");
+        let drift = value(e.drift, "drift");
+        if scale <= -1.0 {
+            self.issue(
+                &at("length_scale"),
+                format!("must be > -1 (the encoder reads (1 + length_scale) times the length), got {scale}"),
+            );
+        }
+        let offset3 = self.vec3(&at("anchor_offset"), e.anchor_offset.map(|v| v.0), [0.0; 3]);
+        cal.lengths.push(LengthCalibration {
+            offset,
+            scale,
+            poly,
+        });
+        cal.anchor_offsets.push(offset3.into());
+        cal.drift.push(drift);
+        offset3
+    }
+
+    /// `[measurement]`.
+    fn measurement(&mut self, m: Option<&RawMeasurement>) -> MeasurementSetup {
+        use Seg::Key;
+        let Some(m) = m else {
+            return MeasurementSetup::default();
+        };
+        let lag = m.time_lag.unwrap_or(0.0);
+        self.finite(&[Key("measurement"), Key("time_lag")], &[lag]);
+        let r = self.vec3(
+            &[Key("measurement"), Key("frame_rotation")],
+            m.frame_rotation.map(|v| v.0),
+            [0.0; 3],
+        );
+        let t = self.vec3(
+            &[Key("measurement"), Key("frame_translation")],
+            m.frame_translation.map(|v| v.0),
+            [0.0; 3],
+        );
+        let b = self.vec3(
+            &[Key("measurement"), Key("body_offset")],
+            m.body_offset.map(|v| v.0),
+            [0.0; 3],
+        );
+        MeasurementSetup {
+            time_lag: if lag.is_finite() { lag } else { 0.0 },
+            frame: [r.x, r.y, r.z, t.x, t.y, t.z],
+            body_offset: b.into(),
         }
     }
 
@@ -860,14 +941,14 @@ impl Validator<'_> {
                 );
                 0.0
             }
+            (_, Some(w)) if !(0.0..=MAX_MAGNITUDE).contains(&w) => {
+                self.issue(
+                    &path,
+                    format!("must be a finite weight >= 0 (N/m), got {w}"),
+                );
+                0.0
+            }
             (TensionModel::Catenary, Some(w)) => {
-                if !(0.0..=MAX_MAGNITUDE).contains(&w) {
-                    self.issue(
-                        &path,
-                        format!("must be a finite weight >= 0 (N/m), got {w}"),
-                    );
-                    return 0.0;
-                }
                 if w > 0.0 && !(gravity.x == 0.0 && gravity.y == 0.0 && gravity.z < 0.0) {
                     self.issue(
                         &path,
@@ -879,12 +960,15 @@ impl Validator<'_> {
                 }
                 w
             }
-            (_, Some(_)) => {
-                warnings.push(format!(
-                    "cable.weight_per_length is used only by model = \"catenary\" (this config's is \"{}\"); ignored",
-                    model.name()
-                ));
-                0.0
+            // NB: kept, not zeroed: `fit` (first-order sag) and `simulate` read it.
+            (_, Some(w)) => {
+                if w > 0.0 {
+                    warnings.push(format!(
+                        "cable.weight_per_length is used by the analysis only with model = \"catenary\" (this config's is \"{}\"): ignored by the analysis, read by fit and simulate",
+                        model.name()
+                    ));
+                }
+                w
             }
             (_, None) => 0.0,
         }

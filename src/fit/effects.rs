@@ -33,6 +33,14 @@ pub struct Contribution<'p> {
     pub sag: f64,
     /// The time lag (s).
     pub lag: Option<f64>,
+    /// Quadratic encoder length errors per cable (1/m).
+    pub poly: Option<&'p [f64]>,
+    /// Platform anchor offsets, 3 per cable (m, platform frame).
+    pub anchor_offsets: Option<&'p [f64]>,
+    /// The tracked body's origin in the platform frame (m).
+    pub body: Option<&'p [f64]>,
+    /// The zero of relative encoders per cable (m, added to the reading's model).
+    pub zero: Option<&'p [f64]>,
 }
 
 /// One effect of the library.
@@ -47,8 +55,26 @@ pub trait FitEffect: Sync {
     fn needs_time(&self) -> bool {
         false
     }
+    /// Whether the effect needs measured orientations that change: with one orientation
+    /// it cannot be told from others (an anchor offset from a pulley offset, a body
+    /// offset from a frame translation).
+    fn needs_rotation(&self) -> bool {
+        false
+    }
     /// Parameter names, initial values and difference steps.
     fn layout(&self, config: &Config) -> Layout;
+    /// The physical bounds of the internal parameters (documented in docs/fit.md).
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)>;
+    /// The internal bounds of a user's range `[lo, hi]` given in reported units
+    /// (default: the same for every parameter).
+    fn bounds_from(&self, config: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
+        vec![(lo, hi); self.layout(config).initial.len()]
+    }
+    /// The internal 1-sigma of a user's prior `sigma` given in reported units (default:
+    /// the same for every parameter); `None` where it does not apply.
+    fn prior_sigma(&self, config: &Config, sigma: f64) -> Option<Vec<f64>> {
+        Some(vec![sigma; self.layout(config).initial.len()])
+    }
     /// Its part of a prediction with parameters `p`.
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>);
     /// The reported parameters from the fitted values `v` and standard errors `se`
@@ -74,6 +100,45 @@ pub trait FitEffect: Sync {
 // NB: forward-difference steps of ~1e-6 of each parameter's natural scale (m, rad,
 // relative); the lengths are nearly linear in every parameter, so the truncation
 // error of the difference stays far below the rounding of metre-sized lengths.
+
+/// The size of the robot: the largest distance between two pulley points (at least 1 m),
+/// the scale of the bounds on offsets.
+pub fn robot_extent(config: &Config) -> f64 {
+    let pts: Vec<_> = config.routes.iter().map(|r| r.pulley.point).collect();
+    let mut d = 1.0f64;
+    for a in &pts {
+        for b in &pts {
+            d = d.max((a - b).norm());
+        }
+    }
+    d
+}
+
+/// Pulley and anchor offsets: at most 0.5 % of the robot's size, at least 1 cm.
+pub fn offset_bound(config: &Config) -> f64 {
+    (0.005 * robot_extent(config)).max(0.01)
+}
+
+/// Largest pulley radius (m).
+pub const MAX_RADIUS: f64 = 0.25;
+/// Axial rigidity range (N): a 0.1 mm fibre to a 10 cm steel rope.
+pub const EA_RANGE: (f64, f64) = (1e2, 1e10);
+/// Largest relative encoder scale error.
+pub const MAX_SCALE: f64 = 0.05;
+/// Largest frame rotation (rad, about 2.9 degrees).
+pub const MAX_FRAME_ROTATION: f64 = 0.05;
+/// Largest cable mass per length (kg/m).
+pub const MAX_RHO: f64 = 1.0;
+/// Largest encoder drift (m/s).
+pub const MAX_DRIFT: f64 = 1e-3;
+/// Largest time lag (s).
+pub const MAX_LAG: f64 = 1.0;
+/// Largest body offset as a fraction of the robot's size.
+pub const MAX_BODY_FRACTION: f64 = 0.1;
+
+fn sym(b: f64, k: usize) -> Vec<(f64, f64)> {
+    vec![(-b, b); k]
+}
 
 fn cable_names(config: &Config) -> Vec<&str> {
     config.routes.iter().map(|r| r.name.as_str()).collect()
@@ -108,6 +173,55 @@ fn cables_mut(table: &mut toml::Table) -> impl Iterator<Item = (usize, &mut toml
         .filter_map(|(i, c)| c.as_table_mut().map(|t| (i, t)))
 }
 
+/// Sets `key` of every `[[cables]]` entry to its value in `p`.
+fn write_per_cable(table: &mut toml::Table, key: &str, p: &[f64]) {
+    for (i, c) in cables_mut(table) {
+        if let Some(&v) = p.get(i) {
+            c.insert(key.into(), toml::Value::Float(v));
+        }
+    }
+}
+
+/// Sets `key` of the `[measurement]` table (created if absent).
+fn write_measurement(table: &mut toml::Table, key: &str, v: toml::Value) {
+    let m = table
+        .entry("measurement")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let Some(t) = m.as_table_mut() {
+        t.insert(key.into(), v);
+    }
+}
+
+fn floats(v: &[f64]) -> toml::Value {
+    toml::Value::Array(v.iter().map(|&x| toml::Value::Float(x)).collect())
+}
+
+fn report_xyz(config: &Config, v: &[f64], se: &[f64]) -> Vec<Param> {
+    cable_names(config)
+        .iter()
+        .enumerate()
+        .flat_map(|(i, c)| {
+            ["x", "y", "z"]
+                .iter()
+                .enumerate()
+                .map(move |(a, ax)| (i * 3 + a, format!("{c}.{ax}")))
+        })
+        .map(|(j, name)| Param::new(name, v[j], se[j]))
+        .collect()
+}
+
+fn xyz_layout(config: &Config) -> Layout {
+    let n = config.cable_count();
+    Layout {
+        names: cable_names(config)
+            .iter()
+            .flat_map(|c| ["x", "y", "z"].map(|a| format!("{c}.{a}")))
+            .collect(),
+        initial: vec![0.0; 3 * n],
+        steps: vec![1e-6; 3 * n],
+    }
+}
+
 /// A common pulley radius (MODEL.md 2).
 pub struct PulleyRadius;
 
@@ -126,6 +240,9 @@ impl FitEffect for PulleyRadius {
             initial: vec![r0],
             steps: vec![1e-6],
         }
+    }
+    fn bounds(&self, _: &Config) -> Vec<(f64, f64)> {
+        vec![(0.0, MAX_RADIUS)]
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.radius = Some(p[0].max(0.0));
@@ -162,6 +279,9 @@ impl FitEffect for PulleyRadii {
             initial: config.routes.iter().map(|r| r.pulley.radius).collect(),
             ..per_cable(config, ".radius", 0.0, 1e-6)
         }
+    }
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        vec![(0.0, MAX_RADIUS); config.cable_count()]
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.radii = Some(p);
@@ -201,6 +321,18 @@ impl FitEffect for Elasticity {
             initial: vec![c0],
             steps: vec![1e-10],
         }
+    }
+    fn bounds(&self, _: &Config) -> Vec<(f64, f64)> {
+        vec![(1.0 / EA_RANGE.1, 1.0 / EA_RANGE.0)]
+    }
+    /// The range is of EA (N, > 0).
+    fn bounds_from(&self, _: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
+        vec![(1.0 / hi, 1.0 / lo.max(1e-300))]
+    }
+    /// The sigma is relative to the declared EA; none for a rigid declared cable.
+    fn prior_sigma(&self, config: &Config, sigma: f64) -> Option<Vec<f64>> {
+        let c0 = config.cable_law.axial_rigidity().map(|ea| 1.0 / ea)?;
+        Some(vec![sigma * c0])
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.law = Some((self.0, p[0]));
@@ -251,31 +383,16 @@ impl FitEffect for PulleyPosition {
         "pulley_position"
     }
     fn layout(&self, config: &Config) -> Layout {
-        let n = config.cable_count();
-        Layout {
-            names: cable_names(config)
-                .iter()
-                .flat_map(|c| ["x", "y", "z"].map(|a| format!("{c}.{a}")))
-                .collect(),
-            initial: vec![0.0; 3 * n],
-            steps: vec![1e-6; 3 * n],
-        }
+        xyz_layout(config)
+    }
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(offset_bound(config), 3 * config.cable_count())
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.pulley_offsets = Some(p);
     }
     fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
-        cable_names(config)
-            .iter()
-            .enumerate()
-            .flat_map(|(i, c)| {
-                ["x", "y", "z"]
-                    .iter()
-                    .enumerate()
-                    .map(move |(a, ax)| (i * 3 + a, format!("{c}.{ax}")))
-            })
-            .map(|(j, name)| Param::new(name, v[j], se[j]))
-            .collect()
+        report_xyz(config, v, se)
     }
     fn write_back(&self, table: &mut toml::Table, config: &Config, p: &[f64], _: &mut Vec<String>) {
         for (i, c) in cables_mut(table) {
@@ -300,7 +417,23 @@ impl FitEffect for LengthOffset {
         "length_offset"
     }
     fn layout(&self, config: &Config) -> Layout {
-        per_cable(config, "", 0.0, 1e-6)
+        Layout {
+            initial: config
+                .calibration
+                .lengths
+                .iter()
+                .map(|c| c.offset)
+                .collect(),
+            ..per_cable(config, "", 0.0, 1e-6)
+        }
+    }
+    /// At most 5 % of the robot's size, at least 5 cm (a relative encoder's unknown
+    /// zero is `encoder_zero`, not this).
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(
+            (0.05 * robot_extent(config)).max(0.05),
+            config.cable_count(),
+        )
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.offset = Some(p);
@@ -308,8 +441,8 @@ impl FitEffect for LengthOffset {
     fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
         report_per_cable(config, v, se)
     }
-    fn comment(&self) -> Option<&'static str> {
-        Some("length_offset (m, added to the encoder length)")
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_per_cable(table, "length_offset", p);
     }
 }
 
@@ -320,15 +453,40 @@ impl FitEffect for CableSag {
     fn name(&self) -> &'static str {
         "cable_sag"
     }
-    fn layout(&self, _: &Config) -> Layout {
+    fn layout(&self, config: &Config) -> Layout {
+        let g = config.gravity.norm();
+        let rho = if g > 0.0 {
+            config.cable.weight_per_length / g
+        } else {
+            0.0
+        };
         Layout {
             names: vec!["rho^2".into()],
-            initial: vec![0.0],
+            initial: vec![rho * rho],
             steps: vec![1e-6],
         }
     }
+    fn bounds(&self, _: &Config) -> Vec<(f64, f64)> {
+        vec![(0.0, MAX_RHO * MAX_RHO)]
+    }
+    /// The range is of rho (kg/m, >= 0).
+    fn bounds_from(&self, _: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
+        vec![(lo.max(0.0).powi(2), hi.max(0.0).powi(2))]
+    }
+    /// The sigma is of rho (kg/m) around 0: of rho^2, its square.
+    fn prior_sigma(&self, _: &Config, sigma: f64) -> Option<Vec<f64>> {
+        Some(vec![sigma * sigma])
+    }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.sag = p[0];
+    }
+    fn write_back(&self, table: &mut toml::Table, config: &Config, p: &[f64], _: &mut Vec<String>) {
+        // NB: the model takes rho^2 as fitted; a negative one (no sag the data can
+        // see) is written as no weight.
+        let w = p[0].max(0.0).sqrt() * config.gravity.norm();
+        if let Some(c) = table.get_mut("cable").and_then(|c| c.as_table_mut()) {
+            c.insert("weight_per_length".into(), toml::Value::Float(w));
+        }
     }
     fn report(&self, _: &Config, g: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
         let q = v[0];
@@ -343,9 +501,6 @@ impl FitEffect for CableSag {
             Param::new("weight_per_length", rho * g, srho * g),
         ]
     }
-    fn comment(&self) -> Option<&'static str> {
-        Some("cable_sag (the config has no sag model)")
-    }
 }
 
 /// A scale error per cable (drum radius).
@@ -356,7 +511,13 @@ impl FitEffect for LengthScale {
         "length_scale"
     }
     fn layout(&self, config: &Config) -> Layout {
-        per_cable(config, "", 0.0, 1e-7)
+        Layout {
+            initial: config.calibration.lengths.iter().map(|c| c.scale).collect(),
+            ..per_cable(config, "", 0.0, 1e-7)
+        }
+    }
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(MAX_SCALE, config.cable_count())
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.scale = Some(p);
@@ -364,8 +525,8 @@ impl FitEffect for LengthScale {
     fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
         report_per_cable(config, v, se)
     }
-    fn comment(&self) -> Option<&'static str> {
-        Some("length_scale (relative, encoder length x (1 + s))")
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_per_cable(table, "length_scale", p);
     }
 }
 
@@ -378,12 +539,26 @@ impl FitEffect for FrameOffset {
     fn name(&self) -> &'static str {
         "frame_offset"
     }
-    fn layout(&self, _: &Config) -> Layout {
+    fn layout(&self, config: &Config) -> Layout {
         Layout {
             names: FRAME_PARAMS.map(String::from).to_vec(),
-            initial: vec![0.0; 6],
+            initial: config.calibration.measurement.frame.to_vec(),
             steps: vec![1e-7; 6],
         }
+    }
+    /// Rotation: the same range on each component (rad); translation: 5 % of the
+    /// robot's size. A user's range applies to the rotation; the translation keeps its
+    /// default.
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        let t = 0.05 * robot_extent(config);
+        let mut b = sym(MAX_FRAME_ROTATION, 3);
+        b.extend(sym(t, 3));
+        b
+    }
+    fn bounds_from(&self, config: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
+        let mut b = vec![(lo, hi); 3];
+        b.extend_from_slice(&self.bounds(config)[3..]);
+        b
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.frame = Some(p);
@@ -395,8 +570,9 @@ impl FitEffect for FrameOffset {
             .map(|(j, name)| Param::new(*name, v[j], se[j]))
             .collect()
     }
-    fn comment(&self) -> Option<&'static str> {
-        Some("frame_offset (measurement frame -> robot frame: rotation vector rad, translation m)")
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_measurement(table, "frame_rotation", floats(&p[..3]));
+        write_measurement(table, "frame_translation", floats(&p[3..6]));
     }
 }
 
@@ -411,7 +587,13 @@ impl FitEffect for Drift {
         true
     }
     fn layout(&self, config: &Config) -> Layout {
-        per_cable(config, "", 0.0, 1e-9)
+        Layout {
+            initial: config.calibration.drift.clone(),
+            ..per_cable(config, "", 0.0, 1e-9)
+        }
+    }
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(MAX_DRIFT, config.cable_count())
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.drift = Some(p);
@@ -419,8 +601,8 @@ impl FitEffect for Drift {
     fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
         report_per_cable(config, v, se)
     }
-    fn comment(&self) -> Option<&'static str> {
-        Some("drift (m/s, encoder length + d time)")
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_per_cable(table, "drift", p);
     }
 }
 
@@ -434,12 +616,15 @@ impl FitEffect for TimeLag {
     fn needs_time(&self) -> bool {
         true
     }
-    fn layout(&self, _: &Config) -> Layout {
+    fn layout(&self, config: &Config) -> Layout {
         Layout {
             names: vec!["tau".into()],
-            initial: vec![0.0],
+            initial: vec![config.calibration.measurement.time_lag],
             steps: vec![1e-4],
         }
+    }
+    fn bounds(&self, _: &Config) -> Vec<(f64, f64)> {
+        vec![(-MAX_LAG, MAX_LAG)]
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.lag = Some(p[0]);
@@ -447,7 +632,141 @@ impl FitEffect for TimeLag {
     fn report(&self, _: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
         vec![Param::new("tau", v[0], se[0])]
     }
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_measurement(table, "time_lag", toml::Value::Float(p[0]));
+    }
+}
+
+/// Offsets of the platform anchors (3 per cable, platform frame), on top of the
+/// config's `anchor_offset`.
+pub struct AnchorPosition;
+
+impl FitEffect for AnchorPosition {
+    fn name(&self) -> &'static str {
+        "anchor_position"
+    }
+    fn needs_rotation(&self) -> bool {
+        true
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        xyz_layout(config)
+    }
+    /// As the pulley offsets: small compared with the robot.
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(offset_bound(config), 3 * config.cable_count())
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.anchor_offsets = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        report_xyz(config, v, se)
+    }
+    fn write_back(&self, table: &mut toml::Table, config: &Config, p: &[f64], _: &mut Vec<String>) {
+        for (i, c) in cables_mut(table) {
+            let d0 = config.calibration.anchor_offsets[i];
+            let d: Vec<f64> = (0..3).map(|a| d0[a] + p[3 * i + a]).collect();
+            c.insert("anchor_offset".into(), floats(&d));
+        }
+    }
+}
+
+/// The origin of the tracked body in the platform frame: the tracker reports
+/// `G + R b`, not the platform centre `G`.
+pub struct BodyOffset;
+
+impl FitEffect for BodyOffset {
+    fn name(&self) -> &'static str {
+        "body_offset"
+    }
+    fn needs_rotation(&self) -> bool {
+        true
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        Layout {
+            names: ["bx", "by", "bz"].map(String::from).to_vec(),
+            initial: config.calibration.measurement.body_offset.to_vec(),
+            steps: vec![1e-6; 3],
+        }
+    }
+    /// A tracked body on the platform: within 10 % of the robot's size (at least
+    /// 10 cm) of the platform frame, or twice the declared offset.
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        let declared = config.calibration.measurement.body_offset;
+        let b0 = declared.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        sym(
+            (MAX_BODY_FRACTION * robot_extent(config))
+                .max(0.1)
+                .max(2.0 * b0),
+            3,
+        )
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.body = Some(p);
+    }
+    fn report(&self, _: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        ["bx", "by", "bz"]
+            .iter()
+            .enumerate()
+            .map(|(j, name)| Param::new(*name, v[j], se[j]))
+            .collect()
+    }
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_measurement(table, "body_offset", floats(p));
+    }
+}
+
+/// A length error quadratic in the length per cable, `q l^2` (winch spooling: with
+/// `length_offset` and `length_scale` the quadratic polynomial of a winch calibration).
+pub struct LengthPoly;
+
+impl FitEffect for LengthPoly {
+    fn name(&self) -> &'static str {
+        "length_poly"
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        Layout {
+            initial: config.calibration.lengths.iter().map(|c| c.poly).collect(),
+            ..per_cable(config, "", 0.0, 1e-7)
+        }
+    }
+    /// `|q| L <= MAX_SCALE` at the robot's size `L`: the quadratic adds at most the
+    /// largest scale error there.
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(MAX_SCALE / robot_extent(config), config.cable_count())
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.poly = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        report_per_cable(config, v, se)
+    }
+    fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
+        write_per_cable(table, "length_poly", p);
+    }
+}
+
+/// The unknown zero of relative encoders, per cable: always part of the model when the
+/// encoders are relative (not a candidate, not a finding).
+pub struct EncoderZero;
+
+impl FitEffect for EncoderZero {
+    fn name(&self) -> &'static str {
+        "encoder_zero"
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        per_cable(config, "", 0.0, 1e-6)
+    }
+    /// Within ten times the robot's size.
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(10.0 * robot_extent(config), config.cable_count())
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.zero = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        report_per_cable(config, v, se)
+    }
     fn comment(&self) -> Option<&'static str> {
-        Some("time_lag (s, the encoder reads the length of tau seconds earlier)")
+        Some("encoder_zero (m, relative encoders: reading = length - zero)")
     }
 }

@@ -4,13 +4,21 @@
 //! Predicted length of cable i at sample k (all effects present; absent ones drop out):
 //!
 //! ```text
-//! G, R  = R_f G_m + t_f, R_f R_m                    (frame_offset: R_f = exp([w]x))
-//! L     = MODEL.md 2 length with pulley O_i + dO_i (pulley_position) and radius r
-//!         (pulley_radius, else the config's)
+//! G, R  = R_f G_m + t_f - R b, R_f R_m             (frame_offset: R_f = exp([w]x);
+//!                                                      body_offset b)
+//! L     = MODEL.md 2 length with pulley O_i + dO_i (pulley_position), anchor
+//!         e_i + de_i (anchor_position) and radius r (pulley_radius, else the config's)
 //! S     = L + w^2 h^2 L_c / (24 T^2)                 (cable_sag, w = rho |g|, see [`super::sag`])
 //! l     = S exp(-(T - T_0) / EA)  or  S / (1 + (T - T_0) / EA)   (MODEL.md 6; elasticity)
-//! l_enc = (1 + s_i) l + b_i + d_i time               (length_scale, length_offset, drift)
+//! l_enc = (1 + s_i) l + q_i l^2 + b_i + d_i time + z_i   (length_scale, length_poly,
+//!                                       length_offset, drift, encoder_zero of relative
+//!                                       encoders)
 //! ```
+//!
+//! An effect that is absent takes the config's value where the config has one
+//! (`[[cables]]` `length_offset`, `length_scale`, `length_poly`, `drift`, `[cable]
+//! weight_per_length`, `[measurement]`; see [`crate::config::Calibration`]); an
+//! effect that is fitted starts from it and replaces it.
 //!
 //! `T` is the measured tension, or where the file has none the statics of the declared
 //! model at the measured pose (fewer than 7 cables: the least-squares tensions that
@@ -19,8 +27,9 @@
 use super::effects::{self, Contribution, FitEffect};
 use super::measurements::Measurements;
 use super::selection::{Layout, Model};
+use super::settings::FitSettings;
 use super::structure::{findings, Finding};
-use super::{is_training, Param};
+use super::Param;
 use crate::cable::TensionModel;
 use crate::config::Config;
 use crate::distribution::{Outcome, TensionDistributor};
@@ -47,7 +56,7 @@ pub struct Effect(&'static dyn FitEffect);
 
 impl Effect {
     /// Every effect of the library, in the order they are tried.
-    pub const ALL: [Effect; 11] = [
+    pub const ALL: [Effect; 14] = [
         Effect(&effects::PulleyRadius),
         Effect(&effects::PulleyRadii),
         Effect(&effects::Elasticity(ELASTICITY_LAWS[0])),
@@ -59,7 +68,13 @@ impl Effect {
         Effect(&effects::FrameOffset),
         Effect(&effects::Drift),
         Effect(&effects::TimeLag),
+        Effect(&effects::AnchorPosition),
+        Effect(&effects::BodyOffset),
+        Effect(&effects::LengthPoly),
     ];
+
+    /// The zero of relative encoders (a base effect, not a candidate).
+    pub const ENCODER_ZERO: Effect = Effect(&effects::EncoderZero);
 
     /// The name in the report.
     pub fn name(self) -> &'static str {
@@ -128,10 +143,86 @@ pub struct RobotModel<'a> {
     /// Where they came from.
     pub tension_source: TensionSource,
     train: Vec<bool>,
+    folds: Vec<Vec<bool>>,
+    settings: FitSettings,
+    /// Whether the encoders are relative (an `encoder_zero` per cable in the base).
+    pub relative: bool,
+    zero_start: Vec<f64>,
+    /// The declared model's predicted lengths (for the pose-dependence check).
+    declared: Vec<f64>,
+    /// The residual scale of the priors' Tikhonov rows (m): the stated length noise,
+    /// else the declared model's training RMS.
+    pub prior_scale: f64,
     g: f64,
     gdir: Vector3<f64>,
     /// Per sample: the previous and next sample in time and the time between them.
     neighbours: Vec<(usize, usize, f64)>,
+    /// Whether the measured orientations change (by more than [`MIN_ROTATION`]).
+    rotates: bool,
+    /// The config's calibration values, as the effects' parameters.
+    base: ConfigValues,
+}
+
+/// The smallest change of the measured orientation (rad) that lets anchor and body
+/// offsets be told from pulley offsets and a frame translation.
+pub const MIN_ROTATION: f64 = 1e-3;
+
+/// The config's calibration values laid out as the effects' parameters (`None`: zero).
+#[derive(Default)]
+struct ConfigValues {
+    offset: Option<Vec<f64>>,
+    scale: Option<Vec<f64>>,
+    poly: Option<Vec<f64>>,
+    drift: Option<Vec<f64>>,
+    frame: Option<[f64; 6]>,
+    body: Option<[f64; 3]>,
+    lag: Option<f64>,
+    sag: f64,
+}
+
+impl ConfigValues {
+    fn new(config: &Config) -> Self {
+        let cal = &config.calibration;
+        let nonzero = |v: Vec<f64>| v.iter().any(|&x| x != 0.0).then_some(v);
+        let lengths = |f: fn(&crate::config::LengthCalibration) -> f64| {
+            nonzero(cal.lengths.iter().map(f).collect())
+        };
+        let m = &cal.measurement;
+        let g = config.gravity.norm();
+        let rho = if g > 0.0 {
+            config.cable.weight_per_length / g
+        } else {
+            0.0
+        };
+        ConfigValues {
+            offset: lengths(|c| c.offset),
+            scale: lengths(|c| c.scale),
+            poly: lengths(|c| c.poly),
+            drift: nonzero(cal.drift.clone()),
+            frame: m.frame.iter().any(|&x| x != 0.0).then_some(m.frame),
+            body: m
+                .body_offset
+                .iter()
+                .any(|&x| x != 0.0)
+                .then_some(m.body_offset),
+            lag: (m.time_lag != 0.0).then_some(m.time_lag),
+            sag: rho * rho,
+        }
+    }
+
+    fn contribution(&self) -> Contribution<'_> {
+        Contribution {
+            offset: self.offset.as_deref(),
+            scale: self.scale.as_deref(),
+            poly: self.poly.as_deref(),
+            drift: self.drift.as_deref(),
+            frame: self.frame.as_ref().map(|f| &f[..]),
+            body: self.body.as_ref().map(|b| &b[..]),
+            lag: self.lag,
+            sag: self.sag,
+            ..Contribution::default()
+        }
+    }
 }
 
 /// For each sample, its neighbours in time order (itself at the ends) and their time
@@ -178,8 +269,13 @@ pub fn statics(
 }
 
 impl<'a> RobotModel<'a> {
-    /// The model of `config` for `meas`; computes statics where no tensions were measured.
-    pub fn new(config: &'a Config, meas: &'a Measurements) -> crate::Result<Self> {
+    /// The model of `config` for `meas` under the user's `settings`; computes statics
+    /// where no tensions were measured.
+    pub fn new(
+        config: &'a Config,
+        meas: &'a Measurements,
+        settings: &FitSettings,
+    ) -> crate::Result<Self> {
         let n = config.cable_count();
         let rotations: Vec<Rotation3<f64>> = meas
             .samples
@@ -226,27 +322,96 @@ impl<'a> RobotModel<'a> {
                 TensionSource::LeastSquaresStatics
             }
         };
-        let train = (0..meas.samples.len() * n)
-            .map(|j| is_training(j / n))
-            .collect();
+        let m = meas.samples.len();
+        let time: Option<Vec<f64>> = meas
+            .has_time
+            .then(|| meas.samples.iter().map(|s| s.time.unwrap_or(0.0)).collect());
+        let holdout = settings.holdout.unwrap_or_default();
+        let per_entry = |mask: &[bool]| (0..m * n).map(|j| mask[j / n]).collect::<Vec<bool>>();
+        let masks = holdout.masks(m, time.as_deref());
+        let (train, folds) = if masks.len() == 1 {
+            (per_entry(&masks[0]), Vec::new())
+        } else {
+            (
+                vec![true; m * n],
+                masks.iter().map(|k| per_entry(k)).collect(),
+            )
+        };
+        let relative = settings.relative_encoders.unwrap_or_else(|| {
+            meas.samples
+                .iter()
+                .any(|s| s.lengths.iter().any(|l| *l <= 0.0))
+        });
         let neighbours = time_neighbours(meas);
+        let rotates = rotations
+            .iter()
+            .any(|r| r.rotation_to(&rotations[0]).angle() > MIN_ROTATION);
         let g = config.gravity.norm();
         let gdir = if g > 0.0 {
             config.gravity / g
         } else {
             -Vector3::z()
         };
-        Ok(RobotModel {
+        let mut model = RobotModel {
             config,
             meas,
             rotations,
             tensions,
             tension_source,
             train,
+            folds,
+            settings: settings.clone(),
+            relative,
+            zero_start: vec![0.0; n],
+            declared: vec![0.0; m * n],
+            prior_scale: settings.noise_length.unwrap_or(0.0),
             g,
             gdir,
             neighbours,
-        })
+            rotates,
+            base: ConfigValues::new(config),
+        };
+        let mut declared = vec![0.0; m * n];
+        if !model.predict(&[], &mut declared) {
+            return Err(crate::Error::Unmet(format!(
+                "{}: the declared model cannot be evaluated at the measured poses (a cable's anchor is inside its pulley or on its swivel axis)",
+                meas.file
+            )));
+        }
+        if relative {
+            // The zero starts at the mean reading minus the mean declared length.
+            for i in 0..n {
+                model.zero_start[i] = (0..m)
+                    .map(|k| meas.samples[k].lengths[i] - declared[k * n + i])
+                    .sum::<f64>()
+                    / m as f64;
+            }
+        }
+        model.declared = declared;
+        Ok(model)
+    }
+
+    /// The user's settings.
+    pub fn settings(&self) -> &FitSettings {
+        &self.settings
+    }
+
+    /// The model's predictions of cable `i` against the declared model's, as the slope
+    /// of a least-squares line over the samples (`None`: the declared length does not
+    /// change).
+    fn pose_slope(&self, pred: &[f64], i: usize) -> Option<f64> {
+        let n = self.n();
+        let m = self.meas.samples.len();
+        let mean = |v: &dyn Fn(usize) -> f64| (0..m).map(v).sum::<f64>() / m as f64;
+        let gm = mean(&|k| self.declared[k * n + i]);
+        let pm = mean(&|k| pred[k * n + i]);
+        let (mut sgg, mut sgp) = (0.0, 0.0);
+        for k in 0..m {
+            let g = self.declared[k * n + i] - gm;
+            sgg += g * g;
+            sgp += g * (pred[k * n + i] - pm);
+        }
+        (sgg > 1e-18 * m as f64).then(|| sgp / sgg)
     }
 
     fn n(&self) -> usize {
@@ -257,7 +422,7 @@ impl<'a> RobotModel<'a> {
     /// cannot be evaluated.
     pub fn predict(&self, effects: &[(Effect, &[f64])], out: &mut [f64]) -> bool {
         let n = self.n();
-        let mut c = Contribution::default();
+        let mut c = self.base.contribution();
         for (e, p) in effects {
             e.imp().contribute(p, &mut c);
         }
@@ -272,6 +437,10 @@ impl<'a> RobotModel<'a> {
             frame,
             sag: q,
             lag,
+            poly,
+            anchor_offsets,
+            body,
+            zero,
         } = c;
         let declared = self.config.cable_law;
         let t0 = self.config.cable.reference_tension;
@@ -302,11 +471,16 @@ impl<'a> RobotModel<'a> {
             None => (Rotation3::identity(), Vector3::zeros()),
         };
         let w2 = q * self.g * self.g;
+        let b = body.map_or(Vector3::zeros(), |b| Vector3::new(b[0], b[1], b[2]));
         for (k, s) in self.meas.samples.iter().enumerate() {
-            let position = rf * s.position + tf;
             let rotation = rf * self.rotations[k];
+            let position = rf * s.position + tf - rotation * b;
             for (i, route) in self.config.routes.iter().enumerate() {
-                let anchor = position + rotation * route.anchor;
+                let e = match anchor_offsets {
+                    Some(d) => route.anchor + Vector3::new(d[3 * i], d[3 * i + 1], d[3 * i + 2]),
+                    None => route.anchor,
+                };
+                let anchor = position + rotation * e;
                 let Ok(geo) = cable_geometry(&routes[i], &anchor) else {
                     return false;
                 };
@@ -332,15 +506,22 @@ impl<'a> RobotModel<'a> {
                         Err(_) => return false,
                     },
                 };
+                let l0 = l;
                 let mut l = l;
                 if let Some(sc) = scale {
                     l *= 1.0 + sc[i];
+                }
+                if let Some(qp) = poly {
+                    l += qp[i] * l0 * l0;
                 }
                 if let Some(b) = offset {
                     l += b[i];
                 }
                 if let Some(d) = drift {
                     l += d[i] * s.time.unwrap_or(0.0);
+                }
+                if let Some(z) = zero {
+                    l += z[i];
                 }
                 if !l.is_finite() {
                     return false;
@@ -457,7 +638,11 @@ impl Model for RobotModel<'_> {
     type Effect = Effect;
 
     fn base(&self) -> Vec<Effect> {
-        vec![]
+        if self.relative {
+            vec![Effect::ENCODER_ZERO]
+        } else {
+            vec![]
+        }
     }
 
     fn candidates(&self) -> Vec<Effect> {
@@ -465,7 +650,48 @@ impl Model for RobotModel<'_> {
             .iter()
             .copied()
             .filter(|e| !e.imp().needs_time() || self.meas.has_time)
+            .filter(|e| !e.imp().needs_rotation() || self.rotates)
+            .filter(|e| self.settings.tries(e.name()))
+            // NB: with an encoder zero in the model a length offset is the same thing.
+            .filter(|e| !(self.relative && e.name() == "length_offset"))
             .collect()
+    }
+
+    fn bounds(&self, e: Effect) -> Vec<(f64, f64)> {
+        match self.settings.bound(e.name()) {
+            Some((lo, hi)) => e.imp().bounds_from(self.config, lo, hi),
+            None => e.imp().bounds(self.config),
+        }
+    }
+
+    fn prior(&self, e: Effect) -> Option<Vec<f64>> {
+        let sigma = self.settings.prior(e.name())?;
+        let s = e.imp().prior_sigma(self.config, sigma)?;
+        Some(s.iter().map(|s| self.prior_scale / s).collect())
+    }
+
+    fn folds(&self) -> &[Vec<bool>] {
+        &self.folds
+    }
+
+    fn check(&self, effects: &[(Effect, &[f64])]) -> Option<String> {
+        let mut pred = vec![0.0; self.n_residuals()];
+        if !self.predict(effects, &mut pred) {
+            return Some("the model cannot be evaluated at the measured poses".into());
+        }
+        // NB: a prediction that no longer follows the pose (a scale of -1 with a
+        // length offset of the cable's length) can fit any reading: refused.
+        for (i, r) in self.config.routes.iter().enumerate() {
+            if let Some(slope) = self.pose_slope(&pred, i) {
+                if slope < 0.5 {
+                    return Some(format!(
+                        "with it the predicted length of cable {} no longer depends on the pose (slope {slope:.3} against the declared model's length; 1 expected)",
+                        r.name
+                    ));
+                }
+            }
+        }
+        None
     }
 
     fn name(&self, e: Effect) -> &'static str {
@@ -477,7 +703,11 @@ impl Model for RobotModel<'_> {
     }
 
     fn layout(&self, e: Effect) -> Layout {
-        e.imp().layout(self.config)
+        let mut l = e.imp().layout(self.config);
+        if e == Effect::ENCODER_ZERO {
+            l.initial = self.zero_start.clone();
+        }
+        l
     }
 
     fn n_residuals(&self) -> usize {
@@ -507,7 +737,8 @@ impl Model for RobotModel<'_> {
 }
 
 /// The config text with the fitted effects written in: a radius, moved pulley points,
-/// a modulus; effects the config cannot express are written as comments at the top.
+/// a modulus, the calibration keys ([`crate::config::Calibration`]); an effect the
+/// config could not express would be written as a comment at the top.
 pub fn fitted_config(
     src: &str,
     config: &Config,
@@ -518,9 +749,11 @@ pub fn fitted_config(
     let mut comments = vec![
         "# Fitted by `cdpr-wfw fit`: the input config with the effects the data supports"
             .to_string(),
-        "# written in. Effects the config cannot express are listed here and not used by"
+        "# written in ([[cables]] length_offset, length_scale, length_poly and anchor_offset"
             .to_string(),
-        "# `analyze`.".to_string(),
+        "# enter the commanded lengths of `analyze`; drift and [measurement] describe the"
+            .to_string(),
+        "# measurements and are read by `fit` and `simulate`).".to_string(),
     ];
     for (e, p, _) in blocks {
         e.imp().write_back(&mut table, config, p, &mut comments);

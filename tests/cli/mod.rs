@@ -6,6 +6,8 @@ pub(crate) mod common;
 mod compare;
 mod determinism;
 mod first_run;
+mod fit_effects;
+mod fit_trust;
 mod options;
 mod orientation;
 mod outputs;
