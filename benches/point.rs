@@ -1,7 +1,8 @@
 //! Per-point costs on the paper robot (rigid cable, one load case, 100 m/s^2 along X):
 //! kinematics and structure matrix (with the cable lengths, and without them as a rigid
 //! cable's grid needs it), each tension-distribution method, and the whole per-point
-//! work of the grid evaluation.
+//! work of the grid evaluation; and the interference checks of one pose (8 cables, 28
+//! pairs, a box platform) alone and as part of the per-point work.
 
 use cdpr_wfw::distribution::{SolverMethod, SolverSettings, TensionDistributor};
 use cdpr_wfw::kinematics::{structure_matrix, structure_matrix_only, Pose};
@@ -12,11 +13,17 @@ use nalgebra::{DMatrix, Vector3};
 use std::hint::black_box;
 
 fn paper(method: &str) -> Config {
+    paper_with(method, "")
+}
+
+/// The paper robot with `extra` TOML appended (for the interference tables).
+fn paper_with(method: &str, extra: &str) -> Config {
     let sets = [
         "cable.model=rigid".to_string(),
         format!("solver.method=\"{method}\""),
     ];
-    let src = std::fs::read_to_string("configs/paper.toml").expect("configs/paper.toml");
+    let mut src = std::fs::read_to_string("configs/paper.toml").expect("configs/paper.toml");
+    src.push_str(extra);
     Config::from_str_with_overrides(&src, "configs/paper.toml", &sets, Some([100.0, 0.0, 0.0]))
         .expect("configs/paper.toml")
 }
@@ -108,5 +115,76 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+/// Every cable pair checked, and the cables against the 0.26 m cube platform.
+const INTERFERENCE: &str = "
+[interference]
+cable_cable = true
+[platform.shape]
+box = [0.26, 0.26, 0.26]
+";
+
+/// As [`INTERFERENCE`], with a box obstacle below the platform's workspace centre.
+const OBSTACLE: &str = "
+[[obstacles]]
+name = \"shelf\"
+centre = [0.35, 0.3, 0.3]
+size = [0.08, 0.08, 0.08]
+";
+
+fn bench_interference(c: &mut Criterion) {
+    let config = paper_with("auto", INTERFERENCE);
+    let n = config.cable_count();
+    let mut w_mat = DMatrix::zeros(6, n);
+    let poses: Vec<(Pose, Vec<_>)> = POSITIONS
+        .iter()
+        .map(|p| {
+            let mut geometry = Vec::new();
+            let pose = Pose {
+                position: Vector3::from(*p),
+                rotation: config.orientation,
+            };
+            structure_matrix(&config.routes, &pose, &mut w_mat, &mut geometry).unwrap();
+            (pose, geometry)
+        })
+        .collect();
+    for (name, extra) in [
+        ("interference/check", INTERFERENCE.to_string()),
+        (
+            "interference/check+obstacle",
+            format!("{INTERFERENCE}{OBSTACLE}"),
+        ),
+    ] {
+        let config = paper_with("auto", &extra);
+        let checks = &config.interference;
+        assert_eq!(checks.pairs().len(), 28);
+        let mut k = 0;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                k = (k + 1) % poses.len();
+                let (pose, geometry) = &poses[k];
+                black_box(checks.check(pose, geometry, true));
+            })
+        });
+    }
+    for (name, extra) in [
+        ("point/auto+interference", INTERFERENCE.to_string()),
+        (
+            "point/auto+interference+obstacle",
+            format!("{INTERFERENCE}{OBSTACLE}"),
+        ),
+    ] {
+        let config = paper_with("auto", &extra);
+        let analysis = Analysis::new(&config).with_cable_distance(true);
+        let mut ev = analysis.evaluator();
+        let mut k = 0;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                k = (k + 1) % POSITIONS.len();
+                black_box(ev.evaluate(POSITIONS[k]));
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench, bench_interference);
 criterion_main!(benches);

@@ -265,7 +265,9 @@ pub struct AnalyzeArgs {
     pub quiet: bool,
     /// Optional column groups: `cable` adds commanded lengths l1..lN, elongations
     /// dl1..dlN, axial stiffnesses k1..kN and the smallest platform stiffness
-    /// eigenvalue k_min with its direction (elastic tension models only).
+    /// eigenvalue k_min with its direction (elastic tension models only);
+    /// `interference` adds min_cable_distance, the smallest distance between two
+    /// cables' free segments (m).
     #[arg(long, value_enum, value_delimiter = ',')]
     pub columns: Vec<ColumnGroup>,
     /// Include the geometric term in the platform stiffness.
@@ -289,6 +291,8 @@ pub struct AnalyzeArgs {
 pub enum ColumnGroup {
     /// Cable-model columns.
     Cable,
+    /// The smallest distance between cables, min_cable_distance (m).
+    Interference,
 }
 
 /// `pose`.

@@ -11,6 +11,7 @@
 //! implements:
 //!
 //! - [`kinematics`]: pulley wrap, cable lengths and directions, structure matrix (2, 3);
+//! - [`interference`]: cables against each other, the platform and obstacles at a pose;
 //! - [`wrench`]: load cases and the required wrench (4);
 //! - [`distribution`]: the tension QP and the checks of its verdicts (5);
 //! - [`cable`]: tension models (6);
@@ -31,6 +32,7 @@ pub mod error;
 pub mod export;
 pub mod fit;
 pub mod grid;
+pub mod interference;
 pub mod kinematics;
 pub mod plot;
 pub mod simulate;

@@ -8,8 +8,9 @@ use crate::cable::stiffness::{
 use crate::cable::{response::CableResponse, CableLaw};
 use crate::distribution::Outcome;
 use crate::error::{Error, Result};
+use crate::interference::Hit;
 use crate::kinematics::Pose;
-use crate::workspace::Analysis;
+use crate::workspace::{Analysis, InfeasibleCause};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -91,6 +92,32 @@ pub struct CaseReport {
     pub cable: Option<CableCase>,
 }
 
+/// The closest distance of one cable pair's free segments.
+#[derive(Debug, Clone, Serialize)]
+pub struct PairReport {
+    /// The two cables, in config order.
+    pub cables: [String; 2],
+    /// Closest distance of their free segments, tangent point to anchor (m).
+    pub distance: f64,
+}
+
+/// The interference checks at the pose.
+#[derive(Debug, Clone, Serialize)]
+pub struct InterferenceReport {
+    /// Every measured cable pair (pairs with a common anchor or pulley point are left
+    /// out).
+    pub pairs: Vec<PairReport>,
+    /// Cable diameter plus `[interference] clearance` (m).
+    pub cable_limit: f64,
+    /// Whether pairs below `cable_limit` make the pose `interference`.
+    pub cable_cable: bool,
+    /// `cable_cable`, `cable_platform` or `obstacle` when the configured checks find
+    /// interference.
+    pub cause: Option<String>,
+    /// What interferes, when something does.
+    pub detail: Option<String>,
+}
+
 /// Everything `pose` reports.
 #[derive(Debug, Clone, Serialize)]
 pub struct PoseReport {
@@ -104,6 +131,8 @@ pub struct PoseReport {
     pub load_cases: Vec<CaseReport>,
     /// True if every load case is feasible.
     pub feasible: bool,
+    /// Cable distances and the configured interference checks.
+    pub interference: InterferenceReport,
 }
 
 /// Evaluates one pose. An invalid pose is a usage error naming the cable.
@@ -135,6 +164,7 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
         position: opts.at.into(),
         rotation: config.orientation,
     };
+    let interference = interference_report(&config, &pose, ev.geometry());
     let cable_case = |tensions: &[f64], w: &nalgebra::Vector6<f64>| -> Result<Option<CableCase>> {
         let Some(resp) = CableResponse::at(
             &config.cable_law,
@@ -228,7 +258,43 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
         cables,
         load_cases,
         feasible,
+        interference,
     })
+}
+
+/// Every cable pair's distance and the configured checks' verdict at `pose`.
+fn interference_report(
+    config: &crate::Config,
+    pose: &Pose,
+    geometry: &[crate::kinematics::CableGeometry],
+) -> InterferenceReport {
+    let checks = &config.interference;
+    let name = |i: usize| config.routes[i].name.clone();
+    let pairs = checks
+        .pair_distances(pose, geometry)
+        .into_iter()
+        .map(|p| PairReport {
+            cables: [name(p.i), name(p.j)],
+            distance: p.distance,
+        })
+        .collect();
+    let hit = checks.check(pose, geometry, false).hit;
+    let cause = hit.map(|h| {
+        match h {
+            Hit::CableCable { .. } => InfeasibleCause::CableCable,
+            Hit::CablePlatform { .. } => InfeasibleCause::CablePlatform,
+            Hit::CableObstacle { .. } | Hit::PlatformObstacle { .. } => InfeasibleCause::Obstacle,
+        }
+        .name()
+        .to_string()
+    });
+    InterferenceReport {
+        pairs,
+        cable_limit: checks.cable_limit,
+        cable_cable: checks.cable_cable,
+        cause,
+        detail: hit.map(|h| h.describe(&config.routes, &checks.obstacles, checks.cable_limit)),
+    }
 }
 
 impl PoseReport {
@@ -338,6 +404,32 @@ impl PoseReport {
             if let Some(d) = &case.detail {
                 let _ = writeln!(s, "  {d}");
             }
+        }
+        let i = &self.interference;
+        let _ = writeln!(
+            s,
+            "\ncable pairs: closest distance of the free segments [m] (limit {} m, {})",
+            i.cable_limit,
+            if i.cable_cable {
+                "checked"
+            } else {
+                "not checked"
+            }
+        );
+        for p in &i.pairs {
+            let mark = if p.distance < i.cable_limit {
+                "  below the limit"
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                s,
+                "  {:<8} {:<8} {:>10.6}{mark}",
+                p.cables[0], p.cables[1], p.distance
+            );
+        }
+        if let (Some(c), Some(d)) = (&i.cause, &i.detail) {
+            let _ = writeln!(s, "interference ({c}): {d}");
         }
         s
     }

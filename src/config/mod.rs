@@ -4,6 +4,7 @@
 //! collected and reported at once (unknown keys are set aside so that the values of the
 //! rest are still checked), each with its dotted key and, where the file has it, its line.
 
+mod interference;
 mod raw;
 mod set;
 
@@ -52,6 +53,8 @@ pub struct Config {
     pub solver: SolverSettings,
     /// The analysis grid, if the config has one.
     pub grid: Option<Grid>,
+    /// The interference checks: `[interference]`, `[platform.shape]`, `[[obstacles]]`.
+    pub interference: crate::interference::Interference,
     /// The tension law built from `cable` (rigid, or elastic with its modulus).
     pub cable_law: CableLaw,
     /// Where the modulus came from: `modulus`, or the DMA table at `cable.frequency`.
@@ -757,6 +760,7 @@ impl Validator<'_> {
 
         let solver = self.solver(raw.solver.as_ref());
         let grid = raw.grid.as_ref().and_then(|g| self.grid(g, &mut warnings));
+        let interference = self.interference(raw, &routes, &mut warnings);
 
         Config {
             name: raw.name.clone(),
@@ -773,6 +777,7 @@ impl Validator<'_> {
             load_cases,
             solver,
             grid,
+            interference,
             cable_law,
             modulus_source,
             dma_issues,

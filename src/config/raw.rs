@@ -54,6 +54,9 @@ pub struct RawConfig {
     pub load_cases: Vec<RawLoadCase>,
     pub solver: Option<RawSolver>,
     pub grid: Option<RawGrid>,
+    pub interference: Option<RawInterference>,
+    #[serde(default)]
+    pub obstacles: Vec<RawObstacle>,
 }
 
 /// `[platform]`.
@@ -64,6 +67,7 @@ pub struct RawPlatform {
     pub inertia: RawInertia,
     pub orientation: Option<V3>,
     pub com: Option<V3>,
+    pub shape: Option<RawShape>,
 }
 
 /// Inertia as 3 principal values or a full 3x3 matrix.
@@ -150,4 +154,31 @@ pub struct RawGrid {
 pub enum RawStep {
     Uniform(f64),
     PerAxis(V3),
+}
+
+/// `[interference]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawInterference {
+    pub cable_cable: Option<bool>,
+    pub clearance: Option<f64>,
+}
+
+/// `[platform.shape]`: a box centred on the platform frame or a vertex list.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawShape {
+    #[serde(rename = "box")]
+    pub cuboid: Option<V3>,
+    pub vertices: Option<Vec<V3>>,
+}
+
+/// One `[[obstacles]]` entry: a box by centre and size, or a vertex list (world frame).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawObstacle {
+    pub name: Option<String>,
+    pub centre: Option<V3>,
+    pub size: Option<V3>,
+    pub vertices: Option<Vec<V3>>,
 }

@@ -3,7 +3,8 @@
 //!
 //! Point data, one array per point:
 //! - `feasible` (UInt8): 1 at feasible points, else 0;
-//! - `status` (Int8): 0 feasible, 1 infeasible, 2 invalid pose, 3 solver error, and in
+//! - `status` (Int8): 0 feasible, 1 infeasible, 2 invalid pose, 3 solver error, 4
+//!   interference, and in
 //!   a `.vti` -1 at lattice points the CSV has no row for;
 //! - `worst_case` (Int32): the feasible point's worst load case, an index into the
 //!   names the file lists in its `load cases:` comment; -1 where there is none;
@@ -67,6 +68,7 @@ pub fn status_code(s: PointStatus) -> i8 {
         PointStatus::Infeasible => 1,
         PointStatus::InvalidPose => 2,
         PointStatus::SolverError => 3,
+        PointStatus::Interference => 4,
     }
 }
 

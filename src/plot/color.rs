@@ -30,6 +30,9 @@ pub const INFEASIBLE: RGBColor = RGBColor(200, 200, 200);
 /// The cells of points that could not be evaluated (invalid pose, solver error).
 pub const INVALID: RGBColor = RGBColor(120, 120, 120);
 
+/// The cells of points where a cable touches another, the platform or an obstacle.
+pub const INTERFERENCE: RGBColor = RGBColor(225, 170, 150);
+
 /// Light lines: the cells of a slice that hold no drawn voxel.
 pub const GRID: RGBColor = RGBColor(225, 225, 225);
 

@@ -15,7 +15,7 @@ use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::export::Output;
 use crate::voxel_map::axis_name;
-use color::{colormap, BACKGROUND, FEASIBLE, INFEASIBLE, INK, INVALID};
+use color::{colormap, BACKGROUND, FEASIBLE, INFEASIBLE, INK, INTERFERENCE, INVALID};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::io::Write;
@@ -626,7 +626,7 @@ fn cases_shown(map: &VoxelMap) -> String {
 }
 
 /// The status colours a slice fills, with their legend names: infeasible points
-/// always, poses that could not be evaluated when the plane has some.
+/// always, poses that could not be evaluated and interference when the plane has some.
 fn swatches(map: &VoxelMap, spec: &PlotSpec) -> Result<Vec<(RGBColor, &'static str)>> {
     let Kind::Slice(_) = spec.kind else {
         return Ok(Vec::new());
@@ -635,6 +635,9 @@ fn swatches(map: &VoxelMap, spec: &PlotSpec) -> Result<Vec<(RGBColor, &'static s
     let mut out = vec![(INFEASIBLE, "infeasible")];
     if (0..map.len()).any(|r| shown[r] && slice::status_color(map, r) == Some(INVALID)) {
         out.push((INVALID, "not evaluated"));
+    }
+    if (0..map.len()).any(|r| shown[r] && slice::status_color(map, r) == Some(INTERFERENCE)) {
+        out.push((INTERFERENCE, "interference"));
     }
     Ok(out)
 }

@@ -2,7 +2,7 @@
 //! light grey and of poses that could not be evaluated dark grey. In a refined map
 //! each point fills its own cell (see [`VoxelMap::own_cells`]), the coarse ones first.
 
-use super::color::{GRID, INFEASIBLE, INVALID};
+use super::color::{GRID, INFEASIBLE, INTERFERENCE, INVALID};
 use super::{draw_err, fmt_num, font, PlotInfo, Rect, Slice, VoxelMap, TEXT_FONT};
 use crate::error::{Error, Result};
 use crate::voxel_map::{axis_name, PointStatus};
@@ -45,6 +45,7 @@ pub(super) fn status_color(map: &VoxelMap, row: usize) -> Option<RGBColor> {
         PointStatus::Feasible => None,
         PointStatus::Infeasible => Some(INFEASIBLE),
         PointStatus::InvalidPose | PointStatus::SolverError => Some(INVALID),
+        PointStatus::Interference => Some(INTERFERENCE),
     }
 }
 

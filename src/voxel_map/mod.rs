@@ -9,7 +9,8 @@
 //! `l1..lN` (commanded lengths, m), `dl1..dlN` (elongations, m), `k1..kN` (axial
 //! stiffness, N/m) under the worst case's tensions, then `k_min` (the smallest
 //! eigenvalue of the platform stiffness) and its direction
-//! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow.
+//! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow. With the interference
+//! column, `min_cable_distance` (m) comes last.
 
 mod lattice;
 mod read;
@@ -27,6 +28,8 @@ pub use write::{format_record, header, push_number, push_text, CsvWriter};
 pub struct Columns {
     /// The cable-model columns (`l`, `dl`, `k`, `k_min` and its direction).
     pub cable: bool,
+    /// The interference column (`min_cable_distance`).
+    pub interference: bool,
 }
 
 impl Columns {
@@ -35,16 +38,18 @@ impl Columns {
         match group {
             schema::Group::Base => true,
             schema::Group::Cable => self.cable,
+            schema::Group::Interference => self.interference,
         }
     }
 }
 
 /// Every point status, in the order of the `status` column's documentation.
-pub const STATUSES: [PointStatus; 4] = [
+pub const STATUSES: [PointStatus; 5] = [
     PointStatus::Feasible,
     PointStatus::Infeasible,
     PointStatus::InvalidPose,
     PointStatus::SolverError,
+    PointStatus::Interference,
 ];
 
 /// The status whose name ([`PointStatus::name`]) is `s`.

@@ -332,7 +332,7 @@ impl Table {
             let status = parse_status(field(istatus)).ok_or_else(|| {
                 parse_err(
                     istatus,
-                    "one of feasible, infeasible, invalid_pose, solver_error",
+                    "one of feasible, infeasible, invalid_pose, solver_error, interference",
                 )
             })?;
             if feasible != (status == PointStatus::Feasible) {

@@ -9,6 +9,8 @@ pub enum Group {
     Base,
     /// With `Columns::cable`: the cable response under an elastic tension model.
     Cable,
+    /// With `Columns::interference`: the smallest distance between cables.
+    Interference,
 }
 
 /// The value a column holds, for the writer.
@@ -44,6 +46,8 @@ pub enum Field {
     KMin,
     /// Component 0..6 of its eigenvector (translation, rotation).
     KMinDirection(usize),
+    /// The smallest distance between two cables' free segments (m), valid poses.
+    MinCableDistance,
 }
 
 /// One column, or one per cable (`name` followed by the cable number from 1).
@@ -106,4 +110,10 @@ pub const COLUMNS: &[Column] = &[
     cable("k_min_rx", false, Field::KMinDirection(3)),
     cable("k_min_ry", false, Field::KMinDirection(4)),
     cable("k_min_rz", false, Field::KMinDirection(5)),
+    Column {
+        name: "min_cable_distance",
+        per_cable: false,
+        group: Group::Interference,
+        field: Field::MinCableDistance,
+    },
 ];

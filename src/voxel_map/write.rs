@@ -111,6 +111,11 @@ fn push_field(
         Field::AxialStiffness => push_cable(buf, rec, |c| c.axial_stiffness[i]),
         Field::KMin => push_cable(buf, rec, |c| c.k_min),
         Field::KMinDirection(k) => push_cable(buf, rec, |c| c.k_min_direction[k]),
+        Field::MinCableDistance => {
+            if let Some(d) = rec.min_cable_distance {
+                push_number(buf, d);
+            }
+        }
     }
 }
 

@@ -11,6 +11,7 @@ use crate::cable::stiffness::{
 use crate::cable::{CableLaw, TensionModel};
 use crate::config::Config;
 use crate::distribution::{Outcome, Solve, TensionDistributor};
+use crate::interference::Hit;
 use crate::kinematics::{
     structure_matrix, structure_matrix_only, CableGeometry, InvalidPose, Pose,
 };
@@ -29,6 +30,9 @@ pub enum PointStatus {
     InvalidPose,
     /// No verdict could be established for some case, and none was proved infeasible.
     SolverError,
+    /// The pose is valid, but a cable touches another, the platform or an obstacle
+    /// (checked only when the config asks, before any load case).
+    Interference,
 }
 
 impl PointStatus {
@@ -39,6 +43,7 @@ impl PointStatus {
             PointStatus::Infeasible => "infeasible",
             PointStatus::InvalidPose => "invalid_pose",
             PointStatus::SolverError => "solver_error",
+            PointStatus::Interference => "interference",
         }
     }
 }
@@ -52,6 +57,12 @@ pub enum InfeasibleCause {
     /// No tensions in `[t_min, 10 t_max]` balance the wrench: the cable directions
     /// cannot hold the platform there at all.
     TensionMin,
+    /// Two cables closer than their diameter plus the clearance.
+    CableCable,
+    /// A cable passes through the platform.
+    CablePlatform,
+    /// A cable passes through an obstacle, or the platform overlaps one.
+    Obstacle,
 }
 
 impl InfeasibleCause {
@@ -60,6 +71,9 @@ impl InfeasibleCause {
         match self {
             InfeasibleCause::TensionMax => "tension_max",
             InfeasibleCause::TensionMin => "tension_min",
+            InfeasibleCause::CableCable => "cable_cable",
+            InfeasibleCause::CablePlatform => "cable_platform",
+            InfeasibleCause::Obstacle => "obstacle",
         }
     }
 }
@@ -98,6 +112,9 @@ pub struct PointRecord {
     pub recoveries: [u32; 4],
     /// The cable response, for feasible points under an elastic tension model.
     pub cable: Option<CablePoint>,
+    /// The smallest distance between two cables' free segments (m), when measured
+    /// ([`Analysis::with_cable_distance`] or `[interference] cable_cable`) at a valid pose.
+    pub min_cable_distance: Option<f64>,
 }
 
 impl PointRecord {
@@ -117,6 +134,7 @@ impl PointRecord {
             detail: String::new(),
             recoveries: [0; 4],
             cable: None,
+            min_cable_distance: None,
         }
     }
 }
@@ -159,6 +177,8 @@ pub struct Analysis<'a> {
     /// The linear and log laws with the config's modulus, to compare their commanded
     /// lengths; `None` for a rigid cable.
     pub model_pair: Option<(CableLaw, CableLaw)>,
+    /// Whether every valid pose's smallest cable distance is measured.
+    pub cable_distance: bool,
 }
 
 impl<'a> Analysis<'a> {
@@ -178,6 +198,7 @@ impl<'a> Analysis<'a> {
             wrenches: Vec::new(),
             geometric_stiffness: GeometricStiffness::Exclude,
             model_pair,
+            cable_distance: false,
         }
         .with_load_cases(config.load_cases.clone())
     }
@@ -207,6 +228,18 @@ impl<'a> Analysis<'a> {
             GeometricStiffness::Exclude
         };
         self
+    }
+
+    /// Measures the smallest distance between cables at every valid pose
+    /// ([`PointRecord::min_cable_distance`]), whether or not it is checked.
+    pub fn with_cable_distance(mut self, on: bool) -> Self {
+        self.cable_distance = on;
+        self
+    }
+
+    /// Whether a point needs the interference checks.
+    fn checks_interference(&self) -> bool {
+        self.cable_distance || self.config.interference.is_active()
     }
 
     /// A per-thread evaluator with its own buffers and solver.
@@ -274,7 +307,9 @@ impl PointEvaluator<'_> {
     /// only the structure matrix.
     fn kinematics_for_evaluation(&mut self, position: [f64; 3]) -> std::result::Result<(), String> {
         let config = self.analysis.config;
-        if config.cable_law.model() != TensionModel::Rigid {
+        // NB: the interference checks need the tangent points, which only the full
+        // kinematics gives.
+        if config.cable_law.model() != TensionModel::Rigid || self.analysis.checks_interference() {
             return self.kinematics(position);
         }
         self.pose.position = Vector3::from(position);
@@ -335,6 +370,9 @@ impl PointEvaluator<'_> {
         if let Err(why) = self.kinematics_for_evaluation(position) {
             rec.status = PointStatus::InvalidPose;
             rec.detail = why;
+            return rec;
+        }
+        if self.analysis.checks_interference() && self.interference(&mut rec) {
             return rec;
         }
         let mut best: Option<SmallVec<[f64; INLINE_CABLES]>> = None;
@@ -405,6 +443,26 @@ impl PointEvaluator<'_> {
         rec.tensions = best.unwrap_or_default();
         rec.cable = cable.finish();
         rec
+    }
+
+    /// The interference checks at the pose of the last kinematics, into `rec`; true when
+    /// they settle the point (`interference`), before any load case is solved.
+    fn interference(&self, rec: &mut PointRecord) -> bool {
+        let config = self.analysis.config;
+        let checks = &config.interference;
+        let v = checks.check(&self.pose, &self.geometry, self.analysis.cable_distance);
+        rec.min_cable_distance = v.min_cable_distance.map(|m| m.0);
+        let Some(hit) = v.hit else {
+            return false;
+        };
+        rec.status = PointStatus::Interference;
+        rec.cause = Some(match hit {
+            Hit::CableCable { .. } => InfeasibleCause::CableCable,
+            Hit::CablePlatform { .. } => InfeasibleCause::CablePlatform,
+            Hit::CableObstacle { .. } | Hit::PlatformObstacle { .. } => InfeasibleCause::Obstacle,
+        });
+        rec.detail = hit.describe(&config.routes, &checks.obstacles, checks.cable_limit);
+        true
     }
 
     /// Updates the point's cable response with load case `c`, whose tensions are in

@@ -66,6 +66,13 @@ pub struct Summary {
     pub invalid_pose: u64,
     /// Points without a verdict.
     pub solver_error: u64,
+    /// Points where a cable touches another, the platform or an obstacle (only
+    /// written when there are some).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub interference: u64,
+    /// Those points by cause (`cable_cable`, `cable_platform`, `obstacle`).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub interference_causes: BTreeMap<String, u64>,
     /// `feasible / points`.
     pub feasible_fraction: f64,
     /// The largest tension over feasible points.
@@ -124,7 +131,16 @@ impl Summary {
                 match rec.cause {
                     Some(InfeasibleCause::TensionMax) => self.infeasible_tension_max += 1,
                     Some(InfeasibleCause::TensionMin) => self.infeasible_tension_min += 1,
-                    None => {}
+                    _ => {}
+                }
+            }
+            PointStatus::Interference => {
+                self.interference += 1;
+                if let Some(c) = rec.cause {
+                    *self
+                        .interference_causes
+                        .entry(c.name().to_string())
+                        .or_default() += 1;
                 }
             }
             PointStatus::InvalidPose => self.invalid_pose += 1,
@@ -188,6 +204,18 @@ impl Summary {
         if self.solver_error > 0 {
             s += &format!(", {} solver_error", self.solver_error);
         }
+        if self.interference > 0 {
+            let parts: Vec<String> = self
+                .interference_causes
+                .iter()
+                .map(|(k, v)| format!("{v} {k}"))
+                .collect();
+            s += &format!(
+                ", {} interference ({})",
+                self.interference,
+                parts.join(", ")
+            );
+        }
         match &self.max_tension {
             Some(m) => {
                 s += &format!(
@@ -241,6 +269,10 @@ impl Summary {
         );
         s
     }
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 impl CableSummary {
