@@ -17,6 +17,7 @@ mod polytope;
 mod segment;
 
 pub use polytope::{ConvexPolytope, HullError, MAX_HULL_VERTICES, SURFACE_EPS};
+use segment::Prepared;
 pub use segment::{segment_distance, Closest};
 
 use crate::kinematics::{CableGeometry, CableRoute, Pose};
@@ -159,29 +160,30 @@ impl Interference {
     pub fn check(&self, pose: &Pose, geometry: &[CableGeometry], measure: bool) -> Verdict {
         let mut v = Verdict::default();
         let n = self.anchors.len().min(geometry.len());
-        // NB: the segments are built once into a fixed buffer: an allocation per point
-        // would cost as much as the pairs.
-        let mut seg = [[Vector3::zeros(); 2]; crate::workspace::INLINE_CABLES];
+        // NB: the segments are prepared once into a fixed buffer: an allocation per
+        // point would cost as much as the pairs.
+        let mut buf = [Prepared::default(); crate::workspace::INLINE_CABLES];
         let mut heap = Vec::new();
-        let segments: &mut [[Vector3<f64>; 2]] = if n <= seg.len() {
-            &mut seg[..n]
+        let segments: &mut [Prepared] = if n <= buf.len() {
+            &mut buf[..n]
         } else {
-            heap.resize(n, [Vector3::zeros(); 2]);
+            heap.resize(n, Prepared::default());
             &mut heap
         };
         for (i, s) in segments.iter_mut().enumerate() {
-            *s = self.segment(pose, geometry, i);
+            let [c, a] = self.segment(pose, geometry, i);
+            *s = Prepared::new(&c, &a);
         }
         if self.cable_cable || measure {
+            // NB: squared distances, one square root for the point.
             let mut best: Option<(f64, usize, usize)> = None;
             for &(i, j) in &self.pairs {
-                let [a0, a1] = &segments[i];
-                let [b0, b1] = &segments[j];
-                let d = segment_distance(a0, a1, b0, b1).distance;
-                if best.is_none_or(|b| d < b.0) {
-                    best = Some((d, i, j));
+                let d2 = segment::closest(&segments[i], &segments[j]).0;
+                if best.is_none_or(|b| d2 < b.0) {
+                    best = Some((d2, i, j));
                 }
             }
+            let best = best.map(|(d2, i, j)| (d2.sqrt(), i, j));
             v.min_cable_distance = best;
             if let Some((distance, i, j)) =
                 best.filter(|b| self.cable_cable && b.0 < self.cable_limit)
@@ -191,19 +193,21 @@ impl Interference {
             }
         }
         if let Some(shape) = &self.platform {
-            for (cable, [c, a]) in segments.iter().enumerate() {
-                // NB: in the platform frame, where the shape is given.
-                let c = pose.rotation.inverse_transform_vector(&(c - pose.position));
-                let a = pose.rotation.inverse_transform_vector(&(a - pose.position));
-                if shape.segment_enters(&c, &a) {
+            for (cable, e) in self.anchors.iter().enumerate().take(n) {
+                // NB: in the platform frame, where the shape and the anchor are given.
+                let c = pose
+                    .rotation
+                    .inverse_transform_vector(&(geometry[cable].tangent_point - pose.position));
+                if shape.segment_enters(&c, e) {
                     v.hit = Some(Hit::CablePlatform { cable });
                     return v;
                 }
             }
         }
         for (k, o) in self.obstacles.iter().enumerate() {
-            for (cable, [c, a]) in segments.iter().enumerate() {
-                if o.shape.segment_enters(c, a) {
+            for cable in 0..n {
+                let [c, a] = self.segment(pose, geometry, cable);
+                if o.shape.segment_enters(&c, &a) {
                     v.hit = Some(Hit::CableObstacle { cable, obstacle: k });
                     return v;
                 }

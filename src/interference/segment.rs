@@ -47,29 +47,57 @@ pub fn segment_distance(
     q0: &Vector3<f64>,
     q1: &Vector3<f64>,
 ) -> Closest {
-    let d1 = p1 - p0;
-    let d2 = q1 - q0;
-    let r = p0 - q0;
-    let a = d1.norm_squared();
-    let e = d2.norm_squared();
-    let f = d2.dot(&r);
-    let tiny = DEGENERATE * a.max(e) + 1e-300;
-    let at = |s: f64, t: f64| Closest {
-        distance: ((p0 + s * d1) - (q0 + t * d2)).norm(),
+    let (p, q) = (Prepared::new(p0, p1), Prepared::new(q0, q1));
+    let (d2, s, t) = closest(&p, &q);
+    Closest {
+        distance: d2.sqrt(),
         s,
         t,
-    };
+    }
+}
+
+/// A segment with its direction and squared length, computed once for all its pairs.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Prepared {
+    start: Vector3<f64>,
+    direction: Vector3<f64>,
+    length2: f64,
+}
+
+impl Prepared {
+    /// The segment from `a` to `b`.
+    pub(crate) fn new(a: &Vector3<f64>, b: &Vector3<f64>) -> Self {
+        let direction = b - a;
+        Prepared {
+            start: *a,
+            direction,
+            length2: direction.norm_squared(),
+        }
+    }
+}
+
+/// The squared closest distance of two prepared segments and its parameters `(s, t)`.
+#[inline]
+pub(crate) fn closest(p: &Prepared, q: &Prepared) -> (f64, f64, f64) {
+    let (d1, d2) = (&p.direction, &q.direction);
+    let r = p.start - q.start;
+    let (a, e) = (p.length2, q.length2);
+    let f = d2.dot(&r);
+    let tiny = DEGENERATE * a.max(e) + 1e-300;
+    let at = |s: f64, t: f64| ((r + s * d1) - t * d2).norm_squared();
     if a <= tiny && e <= tiny {
-        return at(0.0, 0.0);
+        return (at(0.0, 0.0), 0.0, 0.0);
     }
     if a <= tiny {
-        return at(0.0, (f / e).clamp(0.0, 1.0));
+        let t = (f / e).clamp(0.0, 1.0);
+        return (at(0.0, t), 0.0, t);
     }
     let c = d1.dot(&r);
     if e <= tiny {
-        return at((-c / a).clamp(0.0, 1.0), 0.0);
+        let s = (-c / a).clamp(0.0, 1.0);
+        return (at(s, 0.0), s, 0.0);
     }
-    let b = d1.dot(&d2);
+    let b = d1.dot(d2);
     let denom = a * e - b * b;
     // The stationary point of the line problem, clamped to the first segment, then the
     // second's point closest to it, and the first's again if that was clamped.
@@ -79,26 +107,28 @@ pub fn segment_distance(
         0.0
     };
     let t = (b * s + f) / e;
-    let best = if t < 0.0 {
-        at((-c / a).clamp(0.0, 1.0), 0.0)
+    let (s, t) = if t < 0.0 {
+        ((-c / a).clamp(0.0, 1.0), 0.0)
     } else if t > 1.0 {
-        at(((b - c) / a).clamp(0.0, 1.0), 1.0)
+        (((b - c) / a).clamp(0.0, 1.0), 1.0)
     } else {
-        at(s, t)
+        (s, t)
     };
+    let best = (at(s, t), s, t);
     if denom > NEAR_PARALLEL * a * e {
         return best;
     }
     // NB: nearly parallel: an end of one against the other is exact on the boundary.
     let onto = |x: f64, len2: f64| (x / len2).clamp(0.0, 1.0);
     [
-        at(0.0, onto(f, e)),
-        at(1.0, onto(f + b, e)),
-        at(onto(-c, a), 0.0),
-        at(onto(b - c, a), 1.0),
+        (0.0, onto(f, e)),
+        (1.0, onto(f + b, e)),
+        (onto(-c, a), 0.0),
+        (onto(b - c, a), 1.0),
     ]
     .into_iter()
-    .fold(best, |m, x| if x.distance < m.distance { x } else { m })
+    .map(|(s, t)| (at(s, t), s, t))
+    .fold(best, |m, x| if x.0 < m.0 { x } else { m })
 }
 
 #[cfg(test)]
