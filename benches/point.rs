@@ -148,6 +148,10 @@ fn bench_interference(c: &mut Criterion) {
         })
         .collect();
     for (name, extra) in [
+        (
+            "interference/cable_cable",
+            "[interference]\ncable_cable = true\n".to_string(),
+        ),
         ("interference/check", INTERFERENCE.to_string()),
         (
             "interference/check+obstacle",

@@ -178,7 +178,13 @@ impl Interference {
             // NB: squared distances, one square root for the point.
             let mut best: Option<(f64, usize, usize)> = None;
             for &(i, j) in &self.pairs {
-                let d2 = segment::closest(&segments[i], &segments[j]).0;
+                let (p, q) = (&segments[i], &segments[j]);
+                // NB: a pair whose bounding boxes are farther apart than the closest
+                // pair so far cannot be closer.
+                if best.is_some_and(|b| p.box_distance2(q) >= b.0) {
+                    continue;
+                }
+                let d2 = segment::closest(p, q).0;
                 if best.is_none_or(|b| d2 < b.0) {
                     best = Some((d2, i, j));
                 }

@@ -62,17 +62,35 @@ pub(crate) struct Prepared {
     start: Vector3<f64>,
     direction: Vector3<f64>,
     length2: f64,
+    /// `1 / length2` (infinite for a point): divisions are the slow part of a pair.
+    inverse: f64,
+    /// The corners of its bounding box, for a lower bound of a pair's distance.
+    lo: Vector3<f64>,
+    hi: Vector3<f64>,
 }
 
 impl Prepared {
     /// The segment from `a` to `b`.
     pub(crate) fn new(a: &Vector3<f64>, b: &Vector3<f64>) -> Self {
         let direction = b - a;
+        let length2 = direction.norm_squared();
         Prepared {
             start: *a,
             direction,
-            length2: direction.norm_squared(),
+            length2,
+            inverse: 1.0 / length2,
+            lo: a.inf(b),
+            hi: a.sup(b),
         }
+    }
+
+    /// A lower bound of the squared distance to `other`: that of their bounding boxes.
+    #[inline]
+    pub(crate) fn box_distance2(&self, other: &Prepared) -> f64 {
+        let gap = (other.lo - self.hi)
+            .sup(&(self.lo - other.hi))
+            .sup(&Vector3::zeros());
+        gap.norm_squared()
     }
 }
 
@@ -89,12 +107,13 @@ pub(crate) fn closest(p: &Prepared, q: &Prepared) -> (f64, f64, f64) {
         return (at(0.0, 0.0), 0.0, 0.0);
     }
     if a <= tiny {
-        let t = (f / e).clamp(0.0, 1.0);
+        let t = (f * q.inverse).clamp(0.0, 1.0);
         return (at(0.0, t), 0.0, t);
     }
     let c = d1.dot(&r);
+    let (ia, ie) = (p.inverse, q.inverse);
     if e <= tiny {
-        let s = (-c / a).clamp(0.0, 1.0);
+        let s = (-c * ia).clamp(0.0, 1.0);
         return (at(s, 0.0), s, 0.0);
     }
     let b = d1.dot(d2);
@@ -106,11 +125,11 @@ pub(crate) fn closest(p: &Prepared, q: &Prepared) -> (f64, f64, f64) {
     } else {
         0.0
     };
-    let t = (b * s + f) / e;
+    let t = (b * s + f) * ie;
     let (s, t) = if t < 0.0 {
-        ((-c / a).clamp(0.0, 1.0), 0.0)
+        ((-c * ia).clamp(0.0, 1.0), 0.0)
     } else if t > 1.0 {
-        (((b - c) / a).clamp(0.0, 1.0), 1.0)
+        (((b - c) * ia).clamp(0.0, 1.0), 1.0)
     } else {
         (s, t)
     };
@@ -119,12 +138,12 @@ pub(crate) fn closest(p: &Prepared, q: &Prepared) -> (f64, f64, f64) {
         return best;
     }
     // NB: nearly parallel: an end of one against the other is exact on the boundary.
-    let onto = |x: f64, len2: f64| (x / len2).clamp(0.0, 1.0);
+    let onto = |x: f64, inverse: f64| (x * inverse).clamp(0.0, 1.0);
     [
-        (0.0, onto(f, e)),
-        (1.0, onto(f + b, e)),
-        (onto(-c, a), 0.0),
-        (onto(b - c, a), 1.0),
+        (0.0, onto(f, ie)),
+        (1.0, onto(f + b, ie)),
+        (onto(-c, ia), 0.0),
+        (onto(b - c, ia), 1.0),
     ]
     .into_iter()
     .map(|(s, t)| (at(s, t), s, t))
