@@ -162,6 +162,7 @@ pub fn analyze(
     let elastic = config.cable.model != TensionModel::Rigid;
     let columns = csv::Columns {
         cable: opts.cable_columns && elastic,
+        catenary: opts.cable_columns && config.cable.model == TensionModel::Catenary,
         interference: opts.interference_columns,
     };
     let pool = thread_pool(opts.threads)?;

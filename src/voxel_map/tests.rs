@@ -35,6 +35,7 @@ fn feasible(position: [f64; 3], n: usize, cable: bool) -> PointRecord {
             max_elongation: (0.001, 0, 0),
             max_model_difference: (0.0, 0, 0),
             max_compliance: None,
+            catenary: None,
         }),
     }
 }
