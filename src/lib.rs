@@ -11,6 +11,7 @@
 //! implements:
 //!
 //! - [`kinematics`]: pulley wrap, cable lengths and directions, structure matrix (2, 3);
+//! - [`interference`]: cables against each other, the platform and obstacles at a pose;
 //! - [`wrench`]: load cases and the required wrench (4);
 //! - [`motion`]: motion patterns, the wrench rows a robot balances;
 //! - [`orientation`]: orientation sets, a position analysed over several orientations;
@@ -33,6 +34,7 @@ pub mod error;
 pub mod export;
 pub mod fit;
 pub mod grid;
+pub mod interference;
 pub mod kinematics;
 pub mod motion;
 pub mod orientation;

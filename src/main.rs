@@ -297,6 +297,7 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 summary: a.summary,
                 threads: a.threads,
                 cable_columns: a.columns.contains(&cli::ColumnGroup::Cable),
+                interference_columns: a.columns.contains(&cli::ColumnGroup::Interference),
                 geometric_stiffness: a.geometric_stiffness,
                 largest_tilt: a.largest_tilt.map(Into::into),
                 extent: match (a.shard, a.refine) {

@@ -31,6 +31,8 @@ pub struct AnalyzeOptions {
     /// Add the `largest_tilt` column: each feasible position's largest tilt about this
     /// axis.
     pub largest_tilt: Option<crate::workspace::TiltAxis>,
+    /// Add the interference column: the smallest distance between cables.
+    pub interference_columns: bool,
     /// Which points: the whole grid, a shard of it, or a refinement of its boundary.
     pub extent: Extent,
     /// Also draw the standard set of pictures into this directory (see
@@ -93,6 +95,10 @@ pub fn run_hash(config: &crate::Config, opts: &AnalyzeOptions) -> String {
     );
     if let Some(axis) = opts.largest_tilt {
         text.push_str(&format!("# largest_tilt={}\n", axis.name()));
+    }
+    // NB: only when asked, so that the hash of every other run stays what it was.
+    if opts.interference_columns {
+        text.push_str("# columns interference=true\n");
     }
     format!("{:016x}", fnv1a64(text.as_bytes()))
 }
@@ -165,6 +171,7 @@ pub fn analyze(
         catenary: opts.cable_columns && config.cable.model == TensionModel::Catenary,
         orientations: config.orientation_set.as_ref().map(|s| s.require),
         largest_tilt: opts.largest_tilt.is_some(),
+        interference: opts.interference_columns,
     };
     if opts.largest_tilt.is_some() && config.orientation_set.is_some() {
         return Err(Error::Mismatch(
@@ -226,7 +233,8 @@ pub fn analyze(
     out.write_all(header.as_bytes()).map_err(io_err)?;
     let analysis = Analysis::new(&config)
         .with_geometric_stiffness(opts.geometric_stiffness)
-        .with_largest_tilt(opts.largest_tilt);
+        .with_largest_tilt(opts.largest_tilt)
+        .with_cable_distance(opts.interference_columns);
     let writer = csv::CsvWriter::new(columns);
     let start = std::time::Instant::now();
     let refined = match opts.extent {

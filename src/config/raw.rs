@@ -55,6 +55,9 @@ pub struct RawConfig {
     pub solver: Option<RawSolver>,
     pub grid: Option<RawGrid>,
     pub orientation_set: Option<RawOrientationSet>,
+    pub interference: Option<RawInterference>,
+    #[serde(default)]
+    pub obstacles: Vec<RawObstacle>,
     /// `[fit]`: settings of `fit` only, read by `crate::fit::settings`.
     #[allow(dead_code)]
     pub fit: Option<toml::Table>,
@@ -80,6 +83,7 @@ pub struct RawPlatform {
     pub orientation: Option<V3>,
     pub com: Option<V3>,
     pub motion: Option<String>,
+    pub shape: Option<RawShape>,
 }
 
 /// Inertia as 3 principal values or a full 3x3 matrix.
@@ -184,4 +188,31 @@ pub struct RawOrientationSet {
     pub pitch: Option<Vec<f64>>,
     pub yaw: Option<Vec<f64>>,
     pub require: Option<String>,
+}
+
+/// `[interference]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawInterference {
+    pub cable_cable: Option<bool>,
+    pub clearance: Option<f64>,
+}
+
+/// `[platform.shape]`: a box centred on the platform frame or a vertex list.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawShape {
+    #[serde(rename = "box")]
+    pub cuboid: Option<V3>,
+    pub vertices: Option<Vec<V3>>,
+}
+
+/// One `[[obstacles]]` entry: a box by centre and size, or a vertex list (world frame).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawObstacle {
+    pub name: Option<String>,
+    pub centre: Option<V3>,
+    pub size: Option<V3>,
+    pub vertices: Option<Vec<V3>>,
 }

@@ -38,6 +38,8 @@ pub(super) fn analyze_fitted(tag: &str, fitted: &str) -> crate::workspace::Summa
         threads: Some(1),
         cable_columns: false,
         geometric_stiffness: false,
+        interference_columns: false,
+        largest_tilt: None,
         extent: Default::default(),
         plot: None,
     };

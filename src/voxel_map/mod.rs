@@ -10,10 +10,11 @@
 //! stiffness, N/m) under the worst case's tensions, then `k_min` (the smallest
 //! eigenvalue of the platform stiffness) and its direction
 //! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow; under the catenary
-//! model `tp1..tpN` (tension at the pulley end, N) and `sag1..sagN` (m) after them. With an orientation
-//! set, `orientations_feasible` (the count) and, under `require = "all"`, the first
+//! model `tp1..tpN` (tension at the pulley end, N) and `sag1..sagN` (m) after them.
+//! With an orientation set, `orientations_feasible` (the count) and, under `require = "all"`, the first
 //! failing orientation `failed_roll,failed_pitch,failed_yaw` (rad) come next, and with a
-//! tilt search `largest_tilt` (rad) last.
+//! tilt search `largest_tilt` (rad); with the interference column,
+//! `min_cable_distance` (m) comes last.
 
 mod lattice;
 mod read;
@@ -40,6 +41,8 @@ pub struct Columns {
     pub orientations: Option<crate::orientation::Require>,
     /// The `largest_tilt` column (rad).
     pub largest_tilt: bool,
+    /// The interference column (`min_cable_distance`).
+    pub interference: bool,
 }
 
 impl Columns {
@@ -54,16 +57,18 @@ impl Columns {
                 self.orientations == Some(crate::orientation::Require::All)
             }
             schema::Group::LargestTilt => self.largest_tilt,
+            schema::Group::Interference => self.interference,
         }
     }
 }
 
 /// Every point status, in the order of the `status` column's documentation.
-pub const STATUSES: [PointStatus; 4] = [
+pub const STATUSES: [PointStatus; 5] = [
     PointStatus::Feasible,
     PointStatus::Infeasible,
     PointStatus::InvalidPose,
     PointStatus::SolverError,
+    PointStatus::Interference,
 ];
 
 /// The status whose name ([`PointStatus::name`]) is `s`.

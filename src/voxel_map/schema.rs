@@ -18,6 +18,8 @@ pub enum Group {
     OrientationFailure,
     /// With `Columns::largest_tilt`: the largest feasible tilt.
     LargestTilt,
+    /// With `Columns::interference`: the smallest distance between cables.
+    Interference,
 }
 
 /// The value a column holds, for the writer.
@@ -63,6 +65,8 @@ pub enum Field {
     FailedOrientation(usize),
     /// The largest feasible tilt (rad), feasible points.
     LargestTilt,
+    /// The smallest distance between two cables' free segments (m), valid poses.
+    MinCableDistance,
 }
 
 /// One column, or one per cable (`name` followed by the cable number from 1).
@@ -158,6 +162,12 @@ pub const COLUMNS: &[Column] = &[
         Field::FailedOrientation(2),
     ),
     orientation("largest_tilt", Group::LargestTilt, Field::LargestTilt),
+    Column {
+        name: "min_cable_distance",
+        per_cable: false,
+        group: Group::Interference,
+        field: Field::MinCableDistance,
+    },
 ];
 
 const fn orientation(name: &'static str, group: Group, field: Field) -> Column {

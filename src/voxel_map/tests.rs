@@ -25,6 +25,7 @@ fn feasible(position: [f64; 3], n: usize, cable: bool) -> PointRecord {
         cause: None,
         detail: String::new(),
         recoveries: [0; 4],
+        min_cable_distance: None,
         cable: cable.then(|| CablePoint {
             unstretched: (0..n).map(|i| 1.0 + i as f64 * 0.125).collect(),
             elongation: vec![0.001; n],
@@ -57,6 +58,7 @@ fn infeasible(position: [f64; 3]) -> PointRecord {
         cable: None,
         orientations: None,
         largest_tilt: None,
+        min_cable_distance: None,
     }
 }
 

@@ -130,6 +130,11 @@ fn push_field(
                 push_number(buf, t);
             }
         }
+        Field::MinCableDistance => {
+            if let Some(d) = rec.min_cable_distance {
+                push_number(buf, d);
+            }
+        }
     }
 }
 

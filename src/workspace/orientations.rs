@@ -78,7 +78,8 @@ pub(super) fn evaluate_set(
 fn rank_unsettled(s: PointStatus) -> u8 {
     match s {
         PointStatus::SolverError => 3,
-        PointStatus::Infeasible => 2,
+        // NB: interference is as settled as a certified infeasibility.
+        PointStatus::Infeasible | PointStatus::Interference => 2,
         PointStatus::InvalidPose => 1,
         PointStatus::Feasible => 0,
     }

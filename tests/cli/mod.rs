@@ -8,6 +8,7 @@ mod determinism;
 mod first_run;
 mod fit_effects;
 mod fit_trust;
+mod interference;
 mod options;
 mod orientation;
 mod outputs;
