@@ -195,7 +195,7 @@ anchor = [0.1, 0.0, 0.0]
             "tension_max = 100.0\nweight_per_length = -0.1",
         );
         let e = Config::from_str_with_sets(&heavy, "c.toml", &[]).unwrap_err();
-        assert!(messages(e).contains("cable.weight_per_length`: must be >= 0 (N/m), got -0.1"),);
+        assert!(messages(e).contains("cable.weight_per_length`: must be a finite weight >= 0 (N/m), got -0.1"),);
         let e = load("", "[measurement]\ntime_shift = 0.1\n").unwrap_err();
         assert!(messages(e).contains("time_shift"));
     }
