@@ -32,6 +32,7 @@ pub mod export;
 pub mod fit;
 pub mod grid;
 pub mod kinematics;
+pub mod margin;
 pub mod plot;
 pub mod simulate;
 pub mod voxel_map;
