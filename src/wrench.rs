@@ -75,6 +75,57 @@ pub fn box_vertices(base: &LoadCase, half_widths: &Vector3<f64>) -> Vec<LoadCase
         .collect()
 }
 
+/// The 64 (or fewer, where a half-width is 0) vertices of a wrench box around `base`:
+/// its required wrench plus `(±fx, ±fy, ±fz, ±mx, ±my, ±mz)`, each a load case named
+/// `base[+fx-fy...]` after its signs. Like an acceleration box, the box is feasible iff
+/// every vertex is (the available wrenches form a convex set).
+pub fn wrench_box_vertices(base: &LoadCase, half_widths: &Vector6<f64>) -> Vec<LoadCase> {
+    let axes = ["fx", "fy", "fz", "mx", "my", "mz"];
+    let mut cases = vec![(base.clone(), String::new())];
+    for (j, axis) in axes.iter().enumerate() {
+        if half_widths[j] == 0.0 {
+            continue;
+        }
+        let mut next = Vec::with_capacity(cases.len() * 2);
+        for (case, tag) in &cases {
+            for sign in [-1.0, 1.0] {
+                let mut c = case.clone();
+                // NB: w_req = ... - w_ext, so a wrench required on top is one taken off
+                // the external wrench.
+                c.external_wrench[j] -= sign * half_widths[j];
+                let s = if sign < 0.0 { '-' } else { '+' };
+                next.push((c, format!("{tag}{s}{axis}")));
+            }
+        }
+        cases = next;
+    }
+    cases
+        .into_iter()
+        .map(|(mut c, tag)| {
+            if !tag.is_empty() {
+                c.name = format!("{}[{tag}]", base.name);
+            }
+            c
+        })
+        .collect()
+}
+
+/// The vertices of a polytopic wrench set around `base`: its required wrench plus each
+/// of `offsets` (force N, moment N m), named `base[v1]`, `base[v2]`, ... The set (their
+/// convex hull) is feasible iff every vertex is.
+pub fn wrench_polytope_vertices(base: &LoadCase, offsets: &[Vector6<f64>]) -> Vec<LoadCase> {
+    offsets
+        .iter()
+        .enumerate()
+        .map(|(k, d)| {
+            let mut c = base.clone();
+            c.external_wrench -= d;
+            c.name = format!("{}[v{}]", base.name, k + 1);
+            c
+        })
+        .collect()
+}
+
 /// The wrench `w_req` the cables must supply, `W t = w_req` (MODEL.md 4):
 ///
 /// `[ m (a_c - g) ; I_w alpha + omega x I_w omega + c_w x m (a_c - g) ] - w_ext`
@@ -183,5 +234,28 @@ mod tests {
         let flat = box_vertices(&base, &Vector3::new(1.0, 0.0, 0.0));
         assert_eq!(flat.len(), 2);
         assert_eq!(flat[1].name, "b[+x]");
+    }
+
+    #[test]
+    fn wrench_box_adds_to_the_required_wrench() {
+        let p = cube();
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        let base = LoadCase::acceleration("b", Vector3::zeros());
+        let h = Vector6::new(1.0, 2.0, 3.0, 0.1, 0.2, 0.3);
+        let v = wrench_box_vertices(&base, &h);
+        assert_eq!(v.len(), 64);
+        assert_eq!(v[0].name, "b[-fx-fy-fz-mx-my-mz]");
+        assert_eq!(v[63].name, "b[+fx+fy+fz+mx+my+mz]");
+        let r = Rotation3::identity();
+        let w0 = required_wrench(&p, &r, &g, &base);
+        assert_eq!(required_wrench(&p, &r, &g, &v[63]), w0 + h);
+        assert_eq!(required_wrench(&p, &r, &g, &v[0]), w0 - h);
+        let flat = wrench_box_vertices(&base, &Vector6::new(0.0, 0.0, 5.0, 0.0, 0.0, 0.0));
+        assert_eq!(flat.len(), 2);
+        assert_eq!(flat[1].name, "b[+fz]");
+        let d = Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, -1.0);
+        let poly = wrench_polytope_vertices(&base, &[d, -d]);
+        assert_eq!(poly[1].name, "b[v2]");
+        assert_eq!(required_wrench(&p, &r, &g, &poly[0]), w0 + d);
     }
 }

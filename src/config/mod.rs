@@ -15,7 +15,9 @@ use crate::distribution::{SolverMethod, SolverSettings, TensionLimits};
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
 use crate::grid::{Grid, MAX_GRID_POINTS};
 use crate::kinematics::{CableRoute, Pulley};
-use crate::wrench::{box_vertices, LoadCase, Platform};
+use crate::wrench::{
+    box_vertices, wrench_box_vertices, wrench_polytope_vertices, LoadCase, Platform,
+};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3, Vector6};
 use raw::*;
 use serde::Deserialize;
@@ -52,6 +54,10 @@ pub struct Config {
     pub solver: SolverSettings,
     /// The analysis grid, if the config has one.
     pub grid: Option<Grid>,
+    /// `[metrics]`: how the capacity margin measures wrenches.
+    pub metrics: Metrics,
+    /// `[analysis] condition`: which workspace the run reports besides the WFW.
+    pub condition: Condition,
     /// The tension law built from `cable` (rigid, or elastic with its modulus).
     pub cable_law: CableLaw,
     /// Where the modulus came from: `modulus`, or the DMA table at `cable.frequency`.
@@ -65,6 +71,31 @@ pub struct Config {
     /// The effective config (the file with its `--set` overrides) re-serialised as
     /// TOML: what identifies a run's input, whatever the file's formatting.
     pub canonical: String,
+}
+
+/// `[metrics]`: how the capacity margin (`crate::margin`) measures wrenches.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Metrics {
+    /// Moments are divided by this length (m, > 0; default 1) before forces and moments
+    /// share one Euclidean norm.
+    pub moment_scale: f64,
+}
+
+impl Default for Metrics {
+    fn default() -> Self {
+        Metrics { moment_scale: 1.0 }
+    }
+}
+
+/// `[analysis] condition`: the workspace a run reports besides the wrench-feasible one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Condition {
+    /// The wrench-feasible workspace alone (the default).
+    #[default]
+    WrenchFeasible,
+    /// Also the wrench-closure workspace: `W` of rank 6 with a strictly positive vector
+    /// in its null space.
+    WrenchClosure,
 }
 
 /// Reads a config file's text, refusing one larger than
@@ -738,7 +769,7 @@ impl Validator<'_> {
                 angular_velocity,
                 external_wrench: Vector6::from_column_slice(&wrench),
             };
-            match lc.accel_box.map(|v| v.0) {
+            let cases = match lc.accel_box.map(|v| v.0) {
                 Some(b) => {
                     if self.finite(&at("accel_box"), &b) && b.iter().any(|&x| x < 0.0) {
                         self.issue(
@@ -746,15 +777,17 @@ impl Validator<'_> {
                             format!("half-widths must be >= 0, got {b:?}"),
                         );
                     }
-                    load_cases.extend(box_vertices(&case, &Vector3::from(b)));
+                    box_vertices(&case, &Vector3::from(b))
                 }
-                None => load_cases.push(case),
-            }
+                None => vec![case],
+            };
+            load_cases.extend(self.wrench_set(lc, &base, cases));
         }
         if load_cases.is_empty() {
             load_cases.push(LoadCase::acceleration("static", Vector3::zeros()));
         }
 
+        let (metrics, condition) = self.metrics_and_condition(raw);
         let solver = self.solver(raw.solver.as_ref());
         let grid = raw.grid.as_ref().and_then(|g| self.grid(g, &mut warnings));
 
@@ -773,12 +806,92 @@ impl Validator<'_> {
             load_cases,
             solver,
             grid,
+            metrics,
+            condition,
             cable_law,
             modulus_source,
             dma_issues,
             warnings,
             canonical: String::new(),
         }
+    }
+
+    /// A load case's `wrench_box` or `wrench_vertices` applied to each of `cases` (the
+    /// case itself or its acceleration box's vertices).
+    fn wrench_set(
+        &mut self,
+        lc: &RawLoadCase,
+        base: &[Seg; 2],
+        cases: Vec<LoadCase>,
+    ) -> Vec<LoadCase> {
+        use Seg::{Index, Key};
+        let at = |k| [base[0], base[1], Key(k)];
+        match (&lc.wrench_box, &lc.wrench_vertices) {
+            (Some(_), Some(_)) => {
+                self.issue(
+                    &at("wrench_vertices"),
+                    "give either wrench_box or wrench_vertices, not both",
+                );
+                cases
+            }
+            (Some(b), None) => {
+                let b = b.0;
+                if self.finite(&at("wrench_box"), &b) && b.iter().any(|&x| x < 0.0) {
+                    self.issue(
+                        &at("wrench_box"),
+                        format!("half-widths [fx, fy, fz, mx, my, mz] must be >= 0, got {b:?}"),
+                    );
+                }
+                let h = Vector6::from_column_slice(&b);
+                cases
+                    .iter()
+                    .flat_map(|c| wrench_box_vertices(c, &h))
+                    .collect()
+            }
+            (None, Some(vs)) => {
+                if vs.is_empty() {
+                    self.issue(
+                        &at("wrench_vertices"),
+                        "must list at least one wrench [fx, fy, fz, mx, my, mz]",
+                    );
+                }
+                let mut offsets = Vec::with_capacity(vs.len());
+                for (k, v) in vs.iter().enumerate() {
+                    self.finite(&[base[0], base[1], Key("wrench_vertices"), Index(k)], &v.0);
+                    offsets.push(Vector6::from_column_slice(&v.0));
+                }
+                cases
+                    .iter()
+                    .flat_map(|c| wrench_polytope_vertices(c, &offsets))
+                    .collect()
+            }
+            (None, None) => cases,
+        }
+    }
+
+    /// `[metrics]` and `[analysis]`.
+    fn metrics_and_condition(&mut self, raw: &RawConfig) -> (Metrics, Condition) {
+        use Seg::Key;
+        let mut metrics = Metrics::default();
+        if let Some(s) = raw.metrics.as_ref().and_then(|m| m.moment_scale) {
+            self.positive(&[Key("metrics"), Key("moment_scale")], s);
+            metrics.moment_scale = s;
+        }
+        let condition = match raw.analysis.as_ref().and_then(|a| a.condition.as_deref()) {
+            None | Some("wrench_feasible") => Condition::WrenchFeasible,
+            Some("wrench_closure") => Condition::WrenchClosure,
+            Some(other) => {
+                self.issue(
+                    &[Key("analysis"), Key("condition")],
+                    format!(
+                        "unknown condition \"{other}\": expected {}",
+                        one_of(&["wrench_feasible", "wrench_closure"])
+                    ),
+                );
+                Condition::WrenchFeasible
+            }
+        };
+        (metrics, condition)
     }
 
     /// `cable.dma_known_inconsistent`: the column it names.

@@ -54,6 +54,22 @@ pub struct RawConfig {
     pub load_cases: Vec<RawLoadCase>,
     pub solver: Option<RawSolver>,
     pub grid: Option<RawGrid>,
+    pub metrics: Option<RawMetrics>,
+    pub analysis: Option<RawAnalysis>,
+}
+
+/// `[metrics]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMetrics {
+    pub moment_scale: Option<f64>,
+}
+
+/// `[analysis]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAnalysis {
+    pub condition: Option<String>,
 }
 
 /// `[platform]`.
@@ -120,6 +136,8 @@ pub struct RawLoadCase {
     pub angular_velocity: Option<V3>,
     pub wrench: Option<Exact<f64, 6>>,
     pub accel_box: Option<V3>,
+    pub wrench_box: Option<Exact<f64, 6>>,
+    pub wrench_vertices: Option<Vec<Exact<f64, 6>>>,
 }
 
 /// `[solver]`.
