@@ -265,7 +265,8 @@ pub struct AnalyzeArgs {
     pub quiet: bool,
     /// Optional column groups: `cable` adds commanded lengths l1..lN, elongations
     /// dl1..dlN, axial stiffnesses k1..kN and the smallest platform stiffness
-    /// eigenvalue k_min with its direction (elastic tension models only).
+    /// eigenvalue k_min with its direction (elastic tension models only); `margin` adds
+    /// the capacity margin of the wrench set and the worst case's tension factor.
     #[arg(long, value_enum, value_delimiter = ',')]
     pub columns: Vec<ColumnGroup>,
     /// Include the geometric term in the platform stiffness.
@@ -289,6 +290,8 @@ pub struct AnalyzeArgs {
 pub enum ColumnGroup {
     /// Cable-model columns.
     Cable,
+    /// Capacity margin and tension factor.
+    Margin,
 }
 
 /// `pose`.

@@ -132,6 +132,7 @@ fn run(cli: Cli) -> Result<u8> {
                 summary: a.summary,
                 threads: a.threads,
                 cable_columns: a.columns.contains(&cli::ColumnGroup::Cable),
+                margin_columns: a.columns.contains(&cli::ColumnGroup::Margin),
                 geometric_stiffness: a.geometric_stiffness,
                 shard: a.shard,
                 progress: !a.quiet,

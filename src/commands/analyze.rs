@@ -26,6 +26,8 @@ pub struct AnalyzeOptions {
     pub threads: Option<usize>,
     /// Add the cable-model columns (needs an elastic tension model).
     pub cable_columns: bool,
+    /// Add the capacity margin and tension factor columns.
+    pub margin_columns: bool,
     /// Include the geometric term in the platform stiffness.
     pub geometric_stiffness: bool,
     /// Compute only this part of the grid (and write a sidecar for `merge`).
@@ -59,10 +61,14 @@ pub const MAX_THREADS: usize = 256;
 /// The hash that identifies a run's rows: the effective config and the options that
 /// change what the rows hold.
 pub fn run_hash(config: &crate::Config, opts: &AnalyzeOptions) -> String {
-    let text = format!(
+    let mut text = format!(
         "{}\n# columns cable={} geometric_stiffness={}\n",
         config.canonical, opts.cable_columns, opts.geometric_stiffness
     );
+    // NB: only when asked for, so that the hash of every other run stays as it was.
+    if opts.margin_columns {
+        text.push_str("# columns margin=true\n");
+    }
     format!("{:016x}", fnv1a64(text.as_bytes()))
 }
 
@@ -120,6 +126,8 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
     }
     let columns = csv::Columns {
         cable: opts.cable_columns && elastic,
+        margin: opts.margin_columns,
+        closure: config.condition == crate::config::Condition::WrenchClosure,
     };
     let pool = thread_pool(opts.threads)?;
     if opts.shard.is_some() && opts.output == Path::new("-") {
@@ -177,7 +185,9 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
     let io_err = |e: std::io::Error| Error::io("cannot write output", Path::new(&out_name), e);
     let header = csv::header(n, columns);
     out.write_all(header.as_bytes()).map_err(io_err)?;
-    let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
+    let analysis = Analysis::new(&config)
+        .with_geometric_stiffness(opts.geometric_stiffness)
+        .with_margin(opts.margin_columns);
     let writer = csv::CsvWriter::new(columns);
     let start = std::time::Instant::now();
     let refined = opts

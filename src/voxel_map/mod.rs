@@ -9,7 +9,11 @@
 //! `l1..lN` (commanded lengths, m), `dl1..dlN` (elongations, m), `k1..kN` (axial
 //! stiffness, N/m) under the worst case's tensions, then `k_min` (the smallest
 //! eigenvalue of the platform stiffness) and its direction
-//! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow.
+//! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow. With the margin
+//! columns, `margin` (the capacity margin of the wrench set, N, every valid pose:
+//! positive exactly where every case is feasible) and `tension_factor` (`min t / max t`
+//! of the worst case, feasible points); with `[analysis] condition = "wrench_closure"`,
+//! `wrench_closure` (`closed`, `open`, `rank_deficient` or `uncertain`).
 
 mod lattice;
 mod read;
@@ -27,6 +31,10 @@ pub use write::{format_record, header, push_number, push_text, CsvWriter};
 pub struct Columns {
     /// The cable-model columns (`l`, `dl`, `k`, `k_min` and its direction).
     pub cable: bool,
+    /// The capacity margin and the tension factor (`margin`, `tension_factor`).
+    pub margin: bool,
+    /// The wrench-closure verdict (`wrench_closure`).
+    pub closure: bool,
 }
 
 impl Columns {
@@ -35,6 +43,8 @@ impl Columns {
         match group {
             schema::Group::Base => true,
             schema::Group::Cable => self.cable,
+            schema::Group::Margin => self.margin,
+            schema::Group::Closure => self.closure,
         }
     }
 }

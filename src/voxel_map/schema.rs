@@ -9,6 +9,10 @@ pub enum Group {
     Base,
     /// With `Columns::cable`: the cable response under an elastic tension model.
     Cable,
+    /// With `Columns::margin`: the capacity margin and the tension factor.
+    Margin,
+    /// With `Columns::closure`: the wrench-closure verdict.
+    Closure,
 }
 
 /// The value a column holds, for the writer.
@@ -44,6 +48,12 @@ pub enum Field {
     KMin,
     /// Component 0..6 of its eigenvector (translation, rotation).
     KMinDirection(usize),
+    /// The capacity margin of the wrench set (N), valid poses.
+    Margin,
+    /// `min t / max t` of the worst case's tensions, feasible points.
+    TensionFactor,
+    /// The wrench-closure verdict, valid poses.
+    Closure,
 }
 
 /// One column, or one per cable (`name` followed by the cable number from 1).
@@ -106,4 +116,22 @@ pub const COLUMNS: &[Column] = &[
     cable("k_min_rx", false, Field::KMinDirection(3)),
     cable("k_min_ry", false, Field::KMinDirection(4)),
     cable("k_min_rz", false, Field::KMinDirection(5)),
+    Column {
+        name: "margin",
+        per_cable: false,
+        group: Group::Margin,
+        field: Field::Margin,
+    },
+    Column {
+        name: "tension_factor",
+        per_cable: false,
+        group: Group::Margin,
+        field: Field::TensionFactor,
+    },
+    Column {
+        name: "wrench_closure",
+        per_cable: false,
+        group: Group::Closure,
+        field: Field::Closure,
+    },
 ];

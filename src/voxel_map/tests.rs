@@ -35,6 +35,8 @@ fn feasible(position: [f64; 3], n: usize, cable: bool) -> PointRecord {
             max_model_difference: (0.0, 0, 0),
             max_compliance: None,
         }),
+        margin: None,
+        closure: None,
     }
 }
 
@@ -52,6 +54,8 @@ fn infeasible(position: [f64; 3]) -> PointRecord {
         detail: "a \"quoted\", detail".into(),
         recoveries: [0; 4],
         cable: None,
+        margin: None,
+        closure: None,
     }
 }
 
@@ -71,7 +75,13 @@ fn header_is_the_documented_column_list() {
         "x,y,z,feasible,status,max_tension,worst_case,t1,t2,min_tension,failed_case,cause,detail\n"
     );
     assert_eq!(
-        header(2, Columns { cable: true }),
+        header(
+            2,
+            Columns {
+                cable: true,
+                ..Columns::default()
+            }
+        ),
         "x,y,z,feasible,status,max_tension,worst_case,t1,t2,min_tension,failed_case,cause,detail,\
          l1,l2,dl1,dl2,k1,k2,k_min,k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz\n"
     );
@@ -86,7 +96,13 @@ fn header_is_the_documented_column_list() {
 fn every_row_has_the_header_s_field_count() {
     let config = config();
     let n = config.cable_count();
-    for columns in [Columns::default(), Columns { cable: true }] {
+    for columns in [
+        Columns::default(),
+        Columns {
+            cable: true,
+            ..Columns::default()
+        },
+    ] {
         let width = fields(&header(n, columns));
         for rec in [
             feasible([0.0; 3], n, true),
@@ -107,7 +123,10 @@ fn every_row_has_the_header_s_field_count() {
 fn written_maps_read_back() {
     let config = config();
     let n = config.cable_count();
-    let columns = Columns { cable: true };
+    let columns = Columns {
+        cable: true,
+        ..Columns::default()
+    };
     let recs = [
         feasible([-0.1, 0.0, 0.25], n, true),
         infeasible([0.0, 0.0, 0.25]),

@@ -111,6 +111,21 @@ fn push_field(
         Field::AxialStiffness => push_cable(buf, rec, |c| c.axial_stiffness[i]),
         Field::KMin => push_cable(buf, rec, |c| c.k_min),
         Field::KMinDirection(k) => push_cable(buf, rec, |c| c.k_min_direction[k]),
+        Field::Margin => {
+            if let Some(m) = rec.margin {
+                push_number(buf, m);
+            }
+        }
+        Field::TensionFactor => {
+            if let Some(f) = crate::margin::tension_factor(&rec.tensions).filter(|_| feasible) {
+                push_number(buf, f);
+            }
+        }
+        Field::Closure => {
+            if let Some(c) = rec.closure {
+                buf.push_str(c.name());
+            }
+        }
     }
 }
 

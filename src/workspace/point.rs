@@ -9,11 +9,12 @@ use crate::cable::stiffness::{
     DEFAULT_SINGULAR_TOLERANCE,
 };
 use crate::cable::{CableLaw, TensionModel};
-use crate::config::Config;
+use crate::config::{Condition, Config};
 use crate::distribution::{Outcome, Solve, TensionDistributor};
 use crate::kinematics::{
     structure_matrix, structure_matrix_only, CableGeometry, InvalidPose, Pose,
 };
+use crate::margin::{wrench_closure, Closure, MarginEvaluator};
 use crate::wrench::{required_wrench, LoadCase};
 use nalgebra::{DMatrix, Vector3, Vector6};
 use smallvec::SmallVec;
@@ -98,6 +99,11 @@ pub struct PointRecord {
     pub recoveries: [u32; 4],
     /// The cable response, for feasible points under an elastic tension model.
     pub cable: Option<CablePoint>,
+    /// The capacity margin of the whole wrench set ([`crate::margin`]), when asked for
+    /// and the pose is valid with a structure matrix of full rank.
+    pub margin: Option<f64>,
+    /// Wrench closure at a valid pose, under `[analysis] condition = "wrench_closure"`.
+    pub closure: Option<Closure>,
 }
 
 impl PointRecord {
@@ -117,6 +123,8 @@ impl PointRecord {
             detail: String::new(),
             recoveries: [0; 4],
             cable: None,
+            margin: None,
+            closure: None,
         }
     }
 }
@@ -159,6 +167,8 @@ pub struct Analysis<'a> {
     /// The linear and log laws with the config's modulus, to compare their commanded
     /// lengths; `None` for a rigid cable.
     pub model_pair: Option<(CableLaw, CableLaw)>,
+    /// Whether each point gets its capacity margin.
+    pub margin: bool,
 }
 
 impl<'a> Analysis<'a> {
@@ -178,6 +188,7 @@ impl<'a> Analysis<'a> {
             wrenches: Vec::new(),
             geometric_stiffness: GeometricStiffness::Exclude,
             model_pair,
+            margin: false,
         }
         .with_load_cases(config.load_cases.clone())
     }
@@ -209,6 +220,12 @@ impl<'a> Analysis<'a> {
         self
     }
 
+    /// Computes the capacity margin of every valid pose ([`PointRecord::margin`]).
+    pub fn with_margin(mut self, on: bool) -> Self {
+        self.margin = on;
+        self
+    }
+
     /// A per-thread evaluator with its own buffers and solver.
     pub fn evaluator(&self) -> PointEvaluator<'_> {
         let n = self.config.cable_count();
@@ -223,6 +240,7 @@ impl<'a> Analysis<'a> {
             distributor: TensionDistributor::new(n, self.config.limits, self.config.solver.clone()),
             t: vec![0.0; n],
             spare: vec![0.0; n],
+            margin: MarginEvaluator::default(),
         }
     }
 }
@@ -252,6 +270,7 @@ pub struct PointEvaluator<'a> {
     distributor: TensionDistributor,
     t: Vec<f64>,
     spare: Vec<f64>,
+    margin: MarginEvaluator,
 }
 
 impl PointEvaluator<'_> {
@@ -337,6 +356,7 @@ impl PointEvaluator<'_> {
             rec.detail = why;
             return rec;
         }
+        self.margin_and_closure(&mut rec);
         let mut best: Option<SmallVec<[f64; INLINE_CABLES]>> = None;
         let mut error: Option<(usize, String)> = None;
         let mut cable = CableTracker::default();
@@ -405,6 +425,30 @@ impl PointEvaluator<'_> {
         rec.tensions = best.unwrap_or_default();
         rec.cable = cable.finish();
         rec
+    }
+
+    /// The capacity margin and wrench closure at the pose of the last kinematics call,
+    /// where asked for: measures independent of the tension QP's verdicts.
+    fn margin_and_closure(&mut self, rec: &mut PointRecord) {
+        let config = self.analysis.config;
+        let scale = config.metrics.moment_scale;
+        if self.analysis.margin {
+            match self
+                .margin
+                .margin(&self.w_mat, &config.limits, scale, &self.analysis.wrenches)
+            {
+                Ok(m) => rec.margin = Some(m.value),
+                Err(e) => rec.detail = format!("margin: {e}"),
+            }
+        }
+        if config.condition == Condition::WrenchClosure {
+            rec.closure = Some(wrench_closure(
+                &self.w_mat,
+                scale,
+                &config.solver,
+                &mut self.margin,
+            ));
+        }
     }
 
     /// Updates the point's cable response with load case `c`, whose tensions are in
