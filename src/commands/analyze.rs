@@ -233,6 +233,7 @@ pub fn analyze(opts: &AnalyzeOptions) -> Result<AnalyzeOutcome> {
         summary.points_per_second = summary.points as f64 / summary.wall_seconds.max(1e-9);
         summary.refine = Some(stats);
     }
+    summary.set_volume(&grid);
     progress.finish();
     let mut drawn = Vec::new();
     let mut created_dir = None;

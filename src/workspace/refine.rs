@@ -46,6 +46,12 @@ pub struct RefineStats {
     pub feasible_volume: f64,
     /// Axes with more than one grid point: 3 for a volume (m^3), 2 for a slice (m^2).
     pub dimensions: usize,
+    /// The leaf cells whose corners are all feasible: the volume inside the boundary,
+    /// as far as the corners tell.
+    pub inside_volume: f64,
+    /// The leaf cells with at least one feasible corner: the volume that may hold
+    /// feasible points.
+    pub outside_volume: f64,
 }
 
 /// Refines `grid` by `levels`: returns the finest lattice, the linear indices (in it)
@@ -118,11 +124,23 @@ pub fn refine(analysis: &Analysis<'_>, grid: &Grid, levels: u32) -> (Grid, Vec<u
     };
     // A leaf cell's feasible volume: its volume times its share of feasible corners.
     // NB: a flat axis repeats each corner twice, which leaves the share unchanged.
+    // Each leaf's (estimate, inside, outside) volume.
     let leaf_volume = |known: &HashMap<u64, bool>, c: [u64; 3], s: [u64; 3]| {
         let feasible_corners = corners(c, s)
             .filter(|&p| feasible(known, p) == Some(true))
             .count();
-        cell_volume(s) * feasible_corners as f64 / 8.0
+        let v = cell_volume(s);
+        [
+            v * feasible_corners as f64 / 8.0,
+            if feasible_corners == 8 { v } else { 0.0 },
+            if feasible_corners > 0 { v } else { 0.0 },
+        ]
+    };
+    let mut volumes = [0.0f64; 3];
+    let add = |volumes: &mut [f64; 3], v: [f64; 3]| {
+        for (a, b) in volumes.iter_mut().zip(v) {
+            *a += b;
+        }
     };
     let cell_counts: [u64; 3] = std::array::from_fn(|a| grid.counts[a].saturating_sub(1).max(1));
     let mut cells: Vec<[u64; 3]> = Vec::new();
@@ -133,7 +151,7 @@ pub fn refine(analysis: &Analysis<'_>, grid: &Grid, levels: u32) -> (Grid, Vec<u
                 if is_boundary(&known, c, size0) {
                     cells.push(c);
                 } else if grid.len() > 1 {
-                    stats.feasible_volume += leaf_volume(&known, c, size0);
+                    add(&mut volumes, leaf_volume(&known, c, size0));
                 }
             }
         }
@@ -180,7 +198,7 @@ pub fn refine(analysis: &Analysis<'_>, grid: &Grid, levels: u32) -> (Grid, Vec<u
                 if is_boundary(&known, child, half) {
                     children.push(child);
                 } else {
-                    stats.feasible_volume += leaf_volume(&known, child, half);
+                    add(&mut volumes, leaf_volume(&known, child, half));
                 }
             }
         }
@@ -192,10 +210,14 @@ pub fn refine(analysis: &Analysis<'_>, grid: &Grid, levels: u32) -> (Grid, Vec<u
     }
 
     // The boundary cells of the last level are leaves too.
-    stats.feasible_volume += cells
-        .iter()
-        .map(|&c| leaf_volume(&known, c, size))
-        .sum::<f64>();
+    for &c in &cells {
+        add(&mut volumes, leaf_volume(&known, c, size));
+    }
+    [
+        stats.feasible_volume,
+        stats.inside_volume,
+        stats.outside_volume,
+    ] = volumes;
     let mut keys: Vec<u64> = known.into_keys().collect();
     keys.sort_unstable();
     (fine, keys, stats)

@@ -6,6 +6,7 @@ use super::point::{Analysis, CablePoint, InfeasibleCause, PointRecord, PointStat
 use super::refine::RefineStats;
 use crate::cable::TensionModel;
 use crate::distribution::Recovery;
+use crate::margin::Closure;
 use std::collections::BTreeMap;
 
 /// Where the largest tension of a run occurred.
@@ -49,6 +50,23 @@ pub struct CableSummary {
     pub max_compliance_displacement: Option<Extreme>,
 }
 
+/// The volume of a run's workspaces (m^dimensions).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct Volume {
+    /// Axes with more than one grid point: 3 for a volume (m^3), 2 for an area (m^2).
+    pub dimensions: usize,
+    /// The volume of one voxel: the product of the steps of those axes.
+    pub voxel: f64,
+    /// The wrench-feasible workspace: feasible voxels times the voxel volume, or for a
+    /// refined map its estimate from the leaf cells ([`RefineStats::feasible_volume`]).
+    pub wrench_feasible: f64,
+    /// For a refined map, a bracket of the WFW's volume: the leaf cells whose corners
+    /// are all feasible (inside) and those with any feasible corner (outside).
+    pub wrench_feasible_bracket: Option<[f64; 2]>,
+    /// The wrench-closure workspace: closed voxels times the voxel volume.
+    pub wrench_closure: Option<f64>,
+}
+
 /// Counts and extremes of a run, accumulated in grid order (so deterministic).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct Summary {
@@ -90,6 +108,11 @@ pub struct Summary {
     pub cable: Option<CableSummary>,
     /// What a boundary refinement evaluated (`analyze --refine`).
     pub refine: Option<RefineStats>,
+    /// The workspace volume, where the points lie on a grid ([`Summary::set_volume`]).
+    pub volume: Option<Volume>,
+    /// Points in the wrench-closure workspace, under `[analysis] condition =
+    /// "wrench_closure"`.
+    pub wrench_closure: Option<u64>,
     #[serde(skip)]
     sum_max_tension: f64,
 }
@@ -136,6 +159,9 @@ impl Summary {
                     .or_default() += 1;
             }
         }
+        if let Some(c) = rec.closure {
+            *self.wrench_closure.get_or_insert(0) += u64::from(c == Closure::Closed);
+        }
         for (k, &count) in rec.recoveries.iter().enumerate() {
             if count > 0 {
                 let name = Recovery::ALL[k].name();
@@ -159,6 +185,30 @@ impl Summary {
         } else {
             0.0
         };
+    }
+
+    /// Sets [`Summary::volume`] from the grid of the run's points (the config's grid;
+    /// for a refinement, its leaf cells in [`Summary::refine`]).
+    pub fn set_volume(&mut self, grid: &crate::grid::Grid) {
+        let axes: Vec<usize> = (0..3).filter(|&a| grid.counts[a] > 1).collect();
+        let voxel: f64 = axes.iter().map(|&a| grid.step[a]).product();
+        let closure = self.wrench_closure.map(|n| n as f64 * voxel);
+        self.volume = Some(match &self.refine {
+            Some(r) => Volume {
+                dimensions: r.dimensions,
+                voxel,
+                wrench_feasible: r.feasible_volume,
+                wrench_feasible_bracket: Some([r.inside_volume, r.outside_volume]),
+                wrench_closure: None,
+            },
+            None => Volume {
+                dimensions: axes.len(),
+                voxel,
+                wrench_feasible: self.feasible as f64 * voxel,
+                wrench_feasible_bracket: None,
+                wrench_closure: closure,
+            },
+        });
     }
 
     /// The one-line summary printed on stderr.
@@ -218,6 +268,23 @@ impl Summary {
                 .map(|(k, v)| format!("{v} by {k}"))
                 .collect();
             s += &format!("; recovered: {}", parts.join(", "));
+        }
+        if let (Some(v), None) = (&self.volume, &self.refine) {
+            s += &format!(
+                "; workspace volume {:.6} m^{}",
+                v.wrench_feasible, v.dimensions
+            );
+            if let Some(c) = v.wrench_closure {
+                s += &format!(", wrench-closure workspace {c:.6} m^{}", v.dimensions);
+            }
+        }
+        if let Some(v) = self.volume.as_ref().and_then(|v| v.wrench_feasible_bracket) {
+            s += &format!(
+                "; workspace volume between {:.6} (all corners feasible) and {:.6} m^{} (any corner)",
+                v[0],
+                v[1],
+                self.refine.as_ref().map_or(3, |r| r.dimensions)
+            );
         }
         if let Some(r) = &self.refine {
             let evaluated: u64 = r.points_per_level.iter().sum();
