@@ -103,37 +103,67 @@ pub fn hyperplane_margin(
         .collect();
     let flat_tol = 1e-12 * scale;
     let pivot_tol = 1e-12 * entry_max;
-    let k = n - 1;
-    let mut idx: Vec<usize> = (0..k).collect();
+    // NB: the sets of n - 1 columns are taken as a prefix of n - 2 (in lexicographic
+    // order) and one more column: the prefix's 2-dimensional orthogonal complement,
+    // spanned by y1 and y2, is found once, and each extension j then has the normal
+    // c = (y2.w_j) y1 - (y1.w_j) y2, with c.w_i from the prefix's projections g1, g2
+    // of every column. That is a few flops per column and extension instead of an
+    // elimination per set.
+    let k2 = n - 2;
+    let mut prefix: Vec<usize> = (0..k2).collect();
+    let mut g1 = vec![0.0; m];
+    let mut g2 = vec![0.0; m];
+    let mut h = vec![[0.0; 2]; rel.len()];
     let mut best: Option<Margin> = None;
     loop {
-        if let Some(c) = null_vector(n, columns, &idx, pivot_tol) {
-            let r: f64 = half
-                * columns
-                    .iter()
-                    .map(|w| dot(&c[..n], &w[..n]).abs())
-                    .sum::<f64>();
-            if r <= flat_tol {
-                // NB: a normal orthogonal to every column: W spans a hyperplane at most.
-                return Err(MarginError::RankDeficient);
+        if let Some((y1, y2)) = complement_pair(n, columns, &prefix, pivot_tol) {
+            for (i, w) in columns.iter().enumerate() {
+                g1[i] = dot(&y1[..n], &w[..n]);
+                g2[i] = dot(&y2[..n], &w[..n]);
             }
-            for (j, u) in rel.iter().enumerate() {
-                let s = dot(&c[..n], &u[..n]);
-                let value = r - s.abs();
-                if best.is_none_or(|b| value < b.value) {
-                    let mut normal = c;
-                    if s < 0.0 {
-                        normal.iter_mut().for_each(|x| *x = -*x);
+            for (hk, u) in h.iter_mut().zip(&rel) {
+                *hk = [dot(&y1[..n], &u[..n]), dot(&y2[..n], &u[..n])];
+            }
+            let (a11, a12, a22) = (
+                dot(&y1[..n], &y1[..n]),
+                dot(&y1[..n], &y2[..n]),
+                dot(&y2[..n], &y2[..n]),
+            );
+            let first = prefix.last().map_or(0, |&l| l + 1);
+            for j in first..m {
+                let (p, q) = (g1[j], g2[j]);
+                let len2 = q * q * a11 - 2.0 * p * q * a12 + p * p * a22;
+                let len = len2.max(0.0).sqrt();
+                // NB: w_j (nearly) in the prefix's span: no facet.
+                if len <= 1e-12 * (p.abs() + q.abs()) * a11.max(a22).sqrt() || len == 0.0 {
+                    continue;
+                }
+                let inv = 1.0 / len;
+                let sum: f64 = g1.iter().zip(&g2).map(|(a, b)| (q * a - p * b).abs()).sum();
+                let r = half * inv * sum;
+                if r <= flat_tol {
+                    // NB: a normal orthogonal to every column: W spans a hyperplane at most.
+                    return Err(MarginError::RankDeficient);
+                }
+                for (k, hk) in h.iter().enumerate() {
+                    let sk = inv * (q * hk[0] - p * hk[1]);
+                    let value = r - sk.abs();
+                    if best.is_none_or(|b| value < b.value) {
+                        let sign = if sk < 0.0 { -inv } else { inv };
+                        let mut normal = [0.0; MAX_DIMENSION];
+                        for a in 0..n {
+                            normal[a] = sign * (q * y1[a] - p * y2[a]);
+                        }
+                        best = Some(Margin {
+                            value,
+                            wrench: k,
+                            normal,
+                        });
                     }
-                    best = Some(Margin {
-                        value,
-                        wrench: j,
-                        normal,
-                    });
                 }
             }
         }
-        if !next_combination(&mut idx, m) {
+        if !next_combination(&mut prefix, m - 1) {
             break;
         }
     }
@@ -278,17 +308,18 @@ pub fn wrench_closure(
     }
 }
 
-/// The unit vector orthogonal to the columns `idx` of `columns` (n-1 of them, in
-/// n dimensions), by Gaussian elimination with full pivoting; `None` when they are
+/// Two independent vectors orthogonal to the columns `idx` of `columns` (n - 2 of them,
+/// in n dimensions), by Gaussian elimination with full pivoting: the two coordinates
+/// left without a pivot are set to (1, 0) and (0, 1). `None` when the columns are
 /// dependent.
-fn null_vector(
+fn complement_pair(
     n: usize,
     columns: &[[f64; MAX_DIMENSION]],
     idx: &[usize],
     pivot_tol: f64,
-) -> Option<[f64; MAX_DIMENSION]> {
-    let k = n - 1;
-    let mut a = [[0.0; MAX_DIMENSION]; MAX_DIMENSION - 1];
+) -> Option<([f64; MAX_DIMENSION], [f64; MAX_DIMENSION])> {
+    let k = n - 2;
+    let mut a = [[0.0; MAX_DIMENSION]; MAX_DIMENSION - 2];
     for (r, &i) in idx.iter().enumerate() {
         a[r][..n].copy_from_slice(&columns[i][..n]);
     }
@@ -316,10 +347,10 @@ fn null_vector(
             }
             perm.swap(s, pc);
         }
-        let p = a[s][s];
         let pivot_row = a[s];
+        let inv = 1.0 / pivot_row[s];
         for row in a.iter_mut().take(k).skip(s + 1) {
-            let f = row[s] / p;
+            let f = row[s] * inv;
             if f != 0.0 {
                 for c in s..n {
                     row[c] -= f * pivot_row[c];
@@ -327,22 +358,24 @@ fn null_vector(
             }
         }
     }
-    // Upper-triangular k x n: the free coordinate is the last column; back-substitute.
-    let mut y = [0.0; MAX_DIMENSION];
-    y[k] = 1.0;
-    for s in (0..k).rev() {
-        let mut acc = a[s][k];
-        for c in s + 1..k {
-            acc += a[s][c] * y[c];
+    let solve = |free: [f64; 2]| {
+        let mut y = [0.0; MAX_DIMENSION];
+        y[k] = free[0];
+        y[k + 1] = free[1];
+        for s in (0..k).rev() {
+            let mut acc = 0.0;
+            for c in s + 1..n {
+                acc += a[s][c] * y[c];
+            }
+            y[s] = -acc / a[s][s];
         }
-        y[s] = -acc / a[s][s];
-    }
-    let len = norm(&y[..n]);
-    let mut c = [0.0; MAX_DIMENSION];
-    for j in 0..n {
-        c[perm[j]] = y[j] / len;
-    }
-    Some(c)
+        let mut out = [0.0; MAX_DIMENSION];
+        for j in 0..n {
+            out[perm[j]] = y[j];
+        }
+        out
+    };
+    Some((solve([1.0, 0.0]), solve([0.0, 1.0])))
 }
 
 /// The next `k`-combination of `0..m` in lexicographic order; `false` after the last.

@@ -394,7 +394,7 @@ pub fn unit_of(column: &str) -> &'static str {
             .strip_prefix(p)
             .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
     };
-    if column == "max_tension" || column == "min_tension" || digits("t") {
+    if column == "max_tension" || column == "min_tension" || column == "margin" || digits("t") {
         "N"
     } else if digits("l") || digits("dl") {
         "m"
