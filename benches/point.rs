@@ -1,10 +1,12 @@
 //! Per-point costs on the paper robot (rigid cable, one load case, 100 m/s^2 along X):
 //! kinematics and structure matrix (with the cable lengths, and without them as a rigid
 //! cable's grid needs it), each tension-distribution method, and the whole per-point
-//! work of the grid evaluation.
+//! work of the grid evaluation, and the capacity margin (8 and 12 cables, and what it
+//! adds to a point).
 
 use cdpr_wfw::distribution::{SolverMethod, SolverSettings, TensionDistributor};
 use cdpr_wfw::kinematics::{structure_matrix, structure_matrix_only, Pose};
+use cdpr_wfw::margin::MarginEvaluator;
 use cdpr_wfw::workspace::Analysis;
 use cdpr_wfw::Config;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -93,6 +95,55 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+
+    // The capacity margin: 8 cables (C(8, 5) = 56 facet pairs), and a 12-cable robot
+    // (C(12, 5) = 792) made of the paper's columns and four more, to see how it grows.
+    let mut margin = MarginEvaluator::default();
+    let mut k = 0;
+    c.bench_function("margin/8_cables", |b| {
+        b.iter(|| {
+            k = (k + 1) % matrices.len();
+            black_box(
+                margin
+                    .margin(&matrices[k], &config.limits, 1.0, &[w])
+                    .unwrap(),
+            );
+        })
+    });
+    let twelve: Vec<DMatrix<f64>> = matrices
+        .iter()
+        .map(|m| {
+            DMatrix::from_fn(6, 12, |r, c| {
+                if c < 8 {
+                    m[(r, c)]
+                } else {
+                    // A mirrored copy of four columns, rotated: independent of the rest.
+                    let j = (c - 8) * 2;
+                    -m[((r + 1) % 6, j)]
+                }
+            })
+        })
+        .collect();
+    let mut k = 0;
+    c.bench_function("margin/12_cables", |b| {
+        b.iter(|| {
+            k = (k + 1) % twelve.len();
+            black_box(
+                margin
+                    .margin(&twelve[k], &config.limits, 1.0, &[w])
+                    .unwrap(),
+            );
+        })
+    });
+    let with_margin = Analysis::new(&config).with_margin(true);
+    let mut ev = with_margin.evaluator();
+    let mut k = 0;
+    c.bench_function("point/auto+margin", |b| {
+        b.iter(|| {
+            k = (k + 1) % POSITIONS.len();
+            black_box(ev.evaluate(POSITIONS[k]));
+        })
+    });
 
     for method in ["auto", "clarabel"] {
         let config = paper(method);
