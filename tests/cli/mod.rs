@@ -5,6 +5,7 @@ pub(crate) mod common;
 mod compare;
 mod determinism;
 mod first_run;
+mod margin;
 mod options;
 mod outputs;
 mod pose;
