@@ -280,7 +280,7 @@ impl Summary {
         }
         if let Some(v) = self.volume.as_ref().and_then(|v| v.wrench_feasible_bracket) {
             s += &format!(
-                "; workspace volume between {:.6} (all corners feasible) and {:.6} m^{} (any corner)",
+                "; its leaf cells bracket the volume from {:.6} (all corners feasible) to {:.6} m^{} (any corner)",
                 v[0],
                 v[1],
                 self.refine.as_ref().map_or(3, |r| r.dimensions)
