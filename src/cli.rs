@@ -312,7 +312,8 @@ pub struct AnalyzeArgs {
     /// dl1..dlN, axial stiffnesses k1..kN and the smallest platform stiffness
     /// eigenvalue k_min with its direction (elastic tension models only);
     /// `interference` adds min_cable_distance, the smallest distance between two
-    /// cables' free segments (m).
+    /// cables' free segments (m); `margin` adds the capacity margin of the wrench set
+    /// and the worst case's tension factor.
     #[arg(long, value_enum, value_delimiter = ',')]
     pub columns: Vec<ColumnGroup>,
     /// Include the geometric term in the platform stiffness.
@@ -344,6 +345,8 @@ pub enum ColumnGroup {
     Cable,
     /// The smallest distance between cables, min_cable_distance (m).
     Interference,
+    /// Capacity margin and tension factor.
+    Margin,
 }
 
 /// The axis of `--largest-tilt`.

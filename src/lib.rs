@@ -36,6 +36,7 @@ pub mod fit;
 pub mod grid;
 pub mod interference;
 pub mod kinematics;
+pub mod margin;
 pub mod motion;
 pub mod orientation;
 pub mod plot;

@@ -26,6 +26,8 @@ pub struct AnalyzeOptions {
     pub threads: Option<usize>,
     /// Add the cable-model columns (needs an elastic tension model).
     pub cable_columns: bool,
+    /// Add the capacity margin and tension factor columns.
+    pub margin_columns: bool,
     /// Include the geometric term in the platform stiffness.
     pub geometric_stiffness: bool,
     /// Add the `largest_tilt` column: each feasible position's largest tilt about this
@@ -100,6 +102,10 @@ pub fn run_hash(config: &crate::Config, opts: &AnalyzeOptions) -> String {
     if opts.interference_columns {
         text.push_str("# columns interference=true\n");
     }
+    // NB: only when asked for, so that the hash of every other run stays as it was.
+    if opts.margin_columns {
+        text.push_str("# columns margin=true\n");
+    }
     format!("{:016x}", fnv1a64(text.as_bytes()))
 }
 
@@ -172,6 +178,8 @@ pub fn analyze(
         orientations: config.orientation_set.as_ref().map(|s| s.require),
         largest_tilt: opts.largest_tilt.is_some(),
         interference: opts.interference_columns,
+        margin: opts.margin_columns,
+        closure: config.condition == crate::config::Condition::WrenchClosure,
     };
     if opts.largest_tilt.is_some() && config.orientation_set.is_some() {
         return Err(Error::Mismatch(
@@ -234,7 +242,8 @@ pub fn analyze(
     let analysis = Analysis::new(&config)
         .with_geometric_stiffness(opts.geometric_stiffness)
         .with_largest_tilt(opts.largest_tilt)
-        .with_cable_distance(opts.interference_columns);
+        .with_cable_distance(opts.interference_columns)
+        .with_margin(opts.margin_columns);
     let writer = csv::CsvWriter::new(columns);
     let start = std::time::Instant::now();
     let refined = match opts.extent {
@@ -282,6 +291,7 @@ pub fn analyze(
         summary.points_per_second = summary.points as f64 / summary.wall_seconds.max(1e-9);
         summary.refine = Some(stats);
     }
+    summary.set_volume(&grid);
     let mut drawn = Vec::new();
     let mut picture_warnings = Vec::new();
     let mut created_dir = None;

@@ -62,6 +62,8 @@ pub struct RawConfig {
     #[allow(dead_code)]
     pub fit: Option<toml::Table>,
     pub measurement: Option<RawMeasurement>,
+    pub metrics: Option<RawMetrics>,
+    pub analysis: Option<RawAnalysis>,
 }
 
 /// `[measurement]`: how the measurements of `fit` were taken (see `calibration.rs`).
@@ -72,6 +74,20 @@ pub struct RawMeasurement {
     pub frame_rotation: Option<V3>,
     pub frame_translation: Option<V3>,
     pub body_offset: Option<V3>,
+}
+
+/// `[metrics]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMetrics {
+    pub moment_scale: Option<f64>,
+}
+
+/// `[analysis]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAnalysis {
+    pub condition: Option<String>,
 }
 
 /// `[platform]`.
@@ -147,6 +163,8 @@ pub struct RawLoadCase {
     pub angular_velocity: Option<V3>,
     pub wrench: Option<Exact<f64, 6>>,
     pub accel_box: Option<V3>,
+    pub wrench_box: Option<Exact<f64, 6>>,
+    pub wrench_vertices: Option<Vec<Exact<f64, 6>>>,
 }
 
 /// `[solver]`.

@@ -39,6 +39,7 @@ pub(super) fn analyze_fitted(tag: &str, fitted: &str) -> crate::workspace::Summa
         cable_columns: false,
         geometric_stiffness: false,
         interference_columns: false,
+        margin_columns: false,
         largest_tilt: None,
         extent: Default::default(),
         plot: None,

@@ -11,10 +11,14 @@
 //! eigenvalue of the platform stiffness) and its direction
 //! `k_min_x,k_min_y,k_min_z,k_min_rx,k_min_ry,k_min_rz` follow; under the catenary
 //! model `tp1..tpN` (tension at the pulley end, N) and `sag1..sagN` (m) after them.
-//! With an orientation set, `orientations_feasible` (the count) and, under `require = "all"`, the first
-//! failing orientation `failed_roll,failed_pitch,failed_yaw` (rad) come next, and with a
-//! tilt search `largest_tilt` (rad); with the interference column,
-//! `min_cable_distance` (m) comes last.
+//! With an orientation set, `orientations_feasible` (the count) and, under
+//! `require = "all"`, the first failing orientation `failed_roll,failed_pitch,failed_yaw`
+//! (rad) come next, and with a tilt search `largest_tilt` (rad); with the interference
+//! column, `min_cable_distance` (m). With the margin columns, `margin` (the capacity
+//! margin of the wrench set, N, every valid pose: positive exactly where every case is
+//! feasible) and `tension_factor` (`min t / max t` of the worst case, feasible points);
+//! with `[analysis] condition = "wrench_closure"`, `wrench_closure` (`closed`, `open`,
+//! `rank_deficient` or `uncertain`) last.
 
 mod lattice;
 mod read;
@@ -43,6 +47,10 @@ pub struct Columns {
     pub largest_tilt: bool,
     /// The interference column (`min_cable_distance`).
     pub interference: bool,
+    /// The capacity margin and the tension factor (`margin`, `tension_factor`).
+    pub margin: bool,
+    /// The wrench-closure verdict (`wrench_closure`).
+    pub closure: bool,
 }
 
 impl Columns {
@@ -58,6 +66,8 @@ impl Columns {
             }
             schema::Group::LargestTilt => self.largest_tilt,
             schema::Group::Interference => self.interference,
+            schema::Group::Margin => self.margin,
+            schema::Group::Closure => self.closure,
         }
     }
 }

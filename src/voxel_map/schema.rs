@@ -20,6 +20,10 @@ pub enum Group {
     LargestTilt,
     /// With `Columns::interference`: the smallest distance between cables.
     Interference,
+    /// With `Columns::margin`: the capacity margin and the tension factor.
+    Margin,
+    /// With `Columns::closure`: the wrench-closure verdict.
+    Closure,
 }
 
 /// The value a column holds, for the writer.
@@ -67,6 +71,12 @@ pub enum Field {
     LargestTilt,
     /// The smallest distance between two cables' free segments (m), valid poses.
     MinCableDistance,
+    /// The capacity margin of the wrench set (N), valid poses.
+    Margin,
+    /// `min t / max t` of the worst case's tensions, feasible points.
+    TensionFactor,
+    /// The wrench-closure verdict, valid poses.
+    Closure,
 }
 
 /// One column, or one per cable (`name` followed by the cable number from 1).
@@ -167,6 +177,24 @@ pub const COLUMNS: &[Column] = &[
         per_cable: false,
         group: Group::Interference,
         field: Field::MinCableDistance,
+    },
+    Column {
+        name: "margin",
+        per_cable: false,
+        group: Group::Margin,
+        field: Field::Margin,
+    },
+    Column {
+        name: "tension_factor",
+        per_cable: false,
+        group: Group::Margin,
+        field: Field::TensionFactor,
+    },
+    Column {
+        name: "wrench_closure",
+        per_cable: false,
+        group: Group::Closure,
+        field: Field::Closure,
     },
 ];
 

@@ -39,6 +39,8 @@ fn feasible(position: [f64; 3], n: usize, cable: bool) -> PointRecord {
         }),
         orientations: None,
         largest_tilt: None,
+        margin: None,
+        closure: None,
     }
 }
 
@@ -59,6 +61,8 @@ fn infeasible(position: [f64; 3]) -> PointRecord {
         orientations: None,
         largest_tilt: None,
         min_cable_distance: None,
+        margin: None,
+        closure: None,
     }
 }
 

@@ -135,6 +135,21 @@ fn push_field(
                 push_number(buf, d);
             }
         }
+        Field::Margin => {
+            if let Some(m) = rec.margin {
+                push_number(buf, m);
+            }
+        }
+        Field::TensionFactor => {
+            if let Some(f) = crate::margin::tension_factor(&rec.tensions).filter(|_| feasible) {
+                push_number(buf, f);
+            }
+        }
+        Field::Closure => {
+            if let Some(c) = rec.closure {
+                buf.push_str(c.name());
+            }
+        }
     }
 }
 

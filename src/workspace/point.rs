@@ -11,12 +11,13 @@ use crate::cable::stiffness::{
     DEFAULT_SINGULAR_TOLERANCE,
 };
 use crate::cable::{CableLaw, TensionModel};
-use crate::config::Config;
+use crate::config::{Condition, Config};
 use crate::distribution::{Outcome, Solve, TensionDistributor};
 use crate::interference::Hit;
 use crate::kinematics::{
     structure_matrix, structure_matrix_only, CableGeometry, InvalidPose, Pose,
 };
+use crate::margin::{wrench_closure, Closure, MarginEvaluator};
 use crate::orientation::OrientationTally;
 use crate::wrench::{required_wrench, LoadCase};
 use nalgebra::{DMatrix, Rotation3, Vector3, Vector6};
@@ -122,6 +123,11 @@ pub struct PointRecord {
     /// The smallest distance between two cables' free segments (m), when measured
     /// ([`Analysis::with_cable_distance`] or `[interference] cable_cable`) at a valid pose.
     pub min_cable_distance: Option<f64>,
+    /// The capacity margin of the whole wrench set ([`crate::margin`]), when asked for
+    /// and the pose is valid with a structure matrix of full rank.
+    pub margin: Option<f64>,
+    /// Wrench closure at a valid pose, under `[analysis] condition = "wrench_closure"`.
+    pub closure: Option<Closure>,
 }
 
 impl PointRecord {
@@ -144,6 +150,8 @@ impl PointRecord {
             orientations: None,
             largest_tilt: None,
             min_cable_distance: None,
+            margin: None,
+            closure: None,
         }
     }
 }
@@ -204,6 +212,8 @@ pub struct Analysis<'a> {
     pub largest_tilt: Option<super::TiltAxis>,
     /// Whether every valid pose's smallest cable distance is measured.
     pub cable_distance: bool,
+    /// Whether each point gets its capacity margin.
+    pub margin: bool,
 }
 
 impl<'a> Analysis<'a> {
@@ -226,6 +236,7 @@ impl<'a> Analysis<'a> {
             catenary: catenary_of(config),
             largest_tilt: None,
             cable_distance: false,
+            margin: false,
         }
         .with_load_cases(config.load_cases.clone())
     }
@@ -276,6 +287,12 @@ impl<'a> Analysis<'a> {
         self.cable_distance || self.config.interference.is_active()
     }
 
+    /// Computes the capacity margin of every valid pose ([`PointRecord::margin`]).
+    pub fn with_margin(mut self, on: bool) -> Self {
+        self.margin = on;
+        self
+    }
+
     /// A per-thread evaluator with its own buffers and solver.
     pub fn evaluator(&self) -> PointEvaluator<'_> {
         let n = self.config.cable_count();
@@ -294,6 +311,7 @@ impl<'a> Analysis<'a> {
             w_straight: DMatrix::zeros(6, n),
             catenary: Ok(Vec::new()),
             wrenches: self.wrenches.clone(),
+            margin: MarginEvaluator::default(),
         }
     }
 }
@@ -356,6 +374,7 @@ pub struct PointEvaluator<'a> {
     catenary: Result<Vec<CatenaryCable>, String>,
     /// `w_req` per load case at the orientation `pose.rotation`.
     wrenches: Vec<Vector6<f64>>,
+    margin: MarginEvaluator,
 }
 
 impl PointEvaluator<'_> {
@@ -510,6 +529,8 @@ impl PointEvaluator<'_> {
             rec.detail = why.to_string();
             return rec;
         }
+        // NB: the margin is for every valid pose, interfering or not.
+        self.margin_and_closure(&mut rec);
         if self.analysis.checks_interference() && self.interference(&mut rec) {
             return rec;
         }
@@ -606,6 +627,30 @@ impl PointEvaluator<'_> {
         });
         rec.detail = hit.describe(&config.routes, &checks.obstacles, checks.cable_limit);
         true
+    }
+
+    /// The capacity margin and wrench closure at the pose of the last kinematics call,
+    /// where asked for: measures independent of the tension QP's verdicts.
+    fn margin_and_closure(&mut self, rec: &mut PointRecord) {
+        let config = self.analysis.config;
+        let scale = config.metrics.moment_scale;
+        if self.analysis.margin {
+            match self
+                .margin
+                .margin(&self.w_mat, &config.limits, scale, &self.wrenches)
+            {
+                Ok(m) => rec.margin = Some(m.value),
+                Err(e) => rec.detail = format!("margin: {e}"),
+            }
+        }
+        if config.condition == Condition::WrenchClosure {
+            rec.closure = Some(wrench_closure(
+                &self.w_mat,
+                scale,
+                &config.solver,
+                &mut self.margin,
+            ));
+        }
     }
 
     /// Updates the point's cable response with load case `c`, whose tensions are in

@@ -9,6 +9,7 @@ mod first_run;
 mod fit_effects;
 mod fit_trust;
 mod interference;
+mod margin;
 mod options;
 mod orientation;
 mod outputs;
