@@ -74,6 +74,18 @@ pub fn hyperplane_margin(
     hi: f64,
     wrenches: &[[f64; MAX_DIMENSION]],
 ) -> Result<Margin, MarginError> {
+    hyperplane_margin_in(&mut Vec::new(), n, columns, lo, hi, wrenches)
+}
+
+/// [`hyperplane_margin`] with its working rows in `buf` (reused between calls).
+fn hyperplane_margin_in(
+    buf: &mut Vec<f64>,
+    n: usize,
+    columns: &[[f64; MAX_DIMENSION]],
+    lo: f64,
+    hi: f64,
+    wrenches: &[[f64; MAX_DIMENSION]],
+) -> Result<Margin, MarginError> {
     let m = columns.len();
     if !(2..=MAX_DIMENSION).contains(&n) || m < n - 1 || wrenches.is_empty() {
         return Err(MarginError::TooFew);
@@ -90,88 +102,150 @@ pub fn hyperplane_margin(
         }
         scale += half * norm(&w[..n]);
     }
-    // The wrenches relative to the centre of Z.
-    let rel: Vec<[f64; MAX_DIMENSION]> = wrenches
-        .iter()
-        .map(|w| {
-            let mut u = [0.0; MAX_DIMENSION];
-            for a in 0..n {
-                u[a] = w[a] - centre[a];
-            }
-            u
-        })
-        .collect();
-    let flat_tol = 1e-12 * scale;
-    let pivot_tol = 1e-12 * entry_max;
     // NB: the sets of n - 1 columns are taken as a prefix of n - 2 (in lexicographic
     // order) and one more column: the prefix's 2-dimensional orthogonal complement,
-    // spanned by y1 and y2, is found once, and each extension j then has the normal
-    // c = (y2.w_j) y1 - (y1.w_j) y2, with c.w_i from the prefix's projections g1, g2
-    // of every column. That is a few flops per column and extension instead of an
-    // elimination per set.
+    // spanned by y1 and y2, and the projections g1, g2 of every column on it give each
+    // extension j the normal c = (y2.w_j) y1 - (y1.w_j) y2 and every c.w_i in a few
+    // flops. The complement is carried down the tree of prefixes: a level holds a basis
+    // y_b of the complement of the columns chosen so far, each row with its projections
+    // on every column and every wrench (relative to the centre of Z); choosing one more
+    // column eliminates it from the rows once for every prefix that shares the choice.
+    // At the root the basis is the unit vectors, whose projections are the coordinates.
+    let nw = wrenches.len();
+    let stride = n + m + nw;
+    let level = n * stride;
     let k2 = n - 2;
-    let mut prefix: Vec<usize> = (0..k2).collect();
-    let mut g1 = vec![0.0; m];
-    let mut g2 = vec![0.0; m];
-    let mut h = vec![[0.0; 2]; rel.len()];
-    let mut best: Option<Margin> = None;
-    loop {
-        if let Some((y1, y2)) = complement_pair(n, columns, &prefix, pivot_tol) {
-            for (i, w) in columns.iter().enumerate() {
-                g1[i] = dot(&y1[..n], &w[..n]);
-                g2[i] = dot(&y2[..n], &w[..n]);
-            }
-            for (hk, u) in h.iter_mut().zip(&rel) {
-                *hk = [dot(&y1[..n], &u[..n]), dot(&y2[..n], &u[..n])];
-            }
-            let (a11, a12, a22) = (
-                dot(&y1[..n], &y1[..n]),
-                dot(&y1[..n], &y2[..n]),
-                dot(&y2[..n], &y2[..n]),
-            );
-            let first = prefix.last().map_or(0, |&l| l + 1);
-            for j in first..m {
-                let (p, q) = (g1[j], g2[j]);
-                let len2 = q * q * a11 - 2.0 * p * q * a12 + p * p * a22;
-                let len = len2.max(0.0).sqrt();
-                // NB: w_j (nearly) in the prefix's span: no facet.
-                if len <= 1e-12 * (p.abs() + q.abs()) * a11.max(a22).sqrt() || len == 0.0 {
-                    continue;
-                }
-                let inv = 1.0 / len;
-                let sum: f64 = g1.iter().zip(&g2).map(|(a, b)| (q * a - p * b).abs()).sum();
-                let r = half * inv * sum;
-                if r <= flat_tol {
-                    // NB: a normal orthogonal to every column: W spans a hyperplane at most.
-                    return Err(MarginError::RankDeficient);
-                }
-                for (k, hk) in h.iter().enumerate() {
-                    let sk = inv * (q * hk[0] - p * hk[1]);
-                    let value = r - sk.abs();
-                    if best.is_none_or(|b| value < b.value) {
-                        let sign = if sk < 0.0 { -inv } else { inv };
-                        let mut normal = [0.0; MAX_DIMENSION];
-                        for a in 0..n {
-                            normal[a] = sign * (q * y1[a] - p * y2[a]);
-                        }
-                        best = Some(Margin {
-                            value,
-                            wrench: k,
-                            normal,
-                        });
-                    }
-                }
-            }
+    buf.clear();
+    buf.resize((k2 + 1) * level, 0.0);
+    for b in 0..n {
+        let row = &mut buf[b * stride..(b + 1) * stride];
+        row[b] = 1.0;
+        for (i, w) in columns.iter().enumerate() {
+            row[n + i] = w[b];
         }
-        if !next_combination(&mut prefix, m - 1) {
-            break;
+        for (k, w) in wrenches.iter().enumerate() {
+            row[n + m + k] = w[b] - centre[b];
         }
     }
-    let mut best = best.ok_or(MarginError::RankDeficient)?;
+    let mut tree = Tree {
+        n,
+        m,
+        nw,
+        stride,
+        level,
+        k2,
+        half,
+        flat_tol: 1e-12 * scale,
+        pivot_tol: 1e-12 * entry_max,
+        best: None,
+    };
+    tree.descend(buf, 0, 0)?;
+    let mut best = tree.best.ok_or(MarginError::RankDeficient)?;
     if best.value.abs() <= MARGIN_ZERO_TOLERANCE * scale {
         best.value = 0.0;
     }
     Ok(best)
+}
+
+/// The walk over the prefixes of [`hyperplane_margin_in`]: sizes, tolerances and the
+/// smallest distance found so far.
+struct Tree {
+    n: usize,
+    m: usize,
+    nw: usize,
+    stride: usize,
+    level: usize,
+    k2: usize,
+    half: f64,
+    flat_tol: f64,
+    pivot_tol: f64,
+    best: Option<Margin>,
+}
+
+impl Tree {
+    /// The prefixes below level `d` (columns chosen so far: `d`, all before `first`),
+    /// whose complement basis is the `n - d` rows of level `d` in `buf`.
+    fn descend(&mut self, buf: &mut [f64], d: usize, first: usize) -> Result<(), MarginError> {
+        if d == self.k2 {
+            return self.extensions(&buf[d * self.level..(d + 1) * self.level], first);
+        }
+        let (n, stride, level) = (self.n, self.stride, self.level);
+        let rows = n - d;
+        // NB: prefix columns stop at m - 2, leaving room for an extension after them.
+        let last = self.m - 1 - self.k2 + d;
+        for i in first..=last {
+            let (this, rest) = buf[d * level..].split_at_mut(level);
+            let col = n + i;
+            let mut pivot = 0;
+            let mut pv = 0.0;
+            for b in 0..rows {
+                let x = this[b * stride + col].abs();
+                if x > pv {
+                    (pivot, pv) = (b, x);
+                }
+            }
+            // NB: column i (nearly) in the span of the prefix: every set with it is
+            // dependent.
+            if pv <= self.pivot_tol {
+                continue;
+            }
+            let prow = &this[pivot * stride..(pivot + 1) * stride];
+            let inv = 1.0 / prow[col];
+            for (out, b) in (0..rows).filter(|&b| b != pivot).enumerate() {
+                let row = &this[b * stride..(b + 1) * stride];
+                let f = row[col] * inv;
+                let dst = &mut rest[out * stride..(out + 1) * stride];
+                for ((x, &r), &p) in dst.iter_mut().zip(row).zip(prow) {
+                    *x = r - f * p;
+                }
+            }
+            self.descend(buf, d + 1, i + 1)?;
+        }
+        Ok(())
+    }
+
+    /// Every set made of a full prefix, whose complement is spanned by the two rows of
+    /// `rows`, and one more column from `first` on.
+    fn extensions(&mut self, rows: &[f64], first: usize) -> Result<(), MarginError> {
+        let (n, m, nw) = (self.n, self.m, self.nw);
+        let (r1, r2) = rows[..2 * self.stride].split_at(self.stride);
+        let (y1, g1, h1) = (&r1[..n], &r1[n..n + m], &r1[n + m..n + m + nw]);
+        let (y2, g2, h2) = (&r2[..n], &r2[n..n + m], &r2[n + m..n + m + nw]);
+        let (a11, a12, a22) = (dot(y1, y1), dot(y1, y2), dot(y2, y2));
+        for j in first..m {
+            let (p, q) = (g1[j], g2[j]);
+            let len2 = q * q * a11 - 2.0 * p * q * a12 + p * p * a22;
+            let len = len2.max(0.0).sqrt();
+            // NB: w_j (nearly) in the prefix's span: no facet.
+            if len <= 1e-12 * (p.abs() + q.abs()) * a11.max(a22).sqrt() || len == 0.0 {
+                continue;
+            }
+            let inv = 1.0 / len;
+            let sum: f64 = g1.iter().zip(g2).map(|(a, b)| (q * a - p * b).abs()).sum();
+            let r = self.half * inv * sum;
+            if r <= self.flat_tol {
+                // NB: a normal orthogonal to every column: W spans a hyperplane at most.
+                return Err(MarginError::RankDeficient);
+            }
+            for (k, (&u1, &u2)) in h1.iter().zip(h2).enumerate() {
+                let sk = inv * (q * u1 - p * u2);
+                let value = r - sk.abs();
+                if self.best.is_none_or(|b| value < b.value) {
+                    let sign = if sk < 0.0 { -inv } else { inv };
+                    let mut normal = [0.0; MAX_DIMENSION];
+                    for a in 0..n {
+                        normal[a] = sign * (q * y1[a] - p * y2[a]);
+                    }
+                    self.best = Some(Margin {
+                        value,
+                        wrench: k,
+                        normal,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Buffers for the margin of a 6-row structure matrix, one per thread.
@@ -179,6 +253,7 @@ pub fn hyperplane_margin(
 pub struct MarginEvaluator {
     columns: Vec<[f64; MAX_DIMENSION]>,
     wrenches: Vec<[f64; MAX_DIMENSION]>,
+    rows: Vec<f64>,
 }
 
 impl MarginEvaluator {
@@ -206,7 +281,8 @@ impl MarginEvaluator {
             scaled(&mut v);
             self.wrenches.push(v);
         }
-        hyperplane_margin(
+        hyperplane_margin_in(
+            &mut self.rows,
             MAX_DIMENSION,
             &self.columns,
             limits.min,
@@ -308,77 +384,9 @@ pub fn wrench_closure(
     }
 }
 
-/// Two independent vectors orthogonal to the columns `idx` of `columns` (n - 2 of them,
-/// in n dimensions), by Gaussian elimination with full pivoting: the two coordinates
-/// left without a pivot are set to (1, 0) and (0, 1). `None` when the columns are
-/// dependent.
-fn complement_pair(
-    n: usize,
-    columns: &[[f64; MAX_DIMENSION]],
-    idx: &[usize],
-    pivot_tol: f64,
-) -> Option<([f64; MAX_DIMENSION], [f64; MAX_DIMENSION])> {
-    let k = n - 2;
-    let mut a = [[0.0; MAX_DIMENSION]; MAX_DIMENSION - 2];
-    for (r, &i) in idx.iter().enumerate() {
-        a[r][..n].copy_from_slice(&columns[i][..n]);
-    }
-    // perm[j]: the original coordinate held in column j.
-    let mut perm = [0usize; MAX_DIMENSION];
-    for (j, p) in perm.iter_mut().enumerate().take(n) {
-        *p = j;
-    }
-    for s in 0..k {
-        let (mut pr, mut pc, mut pv) = (s, s, 0.0);
-        for (r, row) in a.iter().enumerate().take(k).skip(s) {
-            for (c, x) in row.iter().enumerate().take(n).skip(s) {
-                if x.abs() > pv {
-                    (pr, pc, pv) = (r, c, x.abs());
-                }
-            }
-        }
-        if pv <= pivot_tol {
-            return None;
-        }
-        a.swap(s, pr);
-        if pc != s {
-            for row in a.iter_mut().take(k) {
-                row.swap(s, pc);
-            }
-            perm.swap(s, pc);
-        }
-        let pivot_row = a[s];
-        let inv = 1.0 / pivot_row[s];
-        for row in a.iter_mut().take(k).skip(s + 1) {
-            let f = row[s] * inv;
-            if f != 0.0 {
-                for c in s..n {
-                    row[c] -= f * pivot_row[c];
-                }
-            }
-        }
-    }
-    let solve = |free: [f64; 2]| {
-        let mut y = [0.0; MAX_DIMENSION];
-        y[k] = free[0];
-        y[k + 1] = free[1];
-        for s in (0..k).rev() {
-            let mut acc = 0.0;
-            for c in s + 1..n {
-                acc += a[s][c] * y[c];
-            }
-            y[s] = -acc / a[s][s];
-        }
-        let mut out = [0.0; MAX_DIMENSION];
-        for j in 0..n {
-            out[perm[j]] = y[j];
-        }
-        out
-    };
-    Some((solve([1.0, 0.0]), solve([0.0, 1.0])))
-}
-
 /// The next `k`-combination of `0..m` in lexicographic order; `false` after the last.
+/// NB: the tests enumerate sets with it, in the order the prefix tree visits them.
+#[cfg(test)]
 fn next_combination(idx: &mut [usize], m: usize) -> bool {
     let k = idx.len();
     let mut i = k;
