@@ -396,7 +396,7 @@ pub fn cable_count_message(config: &crate::Config) -> Option<String> {
     } else {
         format!(
             "{n} cables: a rigid platform (6 DOF) needs at least 7 cables for a wrench-feasible workspace, so few or no points will be feasible; \
-             for a crane, put every anchor at the centre of mass (a point mass); an under-actuated analysis is planned"
+             for a crane, analyse the platform as a point mass (`[platform] motion = \"3T\"`, or every anchor at the centre of mass); an under-actuated (geometrico-static) analysis is not available yet"
         )
     })
 }
