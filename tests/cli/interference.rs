@@ -322,3 +322,49 @@ fn compare_and_plot_read_the_interference_status() {
     out.code(0);
     assert!(std::fs::metadata(&png).unwrap().len() > 0);
 }
+
+/// With an orientation set every orientation is checked for interference: a point whose
+/// cable crosses the obstacle at the level orientation is never feasible under
+/// `require = "all"` over a set holding that orientation (here second, after a slight
+/// roll), and the set's first failing orientation is the level one wherever the roll
+/// alone is feasible.
+#[test]
+fn every_orientation_of_a_set_is_checked_for_interference() {
+    let dir = tempdir();
+    let level = paper_with(&dir, SHELF);
+    let (_, csv) = analyze_ok(&level, &[]);
+    let plain = VoxelMap::parse(&csv);
+    let src: String = std::fs::read_to_string(&level)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("orientation = "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let with_set = dir.path().join("set.toml");
+    std::fs::write(
+        &with_set,
+        format!("{src}\n[orientation_set]\nroll = [0.02, 0.0]\nrequire = \"all\"\n"),
+    )
+    .unwrap();
+    let (_, csv) = analyze_ok(&with_set, &[]);
+    let set = VoxelMap::parse(&csv);
+    assert_eq!(set.rows.len(), plain.rows.len());
+    let mut level_failures = 0;
+    let mut interfering = 0;
+    for r in 0..plain.rows.len() {
+        if plain.get(r, "status") != "interference" {
+            continue;
+        }
+        interfering += 1;
+        assert_ne!(set.get(r, "status"), "feasible", "row {r}");
+        if set.get(r, "orientations_feasible") == "1" {
+            assert_eq!(set.num(r, "failed_roll"), 0.0, "row {r}");
+            level_failures += 1;
+        }
+    }
+    assert!(interfering > 0);
+    assert!(
+        level_failures > 0,
+        "some point must fail only at the level orientation"
+    );
+}
