@@ -716,13 +716,22 @@ impl PointEvaluator<'_> {
         let w = &self.wrenches[c];
         // NB: under the log law (k = E A_c / L) K does not depend on the tensions, so
         // every load case has the same K: decompose it once, bit for bit the same.
-        let eig = match tracker.last_eigen.take() {
-            Some((last, e)) if last == *k => e,
-            _ if *k == k.transpose() => StiffnessEigen::new(k),
-            _ => None,
-        };
-        tracker.last_eigen = Some((*k, eig.clone()));
-        let dx = match &eig {
+        // NB: the decomposition stays in `last_eigen`, not copied per case: the worst
+        // case borrows it there until a case with another K replaces it.
+        if !matches!(&tracker.last_eigen, Some((last, _)) if last == k) {
+            let eig = if *k == k.transpose() {
+                StiffnessEigen::new(k)
+            } else {
+                None
+            };
+            let old = tracker.last_eigen.replace((*k, eig));
+            if tracker.worst_is_last {
+                tracker.worst_is_last = false;
+                tracker.worst_eigen = old.and_then(|(_, e)| e);
+            }
+        }
+        let eig = tracker.last_eigen.as_ref().and_then(|(_, e)| e.as_ref());
+        let dx = match eig {
             Some(e) => e.compliance(k, w, DEFAULT_SINGULAR_TOLERANCE),
             None => compliance_displacement(k, w, DEFAULT_SINGULAR_TOLERANCE),
         };
@@ -733,7 +742,8 @@ impl PointEvaluator<'_> {
         }
         if worst {
             tracker.worst = Some(resp);
-            tracker.worst_eigen = eig;
+            tracker.worst_is_last = true;
+            tracker.worst_eigen = None;
             tracker.worst_catenary = catenary;
         }
         Ok(())
@@ -750,6 +760,8 @@ struct CableTracker {
     worst_catenary: Option<CatenaryColumns>,
     /// The last case's stiffness and its decomposition, for the next case with the same.
     last_eigen: Option<(nalgebra::Matrix6<f64>, Option<StiffnessEigen>)>,
+    /// Whether the worst case's decomposition is the one in `last_eigen`.
+    worst_is_last: bool,
     max_elongation: Option<(f64, usize, usize)>,
     max_model_difference: Option<(f64, usize, usize)>,
     max_compliance: Option<(f64, usize)>,
@@ -758,7 +770,12 @@ struct CableTracker {
 impl CableTracker {
     fn finish(self) -> Option<CablePoint> {
         let worst = self.worst?;
-        let eig = match &self.worst_eigen {
+        let worst_eigen = if self.worst_is_last {
+            self.last_eigen.and_then(|(_, e)| e)
+        } else {
+            self.worst_eigen
+        };
+        let eig = match &worst_eigen {
             Some(e) => e.smallest(),
             None => smallest_eigen(&worst.stiffness)?,
         };
@@ -878,5 +895,52 @@ tension_max = {tension_max:?}
         assert_eq!(config.load_cases.len(), 1);
         assert_eq!(config.load_cases[0].name, "static");
         assert_eq!(config.canonical, canonical);
+    }
+
+    /// The stiffness figures of a point are its worst case's, bit for bit, whatever
+    /// cases come after it, and the compliance is the largest over the cases: under the
+    /// linear law K changes with the tensions, so the cases here have different K.
+    #[test]
+    fn cable_figures_follow_the_worst_case_across_load_cases() {
+        let config = Config::load(
+            "configs/paper.toml".as_ref(),
+            &["cable.model=linear".into()],
+        )
+        .unwrap();
+        let case = |x: f64| crate::config::acceleration_case(Vector3::new(x, 0.0, 0.0));
+        let p = [0.0, 0.0, 0.3];
+        let alone = |x: f64| {
+            let rec = Analysis::new(&config)
+                .with_load_cases(vec![case(x)])
+                .evaluator()
+                .evaluate(p);
+            assert_eq!(rec.status, PointStatus::Feasible, "{}", rec.detail);
+            rec.cable.unwrap()
+        };
+        // Worst first, then a lighter case; lighter first, then the worst, then another.
+        for xs in [vec![3.0, 0.5], vec![0.5, 3.0, 1.0], vec![1.0, 0.5, 3.0]] {
+            let rec = Analysis::new(&config)
+                .with_load_cases(xs.iter().map(|&x| case(x)).collect())
+                .evaluator()
+                .evaluate(p);
+            assert_eq!(rec.status, PointStatus::Feasible, "{}", rec.detail);
+            let worst = xs[rec.worst_case];
+            assert_eq!(worst, 3.0, "{xs:?}");
+            let cp = rec.cable.unwrap();
+            let w = alone(worst);
+            assert_eq!(cp.k_min.to_bits(), w.k_min.to_bits(), "{xs:?}");
+            assert_eq!(cp.k_min_direction, w.k_min_direction, "{xs:?}");
+            assert_eq!(cp.unstretched, w.unstretched, "{xs:?}");
+            let (d, c) = cp.max_compliance.unwrap();
+            let largest = xs
+                .iter()
+                .map(|&x| alone(x).max_compliance.unwrap().0)
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert_eq!(d.to_bits(), largest.to_bits(), "{xs:?}");
+            assert_eq!(
+                alone(xs[c]).max_compliance.unwrap().0.to_bits(),
+                d.to_bits()
+            );
+        }
     }
 }
