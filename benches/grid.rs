@@ -55,5 +55,23 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The elastic overhead: the paper's 343 points with the log cable law (the
+/// paper's) against a rigid cable, one thread, the same solver.
+fn elastic(c: &mut Criterion) {
+    let mut g = c.benchmark_group("grid343_cable");
+    g.sample_size(20);
+    for model in ["rigid", "log"] {
+        let sets = [
+            format!("cable.model=\"{model}\""),
+            "grid.step=0.1".to_string(),
+        ];
+        let src = std::fs::read_to_string("configs/paper.toml").expect("configs/paper.toml");
+        let config = Config::from_str_with_overrides(&src, "configs/paper.toml", &sets, None)
+            .expect("configs/paper.toml");
+        g.bench_function(model, |b| b.iter(|| run(&config, 1)));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, elastic);
 criterion_main!(benches);

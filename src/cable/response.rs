@@ -35,7 +35,9 @@ impl CableResponse {
             return Ok(None);
         }
         let mut states = Vec::with_capacity(routes.len());
-        let mut inputs = Vec::with_capacity(routes.len());
+        // NB: on the stack: this runs for every load case of every point.
+        let mut inputs: smallvec::SmallVec<[CableStiffnessInput; 12]> =
+            smallvec::SmallVec::with_capacity(routes.len());
         for (i, (route, g)) in routes.iter().zip(geometry).enumerate() {
             let state = match law.state(g.length, tensions[i]) {
                 Ok(Some(s)) => s,
