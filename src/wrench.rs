@@ -47,32 +47,10 @@ impl LoadCase {
 /// wrenches the cables can produce at a pose form a convex set, the box is feasible iff
 /// every vertex is (MODEL.md 4).
 pub fn box_vertices(base: &LoadCase, half_widths: &Vector3<f64>) -> Vec<LoadCase> {
-    let axes = ['x', 'y', 'z'];
-    let mut cases = vec![(base.clone(), String::new())];
-    for (j, axis) in axes.iter().enumerate() {
-        if half_widths[j] == 0.0 {
-            continue;
-        }
-        let mut next = Vec::with_capacity(cases.len() * 2);
-        for (case, tag) in &cases {
-            for sign in [-1.0, 1.0] {
-                let mut c = case.clone();
-                c.acceleration[j] += sign * half_widths[j];
-                let s = if sign < 0.0 { '-' } else { '+' };
-                next.push((c, format!("{tag}{s}{axis}")));
-            }
-        }
-        cases = next;
-    }
-    cases
-        .into_iter()
-        .map(|(mut c, tag)| {
-            if !tag.is_empty() {
-                c.name = format!("{}[{tag}]", base.name);
-            }
-            c
-        })
-        .collect()
+    let axes = ["x", "y", "z"];
+    vertices(base, half_widths.as_slice(), &axes, |c, j, d| {
+        c.acceleration[j] += d
+    })
 }
 
 /// The 64 (or fewer, where a half-width is 0) vertices of a wrench box around `base`:
@@ -81,6 +59,22 @@ pub fn box_vertices(base: &LoadCase, half_widths: &Vector3<f64>) -> Vec<LoadCase
 /// every vertex is (the available wrenches form a convex set).
 pub fn wrench_box_vertices(base: &LoadCase, half_widths: &Vector6<f64>) -> Vec<LoadCase> {
     let axes = ["fx", "fy", "fz", "mx", "my", "mz"];
+    // NB: w_req = ... - w_ext, so a wrench required on top is one taken off the
+    // external wrench.
+    vertices(base, half_widths.as_slice(), &axes, |c, j, d| {
+        c.external_wrench[j] -= d
+    })
+}
+
+/// The vertices of a box of `half_widths` along `axes` around `base`, `shift(case, j,
+/// ±h_j)` moving a case along axis `j`; axes of half-width 0 are skipped. Vertices come
+/// in sign order, `-` before `+`, the first axis slowest, named `base[+x-y...]`.
+fn vertices(
+    base: &LoadCase,
+    half_widths: &[f64],
+    axes: &[&str],
+    shift: impl Fn(&mut LoadCase, usize, f64),
+) -> Vec<LoadCase> {
     let mut cases = vec![(base.clone(), String::new())];
     for (j, axis) in axes.iter().enumerate() {
         if half_widths[j] == 0.0 {
@@ -90,9 +84,7 @@ pub fn wrench_box_vertices(base: &LoadCase, half_widths: &Vector6<f64>) -> Vec<L
         for (case, tag) in &cases {
             for sign in [-1.0, 1.0] {
                 let mut c = case.clone();
-                // NB: w_req = ... - w_ext, so a wrench required on top is one taken off
-                // the external wrench.
-                c.external_wrench[j] -= sign * half_widths[j];
+                shift(&mut c, j, sign * half_widths[j]);
                 let s = if sign < 0.0 { '-' } else { '+' };
                 next.push((c, format!("{tag}{s}{axis}")));
             }
