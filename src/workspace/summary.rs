@@ -449,15 +449,21 @@ mod tests {
         ]
     }
 
+    /// The summary of [`records`], finished as after 2 s.
+    fn summed(analysis: &Analysis) -> Summary {
+        let mut s = Summary::start(analysis);
+        for r in &records() {
+            s.add(r, analysis);
+        }
+        s.finish(2.0);
+        s
+    }
+
     #[test]
     fn counts_and_extremes_of_hand_made_records() {
         let config = minimal();
         let analysis = Analysis::new(&config);
-        let mut s = Summary::start(&analysis);
-        for r in &records() {
-            s.add(r, &analysis);
-        }
-        s.finish(2.0);
+        let s = summed(&analysis);
         assert_eq!(
             (
                 s.points,
@@ -489,11 +495,7 @@ mod tests {
     fn the_line_says_every_count() {
         let config = minimal();
         let analysis = Analysis::new(&config);
-        let mut s = Summary::start(&analysis);
-        for r in &records() {
-            s.add(r, &analysis);
-        }
-        s.finish(2.0);
+        let mut s = summed(&analysis);
         s.threads = 1;
         let (r1, r3) = (Recovery::ALL[1].name(), Recovery::ALL[3].name());
         let (first, second) = if r1 < r3 { (r1, r3) } else { (r3, r1) };
