@@ -22,6 +22,7 @@
 //! - [`voxel_map`]: the voxel-map CSV: its columns, writer, checked reader and lattice;
 //! - [`compare`]: regression checks between two voxel maps;
 //! - [`plot`]: pictures of a voxel map (3D views, sections, slices);
+//! - [`underactuated`]: the equilibrium of a robot of fewer than 6 cables (11);
 //! - [`fit`], [`simulate`]: the model checked against measurement, and measurements of a known truth;
 //! - [`config`], [`export`], [`commands`]: input, output and the subcommands.
 
@@ -41,6 +42,7 @@ pub mod motion;
 pub mod orientation;
 pub mod plot;
 pub mod simulate;
+pub mod underactuated;
 pub mod voxel_map;
 pub mod workspace;
 pub mod wrench;

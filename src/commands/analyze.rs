@@ -171,6 +171,9 @@ pub fn analyze(
     let grid = required_grid(&config, &opts.source.path, "analyze")?;
     let n = config.cable_count();
     warnings.extend(cable_count_message(&config));
+    if let Some(statics) = crate::underactuated::Statics::new(&config) {
+        return analyze_underactuated(opts, &config, &grid, &statics, warnings);
+    }
     let elastic = config.cable.model != TensionModel::Rigid;
     let columns = csv::Columns {
         cable: opts.cable_columns && elastic,
@@ -338,6 +341,92 @@ pub fn analyze(
     })
 }
 
+/// The analysis of a robot of fewer than 6 cables (MODEL.md 11): the equilibrium at
+/// every grid position, as CSV ([`crate::underactuated::header`]).
+fn analyze_underactuated(
+    opts: &AnalyzeOptions,
+    config: &crate::Config,
+    grid: &crate::grid::Grid,
+    statics: &crate::underactuated::Statics<'_>,
+    mut warnings: Vec<String>,
+) -> Result<AnalyzeOutcome> {
+    let refuse = |option: &str| {
+        Err(Error::Mismatch(format!(
+            "{option} is not available for the under-actuated analysis of a robot of {} cables (the equilibrium map)",
+            config.cable_count()
+        )))
+    };
+    match opts.extent {
+        Extent::Grid => {}
+        Extent::Shard(_) => return refuse("--shard"),
+        Extent::Refine(_) => return refuse("--refine"),
+    }
+    if opts.plot.is_some() {
+        return refuse("--plot");
+    }
+    if opts.margin_columns {
+        return refuse("--margin");
+    }
+    if opts.largest_tilt.is_some() {
+        return refuse("--largest-tilt");
+    }
+    if opts.interference_columns {
+        return refuse("--interference");
+    }
+    if config.orientation_set.is_some() {
+        return refuse("an [orientation_set]");
+    }
+    if config.condition == crate::config::Condition::WrenchClosure {
+        return refuse("[analysis] condition = \"wrench_closure\"");
+    }
+    let default_static = config.load_cases.len() == 1
+        && config.load_cases[0]
+            == crate::wrench::LoadCase::acceleration("static", Default::default());
+    if !default_static {
+        warnings.push(format!(
+            "the under-actuated analysis balances the platform's weight at rest; the config's {} load case(s) are not used",
+            config.load_cases.len()
+        ));
+    }
+    let pool = thread_pool(opts.threads)?;
+    let mut out = Output::create(&opts.output)?;
+    let mut summary_out = opts
+        .summary
+        .as_ref()
+        .map(|p| Output::create(p))
+        .transpose()?;
+    let out_name = out.name();
+    let io_err = |e: std::io::Error| Error::io("cannot write output", Path::new(&out_name), e);
+    let start = std::time::Instant::now();
+    let points: Vec<[f64; 3]> = (0..grid.len()).map(|i| grid.point(i)).collect();
+    let equilibria = pool.install(|| crate::underactuated::solve_all(statics, &points));
+    let mut text = crate::underactuated::header(config.cable_count());
+    for e in &equilibria {
+        crate::underactuated::format_row(&mut text, e);
+    }
+    out.write_all(text.as_bytes()).map_err(io_err)?;
+    let mut summary = crate::underactuated::summarise(
+        &equilibria,
+        config,
+        start.elapsed().as_secs_f64(),
+        pool.current_num_threads(),
+    );
+    summary.set_volume(grid);
+    let mut outputs = vec![out];
+    if let (Some(path), Some(sout)) = (&opts.summary, summary_out.as_mut()) {
+        write_json_into(sout, path, &summary)?;
+    }
+    outputs.extend(summary_out);
+    commit_all(outputs)?;
+    Ok(AnalyzeOutcome {
+        summary,
+        warnings,
+        cable_columns_dropped: opts.cable_columns,
+        picture_warnings: Vec::new(),
+        pictures: Vec::new(),
+    })
+}
+
 /// `option` writes a file beside the voxel map, which standard output is not.
 fn needs_file(option: &'static str) -> Error {
     Error::Combination {
@@ -356,10 +445,28 @@ fn file_name(p: &Path) -> String {
 /// What to tell the user about a robot of fewer than 7 cables, if anything. With every
 /// anchor at the centre of mass the platform is a point mass: the moment rows of the structure
 /// matrix vanish and the map is the translational workspace, which is meaningful. A
-/// rigid body with fewer than 7 cables cannot resist every wrench (MODEL.md 5), so the
-/// message says what to do instead.
+/// rigid body of 3 to 5 cables, or a point mass of 3, is under-actuated (MODEL.md 11): the
+/// run is the equilibrium map instead, and the message says so. Otherwise fewer than 7
+/// cables cannot resist every wrench (MODEL.md 5), and the message says what to do.
 pub fn cable_count_message(config: &crate::Config) -> Option<String> {
+    use crate::underactuated::Kind;
     let n = config.cable_count();
+    match Kind::of(config) {
+        Some(Kind::RigidBody { .. }) => {
+            let kind = Kind::of(config)?;
+            return Some(format!(
+                "{n} cables: the platform is under-actuated (a rigid body needs at least 7 cables to be wrench-feasible), so the run is its equilibrium map (MODEL.md 11): at each position the commanded coordinates ({}) are held and {} settle where the weight is balanced; the columns give the orientation reached, the tensions, the cable lengths that command it and whether it is stable",
+                commanded(n),
+                kind.free_angles().join(", ")
+            ));
+        }
+        Some(Kind::PointMass) => {
+            return Some(format!(
+                "{n} cables holding a point mass: the run is its equilibrium map (MODEL.md 11): the tensions balancing the weight at each position (a 3 x 3 system), the cable lengths that command it, and whether they are within the limits"
+            ));
+        }
+        None => {}
+    }
     let rows = config.motion.rows().len();
     if rows < 6 {
         // NB: a motion pattern says which rows are balanced; r rows need r + 1 cables.
@@ -374,31 +481,25 @@ pub fn cable_count_message(config: &crate::Config) -> Option<String> {
     if n >= 7 {
         return None;
     }
-    let first = config.routes.first()?.anchor;
-    // NB: a tolerance relative to the frame's size: anchors given as the same numbers
-    // coincide exactly, a real platform's differ by millimetres.
-    let scale = config
-        .routes
-        .iter()
-        .map(|r| r.pulley.point.norm().max(r.anchor.norm()))
-        .fold(1.0, f64::max);
-    // NB: the common anchor must be the centre of mass too: elsewhere the weight has a
-    // moment about it that no cable force can balance.
-    let point_mass = config
-        .routes
-        .iter()
-        .all(|r| (r.anchor - first).norm() <= 1e-9 * scale)
-        && (config.platform.com - first).norm() <= 1e-9 * scale;
-    Some(if point_mass {
+    Some(if crate::underactuated::is_point_mass(config) {
         format!(
             "{n} cables with one common anchor point: the platform is a point mass (moments vanish), so the map is its translational workspace"
         )
     } else {
         format!(
             "{n} cables: a rigid platform (6 DOF) needs at least 7 cables for a wrench-feasible workspace, so few or no points will be feasible; \
-             for a crane, analyse the platform as a point mass (`[platform] motion = \"3T\"`, or every anchor at the centre of mass); an under-actuated (geometrico-static) analysis is not available yet"
+             for a crane, analyse the platform as a point mass (`[platform] motion = \"3T\"`, or every anchor at the centre of mass)"
         )
     })
+}
+
+/// The coordinates an under-actuated robot of `n` cables commands.
+fn commanded(n: usize) -> &'static str {
+    match n {
+        3 => "x, y, z",
+        4 => "x, y, z and the yaw",
+        _ => "x, y, z, the yaw and the pitch",
+    }
 }
 
 /// A rayon pool of `threads` workers (all cores when `None`).

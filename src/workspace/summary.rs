@@ -80,6 +80,10 @@ pub struct Summary {
     pub infeasible_tension_max: u64,
     /// Infeasible points where no tensions >= `tension_min` hold the platform.
     pub infeasible_tension_min: u64,
+    /// Infeasible points of an under-actuated robot whose equilibrium is unstable
+    /// (only written when there are some).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub infeasible_unstable: u64,
     /// Points with an invalid pose.
     pub invalid_pose: u64,
     /// Points without a verdict.
@@ -244,9 +248,13 @@ impl Summary {
         );
         if self.infeasible > 0 {
             s += &format!(
-                ", {} infeasible ({} by tension_max, {} by tension_min)",
+                ", {} infeasible ({} by tension_max, {} by tension_min",
                 self.infeasible, self.infeasible_tension_max, self.infeasible_tension_min
             );
+            if self.infeasible_unstable > 0 {
+                s += &format!(", {} unstable", self.infeasible_unstable);
+            }
+            s.push(')');
         }
         if self.invalid_pose > 0 {
             s += &format!(", {} invalid_pose", self.invalid_pose);

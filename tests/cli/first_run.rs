@@ -130,18 +130,20 @@ fn known_inconsistent_must_name_a_column() {
     out.stderr_has(&["warning: cable.dma_known_inconsistent", "ignored"]);
 }
 
-/// A 4-cable robot whose anchors are apart is a rigid body that 4 cables cannot hold:
-/// the message says why and what to do.
+/// A 4-cable robot whose anchors are apart is a rigid body that 4 cables cannot hold
+/// against every wrench: the run is its equilibrium map (MODEL.md 11), and the message
+/// says so. SCAMPI hangs stably everywhere on its grid.
 #[test]
-fn rigid_body_with_four_cables_is_told_what_to_do() {
+fn rigid_body_with_four_cables_gets_the_equilibrium_map() {
     let (out, csv) = analyze_ok(&config("scampi.toml"), &[]);
     let warnings = warning_lines(&out.stderr);
     assert_eq!(warnings.len(), 1, "{}", out.stderr);
     for needle in [
         "4 cables",
-        "at least 7 cables",
-        "point mass",
         "under-actuated",
+        "equilibrium map",
+        "x, y, z and the yaw",
+        "roll, pitch",
     ] {
         assert!(
             warnings[0].contains(needle),
@@ -151,6 +153,25 @@ fn rigid_body_with_four_cables_is_told_what_to_do() {
     }
     let map = VoxelMap::parse(&csv);
     assert_eq!(map.rows.len(), 352);
+    assert_eq!(map.cables(), 4);
+    for col in [
+        "roll",
+        "pitch",
+        "yaw",
+        "l1",
+        "l4",
+        "stable",
+        "stiffness_min",
+    ] {
+        map.col(col);
+    }
+    for r in 0..map.rows.len() {
+        assert_eq!(map.get(r, "status"), "feasible", "row {r}");
+        assert_eq!(map.get(r, "stable"), "true", "row {r}");
+        // The yaw is commanded (platform.orientation), roll and pitch settle.
+        assert_eq!(map.num(r, "yaw"), 0.0);
+        assert!(map.num(r, "residual") < 1e-8 * 43.164, "row {r}");
+    }
 }
 
 /// A crane whose cables share one anchor is a point mass: its translational workspace
@@ -176,13 +197,77 @@ fn point_mass_crane_is_not_warned_generically() {
         "{feasible} of {}",
         map.rows.len()
     );
-    // With the centre of mass away from the common anchor the weight has a moment no
-    // cable can balance: that is a rigid body again, and told so.
-    let (out, _) = analyze_ok(
+    // With the centre of mass away from the common anchor the weight has a moment: a
+    // pendulum, a rigid body, analysed for its equilibrium; it hangs plumb, the centre
+    // of mass straight below the common anchor (roll and pitch 0 for a centre of mass
+    // on the platform's z axis).
+    let (out, csv) = analyze_ok(
         &fixture("crane-point-mass.toml"),
         &["--set", "platform.com=[0.0,0.0,-0.1]"],
     );
-    out.stderr_has(&["at least 7 cables", "centre of mass"]);
+    out.stderr_has(&["under-actuated", "equilibrium map"]);
+    let map = VoxelMap::parse(&csv);
+    for r in 0..map.rows.len() {
+        assert!(map.num(r, "roll").abs() < 1e-9 && map.num(r, "pitch").abs() < 1e-9);
+    }
+}
+
+/// The 3-cable point-mass crane: the tensions are the 3 x 3 solve of the force balance
+/// `sum t_i u_i = -m g`, here by Cramer's rule from the config's numbers.
+#[test]
+fn three_cable_crane_tensions_are_the_three_by_three_solve() {
+    let (out, csv) = analyze_ok(&fixture("crane-3-point-mass.toml"), &[]);
+    out.stderr_has(&["3 cables holding a point mass", "equilibrium map"]);
+    let map = VoxelMap::parse(&csv);
+    assert_eq!(map.rows.len(), 352);
+    assert_eq!(map.cables(), 3);
+    let pulleys = [
+        [-1.98747, -8.31966, 8.47185],
+        [2.51934, -8.38850, 8.46902],
+        [0.46, 4.80, 8.367],
+    ];
+    let det = |a: [[f64; 3]; 3]| {
+        a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+    };
+    let mut feasible = 0;
+    for r in 0..map.rows.len() {
+        let p = [map.num(r, "x"), map.num(r, "y"), map.num(r, "z")];
+        // Columns: unit vectors from the mass to each pulley; right side m g up.
+        let mut cols = [[0.0; 3]; 3];
+        for (i, q) in pulleys.iter().enumerate() {
+            let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            cols[i] = [d[0] / n, d[1] / n, d[2] / n];
+            assert!((map.num(r, &format!("l{}", i + 1)) - n).abs() < 1e-9);
+        }
+        let rhs = [0.0, 0.0, 4.4 * 9.81];
+        let a = |c: [[f64; 3]; 3]| {
+            [
+                [c[0][0], c[1][0], c[2][0]],
+                [c[0][1], c[1][1], c[2][1]],
+                [c[0][2], c[1][2], c[2][2]],
+            ]
+        };
+        let d0 = det(a(cols));
+        let mut t = [0.0; 3];
+        for (i, ti) in t.iter_mut().enumerate() {
+            let mut c = cols;
+            c[i] = rhs;
+            *ti = det(a(c)) / d0;
+            let got = map.num(r, &format!("t{}", i + 1));
+            assert!(
+                (got - *ti).abs() < 1e-9 * ti.abs().max(1.0),
+                "row {r} t{}: {got} vs {ti}",
+                i + 1
+            );
+        }
+        let inside = t.iter().all(|&x| x >= 0.0);
+        assert_eq!(map.get(r, "status") == "feasible", inside, "row {r}");
+        feasible += usize::from(inside);
+    }
+    assert!(feasible > 0 && feasible < map.rows.len(), "{feasible}");
 }
 
 /// The README's own-robot config is `configs/minimal.toml`, and analyze runs it.
