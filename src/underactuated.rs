@@ -155,7 +155,9 @@ pub struct Equilibrium {
     pub rpy: [f64; 3],
     /// Cable tensions (N), config order.
     pub tensions: Vec<f64>,
-    /// Cable lengths that command the pose (m, MODEL.md 2); empty on an invalid pose.
+    /// Cable lengths that command the pose (m): the geometric lengths (MODEL.md 2) of
+    /// rigid cables, the unstretched ones of elastic cables (MODEL.md 6); empty without
+    /// an equilibrium.
     pub lengths: Vec<f64>,
     /// `|W t - w_req|` at the solution (N and N m).
     pub residual: f64,
@@ -344,7 +346,7 @@ impl<'a> Statics<'a> {
             Ok(s) => s,
             Err(e) => return self.invalid(position, base, e, iterations),
         };
-        let lengths: Vec<f64> = geometry.iter().map(|c| c.length).collect();
+        let mut lengths: Vec<f64> = geometry.iter().map(|c| c.length).collect();
         // NB: where W has not full column rank a family of tensions balances the
         // weight, and Newton stops at any member: report the minimum-norm one, and say
         // so.
@@ -366,6 +368,13 @@ impl<'a> Statics<'a> {
             Ok((s, e)) => (Some(s), e),
             Err(e) => return self.invalid(position, base, e, iterations),
         };
+        // NB: an elastic cable is commanded by its unstretched length (MODEL.md 6);
+        // where the law has none (a slack cable) the geometric one stays.
+        for (l, &ti) in lengths.iter_mut().zip(t.iter()) {
+            if let Ok(Some(state)) = self.config.cable_law.state(*l, ti) {
+                *l = state.unstretched_length;
+            }
+        }
         let limits = &self.config.limits;
         let outcome = if t.iter().any(|&x| x < limits.min) {
             Outcome::TensionMin

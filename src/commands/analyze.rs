@@ -365,13 +365,16 @@ fn analyze_underactuated(
         return refuse("--plot");
     }
     if opts.margin_columns {
-        return refuse("--margin");
+        return refuse("--columns margin");
+    }
+    if opts.cable_columns {
+        return refuse("--columns cable (the map has the commanding lengths l1..lN)");
     }
     if opts.largest_tilt.is_some() {
         return refuse("--largest-tilt");
     }
     if opts.interference_columns {
-        return refuse("--interference");
+        return refuse("--columns interference");
     }
     if config.orientation_set.is_some() {
         return refuse("an [orientation_set]");
@@ -387,6 +390,11 @@ fn analyze_underactuated(
             "the under-actuated analysis balances the platform's weight at rest; the config's {} load case(s) are not used",
             config.load_cases.len()
         ));
+    }
+    if config.cable.model == TensionModel::Catenary {
+        warnings.push(
+            "the under-actuated analysis takes the cables straight: the catenary's sag is not applied to the equilibrium (its lengths are the linear law's)".into(),
+        );
     }
     let pool = thread_pool(opts.threads)?;
     let mut out = Output::create(&opts.output)?;
@@ -421,7 +429,7 @@ fn analyze_underactuated(
     Ok(AnalyzeOutcome {
         summary,
         warnings,
-        cable_columns_dropped: opts.cable_columns,
+        cable_columns_dropped: false,
         picture_warnings: Vec::new(),
         pictures: Vec::new(),
     })

@@ -471,3 +471,27 @@ fn scampi_equilibrium_matches_the_measured_tilt() {
         "median tilt error {t50} vs measured tilt {m50}"
     );
 }
+
+/// With an elastic cable the commanding lengths are the unstretched ones of the
+/// tension law (`l = L / (1 + t / (E A))` for the linear law); the equilibrium pose and
+/// tensions are those of the rigid cable.
+#[test]
+fn elastic_cables_are_commanded_by_their_unstretched_lengths() {
+    let rigid = config(&platform4([0.02, 0.0, -0.1], [0.0; 3]));
+    let src = platform4([0.02, 0.0, -0.1], [0.0; 3]).replace(
+        "tension_min = 0.0",
+        "tension_min = 0.0\nmodel = \"linear\"\nmodulus = 1e9",
+    );
+    let elastic = config(&src);
+    let position = [0.3, 0.2, 2.5];
+    let a = Statics::new(&rigid).unwrap().solve(position);
+    let b = Statics::new(&elastic).unwrap().solve(position);
+    assert_eq!(a.outcome, Outcome::Feasible);
+    assert_eq!(a.rpy, b.rpy);
+    let ea = 1e9 * std::f64::consts::PI * 0.004f64.powi(2) / 4.0;
+    for i in 0..4 {
+        let l = a.lengths[i] / (1.0 + a.tensions[i] / ea);
+        assert!((b.lengths[i] - l).abs() < 1e-12, "{} vs {l}", b.lengths[i]);
+        assert!(b.lengths[i] < a.lengths[i]);
+    }
+}

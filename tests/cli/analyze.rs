@@ -139,15 +139,53 @@ fn csv_on_standard_output_equals_the_file() {
     assert_eq!(out.stderr, "", "--quiet prints no summary");
 }
 
-/// A robot that cannot be fully constrained still runs, with a warning that says why.
+/// A robot that cannot be fully constrained still runs, with a warning that says why:
+/// its equilibrium map, under the weight alone (the config's accelerations are not
+/// statics, and the run says they are not used). Its centre of mass lies above the
+/// anchors: some equilibria are unstable, and say so.
 #[test]
 fn fewer_than_seven_cables_warns_and_succeeds() {
     let (out, csv) = analyze_ok(&fixture("four-cables.toml"), &[]);
-    out.stderr_has(&["warning", "4 cables", "at least 7 cables"]);
+    out.stderr_has(&[
+        "warning",
+        "4 cables",
+        "at least 7 cables",
+        "equilibrium map",
+        "2 load case(s) are not used",
+        "unstable",
+    ]);
     let map = VoxelMap::parse(&csv);
     assert_eq!(map.cables(), 4);
     assert!(map.header.iter().all(|h| h != "t5"));
     assert_eq!(map.rows.len(), 27);
+    for r in 0..27 {
+        let cause = map.get(r, "cause");
+        match map.get(r, "status") {
+            "feasible" => assert_eq!(map.get(r, "stable"), "true"),
+            "infeasible" if cause == "unstable" => {
+                assert_eq!(map.get(r, "stable"), "false");
+                assert!(map.num(r, "stiffness_min") < 0.0);
+            }
+            "infeasible" => assert!(cause == "tension_min" || cause == "tension_max"),
+            "solver_error" => assert_eq!(cause, "no_equilibrium"),
+            other => panic!("row {r}: {other}"),
+        }
+    }
+}
+
+/// What the equilibrium map cannot do is refused before any work, naming the option.
+#[test]
+fn the_equilibrium_map_refuses_what_it_cannot_do() {
+    for extra in [
+        &["--refine", "1"][..],
+        &["--columns", "margin"][..],
+        &["--columns", "cable"][..],
+        &["--largest-tilt", "roll"][..],
+    ] {
+        let (out, _) = super::common::analyze(&fixture("four-cables.toml"), extra);
+        out.code(2)
+            .stderr_has(&[extra[0], "not available for the under-actuated analysis"]);
+    }
 }
 
 #[test]
