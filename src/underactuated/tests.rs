@@ -186,12 +186,25 @@ fn potential(c: &Config, lengths: &[f64], guess: [f64; 4], rp: [f64; 2]) -> f64 
 /// position off the centre: the platform hangs visibly tilted.
 #[test]
 fn equilibrium_minimises_the_potential_at_fixed_lengths() {
-    for (com, position) in [
-        ([0.04, -0.03, -0.15], [0.0, 0.0, 2.0]),
-        ([0.0, 0.0, -0.1], [0.9, -0.6, 2.5]),
-        ([-0.05, 0.1, -0.05], [-0.7, 0.4, 3.5]),
+    let scampi = std::fs::read_to_string("configs/scampi.toml").unwrap();
+    for (src, position) in [
+        (
+            platform4([0.04, -0.03, -0.15], [0.0, 0.0, 0.1]),
+            [0.0, 0.0, 2.0],
+        ),
+        (
+            platform4([0.0, 0.0, -0.1], [0.0, 0.0, 0.1]),
+            [0.9, -0.6, 2.5],
+        ),
+        (
+            platform4([-0.05, 0.1, -0.05], [0.0, 0.0, 0.1]),
+            [-0.7, 0.4, 3.5],
+        ),
+        // SCAMPI at a corner of its grid, tilted by about 25 degrees.
+        (scampi.clone(), [-0.5, -4.5, 2.0]),
+        (scampi, [1.0, 0.5, 5.5]),
     ] {
-        let c = config(&platform4(com, [0.0, 0.0, 0.1]));
+        let c = config(&src);
         let e = Statics::new(&c).unwrap().solve(position);
         assert_eq!(e.outcome, Outcome::Feasible, "{e:?}");
         assert!(check_balance(&c, &e) < 1e-8);
@@ -494,4 +507,20 @@ fn elastic_cables_are_commanded_by_their_unstretched_lengths() {
         assert!((b.lengths[i] - l).abs() < 1e-12, "{} vs {l}", b.lengths[i]);
         assert!(b.lengths[i] < a.lengths[i]);
     }
+}
+
+/// Five cables on a rigid body: the pitch and yaw are commanded, the roll settles;
+/// the weight is balanced there and the commanded angles are held.
+#[test]
+fn five_cables_leave_the_roll_free() {
+    let src = platform4([0.01, 0.02, -0.1], [0.0, 0.05, 0.1])
+        + "[[cables]]\nname = \"C5\"\npulley = [0.0, 2.5, 5.0]\nanchor = [0.0, 0.1, 0.0]\n";
+    let c = config(&src);
+    let statics = Statics::new(&c).unwrap();
+    assert_eq!(statics.kind(), Kind::RigidBody { free: 1 });
+    let e = statics.solve([0.2, 0.1, 2.5]);
+    assert!(e.outcome != Outcome::NoEquilibrium, "{e:?}");
+    assert_eq!(e.tensions.len(), 5);
+    assert_eq!((e.rpy[1], e.rpy[2]), (0.05, 0.1));
+    assert!(check_balance(&c, &e) < 1e-9);
 }
