@@ -15,6 +15,13 @@
 //! differences of the residual (the residual itself is exact, so the iteration still
 //! converges to rounding).
 //!
+//! Which equilibrium: a platform can have several (a top-heavy one can also hang
+//! flipped over, and with straight cables nothing stops it). The one reported is the
+//! first with taut cables and stable found from the starts in order, the configured
+//! orientation first and then small offsets of it; failing that, the first found. It
+//! is the equilibrium near the configured orientation, not necessarily the one a real
+//! robot reaches from its history.
+//!
 //! Stability: with the cable lengths held, the platform can move only along the null
 //! space `N` of `W^T` (`dL = -W^T dpose`, MODEL.md 2-3). The equilibrium is stable when
 //! `N^T K N` is positive definite, with `K` the stiffness at constant tension (the
