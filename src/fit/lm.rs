@@ -6,6 +6,11 @@
 //! Bounds: a projected step (each trial is clipped into the box) with an active set (a
 //! parameter at a bound whose gradient points out of the box is held there for the
 //! step). Such a parameter is reported as at its bound, its standard error as if free.
+//!
+//! Covariance: `s^2 (J^T J)^+` over the determined directions, the same pseudo-inverse
+//! whose diagonal gives the standard errors; a parameter the data cannot see has zero
+//! rows and columns (its standard error is undefined), and a direction the data cannot
+//! determine contributes nothing (it is not a measurement).
 
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
@@ -38,6 +43,10 @@ pub struct LmFit {
     /// Standard errors: `sqrt(diag(s^2 (J^T J)^+))` over the determined directions, with
     /// `s^2 = SSR / (n - p)`.
     pub stderr: Vec<f64>,
+    /// The covariance `s^2 (J^T J)^+` (row-major, `p x p`) over the determined
+    /// directions: `sqrt` of its diagonal is `stderr` where that is defined; rows and
+    /// columns of unseen parameters are zero.
+    pub covariance: Vec<f64>,
     /// Sum of squared residuals over the fitted (training) entries.
     pub ssr: f64,
     /// Number of fitted residual entries.
@@ -86,6 +95,7 @@ pub fn levenberg_marquardt(
         return Some(LmFit {
             params: p,
             stderr: vec![],
+            covariance: vec![],
             ssr,
             n: m,
             truncated: 0,
@@ -195,10 +205,11 @@ pub fn levenberg_marquardt(
             jac.column_mut(j).fill(0.0);
         }
     }
-    let (stderr, undetermined, unseen) = standard_errors(&jac, ssr, m);
+    let (stderr, covariance, undetermined, unseen) = standard_errors(&jac, ssr, m);
     Some(LmFit {
         params: p,
         stderr,
+        covariance,
         ssr,
         n: m,
         truncated: undetermined.len(),
@@ -301,15 +312,19 @@ fn scaled_normal(jac: &DMatrix<f64>) -> Scaled {
     }
 }
 
-/// Standard errors over the determined directions, the undetermined directions, and
-/// which parameters lie (nearly) entirely in them.
-fn standard_errors(jac: &DMatrix<f64>, ssr: f64, m: usize) -> (Vec<f64>, Vec<Vec<f64>>, Vec<bool>) {
+/// Standard errors and the covariance (row-major) over the determined directions, the
+/// undetermined directions, and which parameters lie (nearly) entirely in them.
+type Errors = (Vec<f64>, Vec<f64>, Vec<Vec<f64>>, Vec<bool>);
+
+fn standard_errors(jac: &DMatrix<f64>, ssr: f64, m: usize) -> Errors {
     let np = jac.ncols();
     let dec = scaled_normal(jac);
     let smax = dec.smax();
     let dof = m.saturating_sub(np).max(1);
     let s2 = ssr / dof as f64;
     let mut var = vec![0.0; np];
+    // The scaled pseudo-inverse sum_k v_k v_k^T / s_k^2 over the determined directions.
+    let mut inv = vec![0.0; np * np];
     let mut hidden = vec![0.0; np];
     let mut undetermined = Vec::new();
     for k in 0..np {
@@ -317,6 +332,11 @@ fn standard_errors(jac: &DMatrix<f64>, ssr: f64, m: usize) -> (Vec<f64>, Vec<Vec
         if smax > 0.0 && s > RCOND * smax {
             for (j, v) in var.iter_mut().enumerate() {
                 *v += (dec.v[(j, k)] / s).powi(2);
+            }
+            for a in 0..np {
+                for b in 0..np {
+                    inv[a * np + b] += dec.v[(a, k)] * dec.v[(b, k)] / (s * s);
+                }
             }
         } else {
             for (j, h) in hidden.iter_mut().enumerate() {
@@ -347,7 +367,18 @@ fn standard_errors(jac: &DMatrix<f64>, ssr: f64, m: usize) -> (Vec<f64>, Vec<Vec
             }
         })
         .collect();
-    (stderr, undetermined, unseen)
+    let mut covariance = vec![0.0; np * np];
+    for a in 0..np {
+        for b in 0..np {
+            if !unseen[a] && !unseen[b] {
+                // NB: the diagonal is `var`, summed as for the standard error: its
+                // square root is that error up to the rounding of one division.
+                let v = if a == b { var[a] } else { inv[a * np + b] };
+                covariance[a * np + b] = s2 * v / (dec.scale[a] * dec.scale[b]);
+            }
+        }
+    }
+    (stderr, covariance, undetermined, unseen)
 }
 
 #[cfg(test)]
@@ -442,5 +473,124 @@ mod tests {
         assert_eq!(fit.params[1], 0.3);
         assert_eq!(fit.unseen, [false, true]);
         assert!(fit.stderr[1].is_nan());
+    }
+
+    /// `y = a + b x + c x^2` with a fixed pseudo-noise: linear least squares, whose
+    /// covariance is `s^2 (X^T X)^-1` exactly (computed here from the design matrix,
+    /// not from the fit's Jacobian).
+    #[test]
+    fn covariance_is_that_of_linear_least_squares() {
+        let xs: Vec<f64> = (0..40).map(|i| i as f64 * 0.05).collect();
+        let noise: Vec<f64> = (0..40)
+            .map(|i| 0.01 * ((i * 7919 % 13) as f64 - 6.0))
+            .collect();
+        let ys: Vec<f64> = xs
+            .iter()
+            .zip(&noise)
+            .map(|(x, e)| 1.0 - 0.5 * x + 0.25 * x * x + e)
+            .collect();
+        let f = |p: &[f64], out: &mut [f64]| {
+            for (k, x) in xs.iter().enumerate() {
+                out[k] = ys[k] - (p[0] + p[1] * x + p[2] * x * x);
+            }
+            true
+        };
+        let inf = (f64::NEG_INFINITY, f64::INFINITY);
+        let fit =
+            levenberg_marquardt(&f, &[0.0; 3], &[1e-6; 3], &[inf; 3], 40, &[true; 40]).unwrap();
+        let x = DMatrix::from_fn(40, 3, |i, j| xs[i].powi(j as i32));
+        let s2 = fit.ssr / 37.0;
+        let want = (x.transpose() * &x).try_inverse().unwrap() * s2;
+        for a in 0..3 {
+            for b in 0..3 {
+                let got = fit.covariance[a * 3 + b];
+                let w = want[(a, b)];
+                assert!(
+                    (got - w).abs() <= 1e-6 * want[(a, a)].sqrt() * want[(b, b)].sqrt(),
+                    "({a},{b}): {got} vs {w}"
+                );
+            }
+            // The diagonal's square root is the standard error.
+            let se = fit.covariance[a * 4].sqrt();
+            assert!(
+                (se - fit.stderr[a]).abs() <= 1e-12 * se,
+                "{se} vs {}",
+                fit.stderr[a]
+            );
+        }
+    }
+
+    /// A nonlinear model: the covariance against `s^2 (J^T J)^-1` from a central-
+    /// difference Jacobian at the solution (a second way to differentiate), and positive
+    /// semi-definite.
+    #[test]
+    fn covariance_matches_a_central_difference_jacobian() {
+        let xs: Vec<f64> = (0..30).map(|i| i as f64 * 0.1).collect();
+        let ys: Vec<f64> = xs
+            .iter()
+            .enumerate()
+            .map(|(i, x)| 2.0 * (-0.7 * x).exp() + 0.3 + 0.02 * (i as f64 * 1.3).sin())
+            .collect();
+        let model = |p: &[f64], x: f64| p[0] * (p[1] * x).exp() + p[2];
+        let f = |p: &[f64], out: &mut [f64]| {
+            for (k, x) in xs.iter().enumerate() {
+                out[k] = ys[k] - model(p, *x);
+            }
+            true
+        };
+        let inf = (f64::NEG_INFINITY, f64::INFINITY);
+        let fit = levenberg_marquardt(
+            &f,
+            &[1.0, -0.1, 0.0],
+            &[1e-7; 3],
+            &[inf; 3],
+            30,
+            &[true; 30],
+        )
+        .unwrap();
+        let p = &fit.params;
+        let h = 1e-5;
+        let jac = DMatrix::from_fn(30, 3, |i, j| {
+            let (mut up, mut dn) = (p.clone(), p.clone());
+            up[j] += h;
+            dn[j] -= h;
+            -(model(&up, xs[i]) - model(&dn, xs[i])) / (2.0 * h)
+        });
+        let want = (jac.transpose() * &jac).try_inverse().unwrap() * (fit.ssr / 27.0);
+        for a in 0..3 {
+            for b in 0..3 {
+                let got = fit.covariance[a * 3 + b];
+                let tol = 1e-4 * (want[(a, a)] * want[(b, b)]).sqrt();
+                assert!(
+                    (got - want[(a, b)]).abs() <= tol,
+                    "({a},{b}): {got} vs {}",
+                    want[(a, b)]
+                );
+            }
+        }
+        let c = DMatrix::from_row_slice(3, 3, &fit.covariance);
+        assert!((&c - c.transpose()).norm() <= 1e-15 * c.norm());
+        let norm = c.norm();
+        let eig = c.symmetric_eigen();
+        assert!(
+            eig.eigenvalues.iter().all(|&e| e >= -1e-12 * norm),
+            "{eig:?}"
+        );
+    }
+
+    #[test]
+    fn an_unseen_parameter_has_zero_covariance() {
+        let f = |p: &[f64], out: &mut [f64]| {
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = k as f64 + 0.1 * (k % 3) as f64 - p[0] * k as f64;
+            }
+            true
+        };
+        let inf = (f64::NEG_INFINITY, f64::INFINITY);
+        let fit =
+            levenberg_marquardt(&f, &[0.0, 0.3], &[1e-7, 1e-7], &[inf; 2], 8, &[true; 8]).unwrap();
+        assert_eq!(fit.unseen, [false, true]);
+        assert_eq!(&fit.covariance[1..], &[0.0, 0.0, 0.0]);
+        assert!(fit.covariance[0] > 0.0);
     }
 }

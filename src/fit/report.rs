@@ -104,6 +104,28 @@ fn noise_test(
     Some((fit.rms / expected, z, expected))
 }
 
+/// The final model's covariance as the report's `covariance` object: the internal
+/// parameters by name (`effect.parameter`, the names `analyze --uncertainty` reads),
+/// their values and standard errors, and the matrix `s^2 (J^T J)^+` (rows in the order
+/// of the names). A parameter the data cannot see has a null standard error and zero
+/// rows and columns; one at a bound keeps the error and covariance it would have free.
+pub fn covariance_json(fit: &Fitted<Effect>, model: &RobotModel) -> serde_json::Value {
+    let names = fit.names(model);
+    let np = names.len();
+    let matrix: Vec<Vec<serde_json::Value>> = (0..np)
+        .map(|a| (0..np).map(|b| num(fit.covariance[a * np + b])).collect())
+        .collect();
+    json!({
+        "parameters": names,
+        "values": fit.params.iter().map(|&v| num(v)).collect::<Vec<_>>(),
+        "stderr": fit.stderr.iter().map(|&v| num(v)).collect::<Vec<_>>(),
+        "matrix": matrix,
+        "at_bound": fit.at_bound,
+        "unseen": fit.unseen,
+        "description": "covariance s^2 (J^T J)^+ of the final model's internal parameters (units of `values`: m, rad, 1/N, ...), over the directions the data determines; sqrt of the diagonal is `stderr`; unseen parameters have zero rows and columns, parameters at a bound the covariance they would have free",
+    })
+}
+
 /// Runs the loop on `meas` from the declared `config` (whose text is `src`) with the
 /// user's `settings`.
 pub fn run_fit(
@@ -236,6 +258,7 @@ pub fn run_fit(
             )
         })
         .collect();
+    let covariance = covariance_json(&sel.fitted, &model);
     let report = json!({
         "declared": summary(&sel.declared, config, model.train()),
         "steps": sel.steps.iter().map(Step::to_json).collect::<Vec<_>>(),
@@ -261,6 +284,7 @@ pub fn run_fit(
         "bounds": bounds,
         "refused": sel.refused.iter().map(|(e, w)| json!({"effect": e, "why": w})).collect::<Vec<_>>(),
         "unit": "m",
+        "covariance": covariance,
     });
     let mut table = format!(
         "fit: {} samples x {} cables, held out: {}; tensions: {}\n",

@@ -83,6 +83,8 @@ pub struct Fitted<E> {
     pub params: Vec<f64>,
     /// Their standard errors.
     pub stderr: Vec<f64>,
+    /// Their covariance, row-major over `params` (see [`LmFit::covariance`]).
+    pub covariance: Vec<f64>,
     /// Parameters per effect.
     pub sizes: Vec<usize>,
     /// Training RMS.
@@ -199,6 +201,7 @@ pub fn fit_effects<M: Model>(
     let LmFit {
         params,
         stderr,
+        covariance,
         n,
         truncated,
         undetermined,
@@ -234,6 +237,7 @@ pub fn fit_effects<M: Model>(
         effects: effects.to_vec(),
         params,
         stderr,
+        covariance,
         sizes,
         rms,
         holdout_rms,

@@ -847,3 +847,41 @@ fn anchor_position_writes_the_sum_of_the_offsets() {
     assert!((back.routes[1].anchor.x - 0.155).abs() < 1e-15);
     assert_eq!(back.calibration.anchor_offsets[0], [0.0; 3]);
 }
+
+/// The report's covariance: named like the internal parameters, symmetric, positive
+/// semi-definite, its diagonal's square root the standard errors, and the radius's
+/// entry the radius's reported error (the same parameter in reported units).
+#[test]
+fn report_covariance_is_consistent_with_the_errors() {
+    let out = run("covariance", "pulley_radius = 0.03\n", 4, 300, true);
+    let cov = &out.report["covariance"];
+    let names: Vec<&str> = cov["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let np = names.len();
+    let at = names
+        .iter()
+        .position(|n| *n == "pulley_radius.radius")
+        .unwrap();
+    let m = nalgebra::DMatrix::from_fn(np, np, |a, b| {
+        cov["matrix"][a][b].as_f64().unwrap_or(f64::NAN)
+    });
+    assert!(m.iter().all(|x| x.is_finite()), "{m}");
+    assert!((&m - m.transpose()).norm() <= 1e-12 * m.norm());
+    let norm = m.norm();
+    let eig = m.clone().symmetric_eigen();
+    assert!(
+        eig.eigenvalues.iter().all(|&e| e >= -1e-12 * norm),
+        "{eig:?}"
+    );
+    for a in 0..np {
+        let se = cov["stderr"][a].as_f64().unwrap();
+        assert!((m[(a, a)].sqrt() - se).abs() <= 1e-12 * se, "{}", names[a]);
+    }
+    let r = param(&out, "pulley_radius", "radius");
+    assert!((m[(at, at)].sqrt() - r.stderr).abs() <= 1e-12 * r.stderr);
+    assert!(cov["values"][at].as_f64().unwrap() == r.value);
+}
