@@ -336,6 +336,36 @@ pub struct AnalyzeArgs {
     /// sections, slices at z = 0.2 and 0.4 m) into this directory.
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
+    /// Carry the calibration's uncertainty to every point: the covariance of a
+    /// `fit --report` JSON (docs/uncertainty.md). Adds `p_feasible` and `robust`
+    /// (sampled) or `margin_sigma`, `worst_margin` and `robust` (linear).
+    #[arg(long, value_name = "REPORT.json")]
+    pub uncertainty: Option<PathBuf>,
+    /// Parameter draws of the sampled method (default 64), the same at every point.
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// Seed of the draws (default 0).
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// A point is robustly feasible when p_feasible >= P (sampled method).
+    #[arg(long, value_name = "P")]
+    pub confidence: Option<f64>,
+    /// How the uncertainty is carried: `sampled` (draws) or `linear` (the capacity
+    /// margin's first-order worst case within --k sigma).
+    #[arg(long, value_enum, value_name = "METHOD")]
+    pub uncertainty_method: Option<UncertaintyMethodArg>,
+    /// Sigmas of the linear worst case (default 3).
+    #[arg(long, value_name = "K")]
+    pub k: Option<f64>,
+}
+
+/// The methods of `--uncertainty-method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum UncertaintyMethodArg {
+    /// Parameter draws: p_feasible.
+    Sampled,
+    /// The margin's first-order worst case within k sigma.
+    Linear,
 }
 
 /// Optional CSV column groups.

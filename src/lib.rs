@@ -41,6 +41,7 @@ pub mod motion;
 pub mod orientation;
 pub mod plot;
 pub mod simulate;
+pub mod uncertainty;
 pub mod voxel_map;
 pub mod workspace;
 pub mod wrench;

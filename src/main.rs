@@ -131,6 +131,32 @@ fn check_combinations(command: &Command) -> std::result::Result<(), Failure> {
                     "--shard needs -o FILE: the part's sidecar FILE.meta.json is written beside it",
                 );
             }
+            let given = [
+                ("--samples", a.samples.is_some()),
+                ("--seed", a.seed.is_some()),
+                ("--confidence", a.confidence.is_some()),
+                ("--uncertainty-method", a.uncertainty_method.is_some()),
+                ("--k", a.k.is_some()),
+            ];
+            if a.uncertainty.is_none() {
+                if let Some((flag, _)) = given.iter().find(|(_, g)| *g) {
+                    return usage(&format!(
+                        "{flag} is an option of --uncertainty REPORT.json: give the fit's report"
+                    ));
+                }
+            } else if a.refine.is_some() {
+                return usage("--uncertainty and --refine cannot be combined: the robust workspace is counted on the grid's voxels");
+            }
+            let linear = a.uncertainty_method == Some(cli::UncertaintyMethodArg::Linear);
+            if linear {
+                if let Some((flag, _)) = given[..3].iter().find(|(_, g)| *g) {
+                    return usage(&format!(
+                        "{flag} is for --uncertainty-method sampled; the linear method is deterministic and robust at margin - k sigma > 0 (--k)"
+                    ));
+                }
+            } else if a.k.is_some() {
+                return usage("--k is for --uncertainty-method linear; the sampled method is robust at p_feasible >= --confidence");
+            }
         }
         Command::Sweep(s) if s.config.accel.is_some() => {
             return usage("sweep takes its accelerations from --accel-along and --magnitudes; --accel would be ignored: drop it");
@@ -307,6 +333,21 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                     (None, None) => Extent::Grid,
                 },
                 plot: a.plot.clone(),
+                uncertainty: a.uncertainty.clone().map(|report| {
+                    cdpr_wfw::uncertainty::UncertaintyOptions {
+                        report,
+                        samples: a.samples.unwrap_or(cdpr_wfw::uncertainty::DEFAULT_SAMPLES),
+                        seed: a.seed.unwrap_or(0),
+                        confidence: a.confidence,
+                        method: match a.uncertainty_method {
+                            Some(cli::UncertaintyMethodArg::Linear) => {
+                                cdpr_wfw::uncertainty::Method::Linear
+                            }
+                            _ => cdpr_wfw::uncertainty::Method::Sampled,
+                        },
+                        k: a.k.unwrap_or(3.0),
+                    }
+                }),
             };
             let progress = Progress::new(!a.quiet);
             let outcome = commands::analyze(&opts, &|done, total| progress.at(done, total));

@@ -6,10 +6,11 @@ use crate::cable::TensionModel;
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
 use crate::export::meta::{fnv1a64, sidecar_path, RunMeta};
 use crate::export::{check_distinct, commit_all, csv, write_json_into, Output, RunPath};
+use crate::uncertainty::{Method, Uncertainty, UncertaintyOptions};
 use crate::workspace::{
     fine_grid, refine, run_points, RowsChecksum, Shard, MAX_GRID_POINTS, MAX_REFINE_LEVELS,
 };
-use crate::workspace::{Analysis, Summary};
+use crate::workspace::{Analysis, Robustness, Summary};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -40,6 +41,8 @@ pub struct AnalyzeOptions {
     /// Also draw the standard set of pictures into this directory (see
     /// [`super::standard_set`]); they are committed with the CSV.
     pub plot: Option<PathBuf>,
+    /// Carry a fit's uncertainty to every point ([`crate::uncertainty`]).
+    pub uncertainty: Option<UncertaintyOptions>,
 }
 
 /// Which points `analyze` evaluates and writes. NB: one enum, so that a shard of a
@@ -106,6 +109,10 @@ pub fn run_hash(config: &crate::Config, opts: &AnalyzeOptions) -> String {
     if opts.margin_columns {
         text.push_str("# columns margin=true\n");
     }
+    if let Some(u) = &opts.uncertainty {
+        let report = std::fs::read_to_string(&u.report).unwrap_or_default();
+        text.push_str(&u.hash_text(&report));
+    }
     format!("{:016x}", fnv1a64(text.as_bytes()))
 }
 
@@ -120,6 +127,9 @@ fn run_paths(opts: &AnalyzeOptions) -> Vec<RunPath> {
     }
     if let Some(p) = &opts.summary {
         paths.push(RunPath::output("summary", p));
+    }
+    if let Some(u) = &opts.uncertainty {
+        paths.push(RunPath::input("uncertainty", &u.report));
     }
     if let Some(dir) = &opts.plot {
         for p in standard_set_paths(&opts.output, dir) {
@@ -180,7 +190,73 @@ pub fn analyze(
         interference: opts.interference_columns,
         margin: opts.margin_columns,
         closure: config.condition == crate::config::Condition::WrenchClosure,
+        sampled: opts
+            .uncertainty
+            .as_ref()
+            .is_some_and(|u| u.method == Method::Sampled),
+        linear: opts
+            .uncertainty
+            .as_ref()
+            .is_some_and(|u| u.method == Method::Linear),
     };
+    let uncertainty = match &opts.uncertainty {
+        Some(u) => {
+            u.validate()?;
+            if matches!(opts.extent, Extent::Refine(_)) {
+                return Err(Error::Combination {
+                    option: "uncertainty",
+                    other: "refine",
+                    reason: "the robust workspace is counted on the grid's voxels; a refinement's cells have other sizes".into(),
+                });
+            }
+            let unc = Uncertainty::read(&u.report, &config)?;
+            if unc.targets.is_empty() {
+                warnings.push(format!(
+                    "{}: none of the report's parameters moves the analysed geometry (pulley points, radii, anchors): every draw is the nominal robot",
+                    unc.file
+                ));
+            }
+            Some((unc, u))
+        }
+        None => None,
+    };
+    let perturbed: Vec<crate::Config> = match &uncertainty {
+        None => Vec::new(),
+        Some((unc, u)) => match u.method {
+            Method::Sampled => unc.draws(&config, u.samples, u.seed)?,
+            Method::Linear => {
+                let mut v = Vec::new();
+                for (s, dir) in unc.principal() {
+                    for sign in [1.0, -1.0] {
+                        let delta = dir.clone() * (sign * s);
+                        v.push(unc.apply(&config, delta.as_slice()).ok_or_else(|| {
+                            Error::data(
+                                &unc.file,
+                                None,
+                                Some("covariance"),
+                                "one sigma along a principal direction of the covariance makes a pulley radius negative",
+                                "a radius uncertainty small against the radius, or --uncertainty-method sampled",
+                            )
+                        })?);
+                    }
+                }
+                v
+            }
+        },
+    };
+    let robustness = uncertainty.as_ref().map(|(_, u)| Robustness {
+        method: u.method,
+        analyses: perturbed
+            .iter()
+            .map(|c| {
+                Analysis::new(c)
+                    .with_verdict_only(true)
+                    .with_margin(u.method == Method::Linear)
+            })
+            .collect(),
+        confidence: u.confidence,
+        k: u.k,
+    });
     if opts.largest_tilt.is_some() && config.orientation_set.is_some() {
         return Err(Error::Mismatch(
             "the largest tilt is measured from the fixed platform.orientation; it cannot be combined with a config's [orientation_set]".into(),
@@ -243,7 +319,8 @@ pub fn analyze(
         .with_geometric_stiffness(opts.geometric_stiffness)
         .with_largest_tilt(opts.largest_tilt)
         .with_cable_distance(opts.interference_columns)
-        .with_margin(opts.margin_columns);
+        .with_margin(opts.margin_columns || columns.linear)
+        .with_robustness(robustness.as_ref());
     let writer = csv::CsvWriter::new(columns);
     let start = std::time::Instant::now();
     let refined = match opts.extent {
@@ -290,6 +367,11 @@ pub fn analyze(
         summary.wall_seconds = start.elapsed().as_secs_f64();
         summary.points_per_second = summary.points as f64 / summary.wall_seconds.max(1e-9);
         summary.refine = Some(stats);
+    }
+    if let (Some(s), Some((unc, u))) = (summary.uncertainty.as_mut(), &uncertainty) {
+        s.seed = (u.method == Method::Sampled).then_some(u.seed);
+        s.parameters = unc.names.clone();
+        s.held = unc.held.clone();
     }
     summary.set_volume(&grid);
     let mut drawn = Vec::new();

@@ -43,6 +43,7 @@ pub(super) fn analyze_fitted(tag: &str, fitted: &str) -> crate::workspace::Summa
         largest_tilt: None,
         extent: Default::default(),
         plot: None,
+        uncertainty: None,
     };
     let out = crate::commands::analyze(&opts, &|_, _| {})
         .unwrap_or_else(|e| panic!("analyze refuses the fitted config: {e}\n{fitted}"));

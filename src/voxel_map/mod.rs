@@ -51,6 +51,12 @@ pub struct Columns {
     pub margin: bool,
     /// The wrench-closure verdict (`wrench_closure`).
     pub closure: bool,
+    /// The sampled uncertainty's columns: `p_feasible` (fraction of parameter draws
+    /// feasible) and `robust` (`p_feasible >= confidence`, empty without one).
+    pub sampled: bool,
+    /// The linear uncertainty's columns: `margin_sigma`, `worst_margin` (N) and
+    /// `robust` (feasible and `worst_margin > 0`).
+    pub linear: bool,
 }
 
 impl Columns {
@@ -68,6 +74,8 @@ impl Columns {
             schema::Group::Interference => self.interference,
             schema::Group::Margin => self.margin,
             schema::Group::Closure => self.closure,
+            schema::Group::Sampled => self.sampled,
+            schema::Group::Linear => self.linear,
         }
     }
 }

@@ -24,6 +24,10 @@ pub enum Group {
     Margin,
     /// With `Columns::closure`: the wrench-closure verdict.
     Closure,
+    /// With `Columns::sampled`: `p_feasible` and `robust`.
+    Sampled,
+    /// With `Columns::linear`: `margin_sigma`, `worst_margin` and `robust`.
+    Linear,
 }
 
 /// The value a column holds, for the writer.
@@ -77,6 +81,14 @@ pub enum Field {
     TensionFactor,
     /// The wrench-closure verdict, valid poses.
     Closure,
+    /// The fraction of parameter draws feasible at the point.
+    PFeasible,
+    /// `true` or `false`: robustly feasible (empty without a criterion).
+    Robust,
+    /// The margin's first-order standard deviation (N).
+    MarginSigma,
+    /// The margin's first-order worst case within k sigma (N).
+    WorstMargin,
 }
 
 /// One column, or one per cable (`name` followed by the cable number from 1).
@@ -196,6 +208,11 @@ pub const COLUMNS: &[Column] = &[
         group: Group::Closure,
         field: Field::Closure,
     },
+    orientation("p_feasible", Group::Sampled, Field::PFeasible),
+    orientation("robust", Group::Sampled, Field::Robust),
+    orientation("margin_sigma", Group::Linear, Field::MarginSigma),
+    orientation("worst_margin", Group::Linear, Field::WorstMargin),
+    orientation("robust", Group::Linear, Field::Robust),
 ];
 
 const fn orientation(name: &'static str, group: Group, field: Field) -> Column {

@@ -26,6 +26,7 @@ fn feasible(position: [f64; 3], n: usize, cable: bool) -> PointRecord {
         detail: String::new(),
         recoveries: [0; 4],
         min_cable_distance: None,
+        robust: None,
         cable: cable.then(|| CablePoint {
             unstretched: (0..n).map(|i| 1.0 + i as f64 * 0.125).collect(),
             elongation: vec![0.001; n],
@@ -61,6 +62,7 @@ fn infeasible(position: [f64; 3]) -> PointRecord {
         orientations: None,
         largest_tilt: None,
         min_cable_distance: None,
+        robust: None,
         margin: None,
         closure: None,
     }

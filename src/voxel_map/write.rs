@@ -150,6 +150,26 @@ fn push_field(
                 buf.push_str(c.name());
             }
         }
+        Field::PFeasible => {
+            if let Some(p) = rec.robust.and_then(|r| r.p_feasible) {
+                push_number(buf, p);
+            }
+        }
+        Field::Robust => {
+            if let Some(r) = rec.robust.and_then(|r| r.robust) {
+                buf.push_str(if r { "true" } else { "false" });
+            }
+        }
+        Field::MarginSigma => {
+            if let Some(s) = rec.robust.and_then(|r| r.margin_sigma) {
+                push_number(buf, s);
+            }
+        }
+        Field::WorstMargin => {
+            if let Some(w) = rec.robust.and_then(|r| r.worst_margin) {
+                push_number(buf, w);
+            }
+        }
     }
 }
 

@@ -9,6 +9,7 @@ mod driver;
 mod orientations;
 mod point;
 mod refine;
+mod robust;
 mod shard;
 mod summary;
 mod tilt;
@@ -20,6 +21,7 @@ pub use point::{
     PointRecord, PointStatus, INLINE_CABLES,
 };
 pub use refine::{fine_grid, refine, RefineStats, MAX_REFINE_LEVELS};
+pub use robust::{assess, RobustPoint, Robustness};
 pub use shard::{RowsChecksum, Shard};
-pub use summary::{CableSummary, Extreme, MaxTension, Summary};
+pub use summary::{CableSummary, Extreme, MaxTension, RobustSummary, Summary};
 pub use tilt::{largest_tilt, TiltAxis, CONE_AZIMUTHS, MAX_TILT, TILT_TOLERANCE};

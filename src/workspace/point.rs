@@ -128,6 +128,9 @@ pub struct PointRecord {
     pub margin: Option<f64>,
     /// Wrench closure at a valid pose, under `[analysis] condition = "wrench_closure"`.
     pub closure: Option<Closure>,
+    /// The verdict under the calibration's uncertainty, when asked for
+    /// ([`Analysis::with_robustness`]).
+    pub robust: Option<super::robust::RobustPoint>,
 }
 
 impl PointRecord {
@@ -152,6 +155,7 @@ impl PointRecord {
             min_cable_distance: None,
             margin: None,
             closure: None,
+            robust: None,
         }
     }
 }
@@ -214,6 +218,10 @@ pub struct Analysis<'a> {
     pub cable_distance: bool,
     /// Whether each point gets its capacity margin.
     pub margin: bool,
+    /// Only the verdict: no cable response (the analyses of parameter draws).
+    pub verdict_only: bool,
+    /// The analyses carrying the calibration's uncertainty to every point.
+    pub robustness: Option<&'a super::robust::Robustness<'a>>,
 }
 
 impl<'a> Analysis<'a> {
@@ -237,6 +245,8 @@ impl<'a> Analysis<'a> {
             largest_tilt: None,
             cable_distance: false,
             margin: false,
+            verdict_only: false,
+            robustness: None,
         }
         .with_load_cases(config.load_cases.clone())
     }
@@ -293,6 +303,19 @@ impl<'a> Analysis<'a> {
         self
     }
 
+    /// Evaluates only each point's verdict (status, tensions, cause): no cable response.
+    pub fn with_verdict_only(mut self, on: bool) -> Self {
+        self.verdict_only = on;
+        self
+    }
+
+    /// Also assesses every point under the calibration's uncertainty
+    /// ([`PointRecord::robust`]) with the analyses of `r`.
+    pub fn with_robustness(mut self, r: Option<&'a super::robust::Robustness<'a>>) -> Self {
+        self.robustness = r;
+        self
+    }
+
     /// A per-thread evaluator with its own buffers and solver.
     pub fn evaluator(&self) -> PointEvaluator<'_> {
         let n = self.config.cable_count();
@@ -312,6 +335,10 @@ impl<'a> Analysis<'a> {
             catenary: Ok(Vec::new()),
             wrenches: self.wrenches.clone(),
             margin: MarginEvaluator::default(),
+            draws: self
+                .robustness
+                .map(|r| r.analyses.iter().map(|a| a.evaluator()).collect())
+                .unwrap_or_default(),
         }
     }
 }
@@ -375,6 +402,8 @@ pub struct PointEvaluator<'a> {
     /// `w_req` per load case at the orientation `pose.rotation`.
     wrenches: Vec<Vector6<f64>>,
     margin: MarginEvaluator,
+    /// One evaluator per analysis of [`Analysis::robustness`].
+    draws: Vec<PointEvaluator<'a>>,
 }
 
 impl PointEvaluator<'_> {
@@ -429,7 +458,10 @@ impl PointEvaluator<'_> {
         let config = self.analysis.config;
         // NB: the interference checks need the tangent points, which only the full
         // kinematics gives.
-        if config.cable_law.model() != TensionModel::Rigid || self.analysis.checks_interference() {
+        // NB: so does the catenary, which starts from the straight cables' geometry.
+        let response =
+            config.cable_law.model() != TensionModel::Rigid && !self.analysis.verdict_only;
+        if response || self.analysis.catenary.is_some() || self.analysis.checks_interference() {
             return self.kinematics(position);
         }
         self.pose.position = Vector3::from(position);
@@ -503,7 +535,26 @@ impl PointEvaluator<'_> {
                 rec.largest_tilt = super::largest_tilt(self, position, &base, axis);
             }
         }
+        if let Some(r) = self.analysis.robustness {
+            rec.robust = Some(super::robust::assess(r, &mut self.draws, &rec, position));
+        }
         rec
+    }
+
+    /// The capacity margin alone at `position` (the platform at its current
+    /// orientation); `None` at an invalid pose or a rank-deficient structure matrix.
+    pub fn margin_at(&mut self, position: [f64; 3]) -> Option<f64> {
+        self.kinematics_for_evaluation(position).ok()?;
+        let config = self.analysis.config;
+        self.margin
+            .margin(
+                &self.w_mat,
+                &config.limits,
+                config.metrics.moment_scale,
+                &self.wrenches,
+            )
+            .ok()
+            .map(|m| m.value)
     }
 
     /// [`Self::evaluate`] at `position` with the platform at `rotation`.
@@ -571,6 +622,9 @@ impl PointEvaluator<'_> {
                         b.clear();
                         b.extend_from_slice(&self.t);
                     }
+                    if self.analysis.verdict_only {
+                        continue;
+                    }
                     if let Err(why) = self.track_cable(&mut cable, c, worst) {
                         // NB: the verdict stands; only the cable columns are missing.
                         if rec.detail.is_empty() {
@@ -581,7 +635,10 @@ impl PointEvaluator<'_> {
                 Outcome::Infeasible => {
                     rec.status = PointStatus::Infeasible;
                     rec.failed_case = Some(c);
-                    rec.cause = self.cause(c);
+                    // NB: the cause is a second solve; a draw's verdict does not need it.
+                    if !self.analysis.verdict_only {
+                        rec.cause = self.cause(c);
+                    }
                     return rec;
                 }
                 Outcome::SolverError(msg) => {

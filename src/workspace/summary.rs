@@ -67,6 +67,38 @@ pub struct Volume {
     pub wrench_closure: Option<f64>,
 }
 
+/// What a run found under the calibration's uncertainty (`analyze --uncertainty`).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct RobustSummary {
+    /// `sampled` or `linear`.
+    pub method: String,
+    /// Sampled: the number of parameter draws; linear: of perturbed configs (two per
+    /// principal direction of the covariance).
+    pub configs: usize,
+    /// Sampled: the seed of the draws.
+    pub seed: Option<u64>,
+    /// Sampled: the criterion `p_feasible >= confidence`.
+    pub confidence: Option<f64>,
+    /// Linear: the sigmas of the worst case.
+    pub k: Option<f64>,
+    /// The report's parameters that perturb the config.
+    pub parameters: Vec<String>,
+    /// The report's parameters held at their fitted values (not in the analysis).
+    pub held: Vec<String>,
+    /// Robustly feasible points (when there is a criterion).
+    pub robust: u64,
+    /// Mean `p_feasible` over all points (sampled).
+    pub mean_p_feasible: Option<f64>,
+    /// The robust workspace's volume: robust voxels times the voxel volume.
+    pub robust_volume: Option<f64>,
+    /// `robust / feasible`: the robust workspace against the nominal one.
+    pub robust_to_nominal: Option<f64>,
+    #[serde(skip)]
+    sum_p: f64,
+    #[serde(skip)]
+    criterion: bool,
+}
+
 /// Counts and extremes of a run, accumulated in grid order (so deterministic).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct Summary {
@@ -120,6 +152,9 @@ pub struct Summary {
     /// Points in the wrench-closure workspace, under `[analysis] condition =
     /// "wrench_closure"`.
     pub wrench_closure: Option<u64>,
+    /// Under the calibration's uncertainty, when asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<RobustSummary>,
     #[serde(skip)]
     sum_max_tension: f64,
 }
@@ -129,6 +164,10 @@ impl Summary {
     pub(super) fn add(&mut self, rec: &PointRecord, analysis: &Analysis<'_>) {
         let config = analysis.config;
         self.points += 1;
+        if let (Some(u), Some(r)) = (self.uncertainty.as_mut(), rec.robust) {
+            u.sum_p += r.p_feasible.unwrap_or(0.0);
+            u.robust += u64::from(r.robust == Some(true));
+        }
         match rec.status {
             PointStatus::Feasible => {
                 self.feasible += 1;
@@ -195,6 +234,14 @@ impl Summary {
         };
         self.mean_max_tension =
             (self.feasible > 0).then(|| self.sum_max_tension / self.feasible as f64);
+        if let Some(u) = self.uncertainty.as_mut() {
+            if u.method == crate::uncertainty::Method::Sampled.name() && self.points > 0 {
+                u.mean_p_feasible = Some(u.sum_p / self.points as f64);
+            }
+            if u.criterion && self.feasible > 0 {
+                u.robust_to_nominal = Some(u.robust as f64 / self.feasible as f64);
+            }
+        }
         self.wall_seconds = wall;
         self.points_per_second = if wall > 0.0 {
             self.points as f64 / wall
@@ -209,6 +256,9 @@ impl Summary {
         let axes: Vec<usize> = (0..3).filter(|&a| grid.counts[a] > 1).collect();
         let voxel: f64 = axes.iter().map(|&a| grid.step[a]).product();
         let closure = self.wrench_closure.map(|n| n as f64 * voxel);
+        if let Some(u) = self.uncertainty.as_mut().filter(|u| u.criterion) {
+            u.robust_volume = Some(u.robust as f64 * voxel);
+        }
         self.volume = Some(match &self.refine {
             Some(r) => Volume {
                 dimensions: r.dimensions,
@@ -306,6 +356,30 @@ impl Summary {
                 s += &format!(", wrench-closure workspace {c:.6} m^{}", v.dimensions);
             }
         }
+        if let Some(u) = &self.uncertainty {
+            s += &format!("; under the calibration's uncertainty ({}", u.method);
+            if let Some(p) = u.mean_p_feasible {
+                s += &format!(", {} draws: mean p_feasible {p:.4}", u.configs);
+            }
+            match (u.confidence, u.k) {
+                (Some(c), _) => s += &format!(", robust at p_feasible >= {c}"),
+                (None, Some(k)) => s += &format!(", robust at margin - {k} sigma > 0"),
+                _ => {}
+            }
+            s += ")";
+            if u.criterion {
+                s += &format!(": {} robust points", u.robust);
+                if let Some(v) = u.robust_volume {
+                    s += &format!(
+                        ", robust volume {v:.6} m^{}",
+                        self.volume.as_ref().map_or(3, |v| v.dimensions)
+                    );
+                }
+                if let Some(r) = u.robust_to_nominal {
+                    s += &format!(" ({:.1} % of the nominal workspace)", 100.0 * r);
+                }
+            }
+        }
         if let Some(v) = self.volume.as_ref().and_then(|v| v.wrench_feasible_bracket) {
             s += &format!(
                 "; its leaf cells bracket the volume from {:.6} (all corners feasible) to {:.6} m^{} (any corner)",
@@ -392,6 +466,17 @@ impl Summary {
             cable: (config.cable.model != TensionModel::Rigid).then(|| CableSummary {
                 model: config.cable.model.name().to_string(),
                 ..CableSummary::default()
+            }),
+            uncertainty: analysis.robustness.map(|r| {
+                let sampled = r.method == crate::uncertainty::Method::Sampled;
+                RobustSummary {
+                    method: r.method.name().to_string(),
+                    configs: r.analyses.len(),
+                    confidence: r.confidence.filter(|_| sampled),
+                    k: (!sampled).then_some(r.k),
+                    criterion: !sampled || r.confidence.is_some(),
+                    ..RobustSummary::default()
+                }
             }),
             ..Summary::default()
         }
