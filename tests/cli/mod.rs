@@ -19,4 +19,5 @@ mod reference;
 mod robustness;
 mod shards;
 mod typed_options;
+mod uncertainty;
 mod validation;
