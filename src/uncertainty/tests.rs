@@ -319,3 +319,106 @@ fn the_truth_s_workspace_holds_the_robust_workspace_at_the_stated_rate() {
         assert!(r >= 0.75, "{uncertain_hits} of {uncertain}");
     }
 }
+
+/// The standard normal distribution function (Abramowitz and Stegun 7.1.26 for erf,
+/// absolute error below 1.5e-7).
+fn phi(z: f64) -> f64 {
+    let x = z.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let erf = 1.0 - poly * (-x * x).exp();
+    0.5 * (1.0 + z.signum() * erf)
+}
+
+/// The linear method against the draws on the paper robot with 1 mm on every pulley
+/// coordinate: to first order the margin is normal with the linear sigma, so a point's
+/// fraction of feasible draws is `Phi(m / sigma)`. Far from the boundary (|z| > 4) the
+/// draws agree with the sign; near it, on at least 90 % of the points, within three
+/// binomial standard errors of the draws plus 0.1 for the margin's curvature over a
+/// few sigma (the margin is piecewise smooth, its secant over one sigma is not its
+/// tangent).
+#[test]
+fn the_linear_worst_case_agrees_with_the_draws() {
+    let config = Config::load(
+        PAPER.as_ref(),
+        &["grid.step=0.05".into(), "cable.tension_max=1500".into()],
+    )
+    .unwrap();
+    let names: Vec<String> = (1..=8)
+        .flat_map(|i| ["x", "y", "z"].map(|a| format!("pulley_position.P{i}.{a}")))
+        .collect();
+    let n = names.len();
+    let s = 0.001;
+    let cov: Vec<f64> = (0..n * n)
+        .map(|k| if k / n == k % n { s * s } else { 0.0 })
+        .collect();
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let unc = Uncertainty::from_report(&report(&refs, &cov), "r", &config).unwrap();
+    let samples = 256;
+    let sampled = robust_map(&config, &unc, samples, 9);
+    let mut plus_minus = Vec::new();
+    for (sigma, v) in unc.principal() {
+        for sign in [1.0, -1.0] {
+            plus_minus.push(
+                unc.apply(&config, (v.clone() * (sign * sigma)).as_slice())
+                    .unwrap(),
+            );
+        }
+    }
+    assert_eq!(plus_minus.len(), 2 * n);
+    let rob = Robustness {
+        method: Method::Linear,
+        analyses: plus_minus
+            .iter()
+            .map(|c| Analysis::new(c).with_verdict_only(true).with_margin(true))
+            .collect(),
+        confidence: None,
+        k: 2.0,
+    };
+    let analysis = Analysis::new(&config)
+        .with_margin(true)
+        .with_robustness(Some(&rob));
+    let mut ev = analysis.evaluator();
+    let grid = config.grid.clone().unwrap();
+    let (mut band, mut band_ok, mut far) = (0, 0, 0);
+    for (i, (status, p)) in sampled.iter().enumerate() {
+        let i = i as u64;
+        let rec = ev.evaluate(grid.point(i));
+        assert_eq!(rec.status, *status);
+        let r = rec.robust.unwrap();
+        let (Some(m), Some(sd)) = (rec.margin, r.margin_sigma) else {
+            continue;
+        };
+        assert_eq!(
+            m > 0.0,
+            *status == PointStatus::Feasible,
+            "{:?}",
+            grid.point(i)
+        );
+        let worst = r.worst_margin.unwrap();
+        assert!((worst - (m - 2.0 * sd)).abs() <= 1e-9 * m.abs().max(1.0));
+        assert_eq!(
+            r.robust,
+            Some(worst > 0.0 && *status == PointStatus::Feasible)
+        );
+        let z = m / sd;
+        if z.abs() > 4.0 {
+            far += 1;
+            assert!(
+                if z > 0.0 { *p >= 0.98 } else { *p <= 0.02 },
+                "z {z}, p {p}"
+            );
+        } else {
+            band += 1;
+            let want = phi(z);
+            let tol = 3.0 * (want * (1.0 - want) / samples as f64).sqrt() + 0.1;
+            band_ok += usize::from((p - want).abs() <= tol);
+        }
+    }
+    eprintln!("far {far}, band {band}, agreeing {band_ok}");
+    assert!(band >= 20 && far >= 100, "band {band}, far {far}");
+    assert!(band_ok as f64 >= 0.9 * band as f64, "{band_ok} of {band}");
+}

@@ -161,3 +161,37 @@ fn options_refuse_what_they_cannot_do() {
     let (out, _) = analyze(&c, &["--uncertainty", old.to_str().unwrap()]);
     out.no_panic().stderr_has(&["old.json", "covariance"]);
 }
+
+#[test]
+fn the_linear_method_writes_the_margin_s_worst_case() {
+    let dir = tempdir();
+    let r = report(dir.path(), 0.002);
+    let (out, csv) = analyze_ok(
+        &config("paper.toml"),
+        &[
+            "--set",
+            "grid.step=0.1",
+            "--set",
+            "cable.tension_max=1500",
+            "--uncertainty",
+            r.to_str().unwrap(),
+            "--uncertainty-method",
+            "linear",
+            "--k",
+            "2",
+        ],
+    );
+    out.stderr_has(&["linear", "margin - 2 sigma > 0", "robust points"]);
+    let map = VoxelMap::parse(&csv);
+    assert!(!map.header.contains(&"p_feasible".to_string()));
+    let mut robust = 0;
+    for i in 0..map.rows.len() {
+        if map.get(i, "robust") == "true" {
+            robust += 1;
+            assert!(map.feasible(i));
+            let (s, w) = (map.num(i, "margin_sigma"), map.num(i, "worst_margin"));
+            assert!(s >= 0.0 && w > 0.0, "row {i}: {s} {w}");
+        }
+    }
+    assert!(robust > 0 && robust < map.feasible_count(), "{robust}");
+}
