@@ -315,11 +315,65 @@ fn bench_interference(c: &mut Criterion) {
     }
 }
 
+/// The paper config as shipped (log cable, four load cases): one point, and one point
+/// with 64 parameter draws of `analyze --uncertainty` (2 mm on every pulley coordinate
+/// and 1 mm on the radius); each draw is evaluated for its verdict only.
+fn uncertainty(c: &mut Criterion) {
+    use cdpr_wfw::uncertainty::{Method, Uncertainty};
+    use cdpr_wfw::workspace::Robustness;
+    let config = Config::load("configs/paper.toml".as_ref(), &[]).expect("paper.toml");
+    let grid = config.grid.clone().expect("the paper grid");
+    let points: Vec<[f64; 3]> = (0..grid.len()).map(|i| grid.point(i)).collect();
+    let mut names: Vec<String> = (1..=8)
+        .flat_map(|i| ["x", "y", "z"].map(|a| format!("pulley_position.P{i}.{a}")))
+        .collect();
+    names.push("pulley_radius.radius".into());
+    let n = names.len();
+    let matrix: Vec<Vec<f64>> = (0..n)
+        .map(|a| {
+            (0..n)
+                .map(|b| match (a == b, a < 24) {
+                    (true, true) => 4e-6,
+                    (true, false) => 1e-6,
+                    _ => 0.0,
+                })
+                .collect()
+        })
+        .collect();
+    let report = serde_json::json!({"covariance": {"parameters": names, "matrix": matrix}});
+    let unc = Uncertainty::from_report(&report.to_string(), "bench", &config).expect("report");
+    let draws = unc.draws(&config, 64, 1).expect("draws");
+    let rob = Robustness {
+        method: Method::Sampled,
+        analyses: draws
+            .iter()
+            .map(|c| Analysis::new(c).with_verdict_only(true))
+            .collect(),
+        confidence: Some(0.95),
+        k: 3.0,
+    };
+    for (name, r) in [
+        ("uncertainty/nominal", None),
+        ("uncertainty/64_draws", Some(&rob)),
+    ] {
+        let analysis = Analysis::new(&config).with_robustness(r);
+        let mut ev = analysis.evaluator();
+        let mut k = 0;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                k = (k + 1) % points.len();
+                black_box(ev.evaluate(points[k]));
+            })
+        });
+    }
+}
+
 criterion_group!(
     benches,
     bench,
     orientation_set,
     largest_tilt,
-    bench_interference
+    bench_interference,
+    uncertainty
 );
 criterion_main!(benches);
