@@ -209,6 +209,11 @@ pub fn analyze(
                     reason: "the robust workspace is counted on the grid's voxels; a refinement's cells have other sizes".into(),
                 });
             }
+            if u.method == Method::Linear && config.orientation_set.is_some() {
+                return Err(Error::Mismatch(
+                    "the linear uncertainty method differentiates the margin at the fixed platform.orientation; it cannot be combined with a config's [orientation_set] (use --uncertainty-method sampled)".into(),
+                ));
+            }
             let unc = Uncertainty::read(&u.report, &config)?;
             if unc.targets.is_empty() {
                 warnings.push(format!(

@@ -195,3 +195,81 @@ fn the_linear_method_writes_the_margin_s_worst_case() {
     }
     assert!(robust > 0 && robust < map.feasible_count(), "{robust}");
 }
+
+/// The binary end to end: simulate, fit with a report, analyze the fitted config under
+/// the report's covariance. The geometry's parameters are drawn, the others held.
+#[test]
+fn a_fit_report_drives_the_analysis() {
+    use super::common::fixture;
+    let dir = tempdir();
+    let d = |f: &str| dir.path().join(f).display().to_string();
+    let truth = fixture("fit4-truth.toml").display().to_string();
+    let declared = fixture("fit4.toml").display().to_string();
+    cdpr([
+        "simulate",
+        &truth,
+        "--poses",
+        "300",
+        "--seed",
+        "5",
+        "--noise-length",
+        "1e-4",
+        "-o",
+        &d("meas.csv"),
+    ])
+    .code(0);
+    cdpr([
+        "fit",
+        &declared,
+        &d("meas.csv"),
+        "-o",
+        &d("fitted.toml"),
+        "--report",
+        &d("report.json"),
+    ])
+    .code(0);
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d("report.json")).unwrap()).unwrap();
+    let cov = &report["covariance"];
+    let names = cov["parameters"].as_array().unwrap();
+    for (i, se) in cov["stderr"].as_array().unwrap().iter().enumerate() {
+        if let Some(se) = se.as_f64() {
+            let v = cov["matrix"][i][i].as_f64().unwrap();
+            assert!((v.sqrt() - se).abs() <= 1e-12 * se, "{}", names[i]);
+        }
+    }
+    cdpr([
+        "analyze",
+        &d("fitted.toml"),
+        "--uncertainty",
+        &d("report.json"),
+        "--samples",
+        "8",
+        "--confidence",
+        "0.5",
+        "--summary",
+        &d("summary.json"),
+        "-q",
+        "-o",
+        &d("map.csv"),
+    ])
+    .code(0);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d("summary.json")).unwrap()).unwrap();
+    let u = &s["uncertainty"];
+    let drawn: Vec<&str> = u["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let held: Vec<&str> = u["held"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert!(drawn.contains(&"pulley_radius.radius"), "{drawn:?}");
+    assert!(held.contains(&"time_lag.tau"), "{held:?}");
+    assert_eq!(drawn.len() + held.len(), names.len());
+}
