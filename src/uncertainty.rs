@@ -285,6 +285,18 @@ impl Uncertainty {
         let covariance = DMatrix::from_fn(keep.len(), keep.len(), |a, b| {
             0.5 * (full[(keep[a], keep[b])] + full[(keep[b], keep[a])])
         });
+        if keep.len() > 1 {
+            let eig = covariance.clone().symmetric_eigen();
+            let top = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
+            let low = eig.eigenvalues.iter().copied().fold(0.0, f64::min);
+            // NB: a covariance is positive semi-definite; rounding of the report's
+            // digits leaves eigenvalues of about 1e-16 of the largest below zero.
+            if low < -1e-9 * top {
+                return Err(bad(format!(
+                    "not positive semi-definite: an eigenvalue of {low:e} against the largest {top:e}"
+                )));
+            }
+        }
         Ok(Uncertainty {
             file: file.to_string(),
             names: keep.iter().map(|&j| names[j].clone()).collect(),

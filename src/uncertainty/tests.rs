@@ -160,6 +160,10 @@ fn a_bad_report_is_a_data_error() {
             r#"{"covariance": {"parameters": ["a.b"], "matrix": []}}"#,
             "rows",
         ),
+        (
+            r#"{"covariance": {"parameters": ["pulley_position.P1.x", "pulley_position.P1.y"], "matrix": [[1e-6, 2e-6], [2e-6, 1e-6]]}}"#,
+            "semi-definite",
+        ),
     ];
     for (text, says) in cases {
         match Uncertainty::from_report(text, "r.json", &config) {
