@@ -18,7 +18,10 @@
 //! margin of the wrench set, N, every valid pose: positive exactly where every case is
 //! feasible) and `tension_factor` (`min t / max t` of the worst case, feasible points);
 //! with `[analysis] condition = "wrench_closure"`, `wrench_closure` (`closed`, `open`,
-//! `rank_deficient` or `uncertain`) last.
+//! `rank_deficient` or `uncertain`). Under `--uncertainty`, last: `p_feasible,robust`
+//! (sampled: the fraction of parameter draws feasible, and `p_feasible >= confidence`)
+//! or `margin_sigma,worst_margin,robust` (linear: the margin's first-order sigma, its
+//! worst case within k sigma, and feasible with `worst_margin > 0`).
 
 mod lattice;
 mod read;

@@ -303,7 +303,8 @@ impl<'a> Analysis<'a> {
         self
     }
 
-    /// Evaluates only each point's verdict (status, tensions, cause): no cable response.
+    /// Evaluates only each point's verdict (status, tensions, failed case): no cable
+    /// response and no cause of infeasibility (a second solve).
     pub fn with_verdict_only(mut self, on: bool) -> Self {
         self.verdict_only = on;
         self
