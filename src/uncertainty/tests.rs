@@ -240,6 +240,17 @@ fn without_uncertainty_p_feasible_is_the_nominal_verdict() {
 /// the fitted robot is uncertain (`p_feasible < 1`), where it is not trivially met.
 #[test]
 fn the_truth_s_workspace_holds_the_robust_workspace_at_the_stated_rate() {
+    truth_inside_robust(1..=3);
+}
+
+/// The same over 20 seeds (about a minute; `cargo test --release -- --ignored`).
+#[test]
+#[ignore]
+fn the_truth_s_workspace_holds_the_robust_workspace_over_many_seeds() {
+    truth_inside_robust(1..=20);
+}
+
+fn truth_inside_robust(seeds: std::ops::RangeInclusive<u64>) {
     use crate::fit::measurements::read_measurements;
     use crate::fit::report::run_fit;
     use crate::simulate::{simulate, truth_from_str, SimulateOptions};
@@ -276,7 +287,7 @@ fn the_truth_s_workspace_holds_the_robust_workspace_at_the_stated_rate() {
     let outside = truth_map.iter().filter(|t| !**t).count();
     assert!(outside > 50 && outside < truth_map.len() - 50, "{outside}");
     let (mut robust, mut hits, mut uncertain, mut uncertain_hits) = (0, 0, 0, 0);
-    for seed in 1..=3 {
+    for seed in seeds {
         // NB: few poses and a coarse encoder, so that the pulley points are uncertain
         // by millimetres and the robust set differs from the nominal one.
         let opts = SimulateOptions {
