@@ -42,6 +42,7 @@ pub mod motion;
 pub mod orientation;
 pub mod plot;
 pub mod simulate;
+pub mod uncertainty;
 pub mod underactuated;
 pub mod voxel_map;
 pub mod workspace;

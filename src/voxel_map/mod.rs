@@ -18,7 +18,10 @@
 //! margin of the wrench set, N, every valid pose: positive exactly where every case is
 //! feasible) and `tension_factor` (`min t / max t` of the worst case, feasible points);
 //! with `[analysis] condition = "wrench_closure"`, `wrench_closure` (`closed`, `open`,
-//! `rank_deficient` or `uncertain`) last.
+//! `rank_deficient` or `uncertain`). Under `--uncertainty`, last: `p_feasible,robust`
+//! (sampled: the fraction of parameter draws feasible, and `p_feasible >= confidence`)
+//! or `margin_sigma,worst_margin,robust` (linear: the margin's first-order sigma, its
+//! worst case within k sigma, and feasible with `worst_margin > 0`).
 
 mod lattice;
 mod read;
@@ -51,6 +54,12 @@ pub struct Columns {
     pub margin: bool,
     /// The wrench-closure verdict (`wrench_closure`).
     pub closure: bool,
+    /// The sampled uncertainty's columns: `p_feasible` (fraction of parameter draws
+    /// feasible) and `robust` (`p_feasible >= confidence`, empty without one).
+    pub sampled: bool,
+    /// The linear uncertainty's columns: `margin_sigma`, `worst_margin` (N) and
+    /// `robust` (feasible and `worst_margin > 0`).
+    pub linear: bool,
 }
 
 impl Columns {
@@ -68,6 +77,8 @@ impl Columns {
             schema::Group::Interference => self.interference,
             schema::Group::Margin => self.margin,
             schema::Group::Closure => self.closure,
+            schema::Group::Sampled => self.sampled,
+            schema::Group::Linear => self.linear,
         }
     }
 }
