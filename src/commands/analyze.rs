@@ -463,6 +463,9 @@ fn analyze_underactuated(
     if opts.interference_columns {
         return refuse("--columns interference");
     }
+    if opts.uncertainty.is_some() {
+        return refuse("--uncertainty");
+    }
     if config.orientation_set.is_some() {
         return refuse("an [orientation_set]");
     }

@@ -176,11 +176,17 @@ fn fewer_than_seven_cables_warns_and_succeeds() {
 /// What the equilibrium map cannot do is refused before any work, naming the option.
 #[test]
 fn the_equilibrium_map_refuses_what_it_cannot_do() {
+    // The report is never read: the refusal comes first.
+    let dir = super::common::tempdir();
+    let report = dir.path().join("report.json");
+    std::fs::write(&report, "{}").unwrap();
+    let report = report.to_str().unwrap();
     for extra in [
         &["--refine", "1"][..],
         &["--columns", "margin"][..],
         &["--columns", "cable"][..],
         &["--largest-tilt", "roll"][..],
+        &["--uncertainty", report][..],
     ] {
         let (out, _) = super::common::analyze(&fixture("four-cables.toml"), extra);
         out.code(2)
