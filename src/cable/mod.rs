@@ -476,14 +476,29 @@ impl CableLaw {
         geometric_length: f64,
         tension: f64,
     ) -> Result<Option<CableState>, CableError> {
-        let Some(unstretched_length) = self.unstretched_length(geometric_length, tension)? else {
+        // NB: one strain for the three (this runs per cable, case and point): the checks
+        // of unstretched_length, elongation and axial_stiffness one after the other, in
+        // their order; their repeats could only pass again.
+        let length = require_positive("geometric_length", geometric_length)?;
+        let Some((x, ea)) = self.strain(tension)? else {
             return Ok(None);
         };
-        // Both are Some when the unstretched length is.
-        let elongation = self.elongation(geometric_length, tension)?.unwrap_or(0.0);
-        let axial_stiffness = self
-            .axial_stiffness(geometric_length, tension)?
-            .unwrap_or(0.0);
+        let Some(unstretched_length) = self.model.unstretched_at_strain(length, x) else {
+            return Ok(None);
+        };
+        if !(unstretched_length.is_finite() && unstretched_length > 0.0) {
+            return Err(CableError::NonFinite {
+                quantity: "unstretched length",
+            });
+        }
+        let elongation = match self.model.elongation_at_strain(length, x) {
+            Some(e) => finite("elongation", e)?,
+            None => 0.0,
+        };
+        let axial_stiffness = match self.model.stiffness_at_strain(ea, length, x) {
+            Some(k) => finite("axial stiffness", k)?,
+            None => 0.0,
+        };
         Ok(Some(CableState {
             unstretched_length,
             elongation,

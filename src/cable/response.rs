@@ -5,11 +5,11 @@
 
 use super::stiffness::{
     compliance_displacement, platform_stiffness, CableStiffnessInput, GeometricStiffness,
-    PulleySwivel, DEFAULT_SINGULAR_TOLERANCE,
+    InvalidCableInput, PulleySwivel, DEFAULT_SINGULAR_TOLERANCE,
 };
 use super::{CableLaw, CableState};
 use crate::kinematics::{CableGeometry, CableRoute, Pose};
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::{Matrix6, Vector3, Vector6};
 
 /// The cable response at one pose and tension distribution.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,6 +18,35 @@ pub struct CableResponse {
     pub states: Vec<CableState>,
     /// Platform stiffness (translation in m, rotation in rad).
     pub stiffness: Matrix6<f64>,
+}
+
+/// What the platform stiffness needs of a pose besides the cable directions and
+/// lengths, the same for every load case there: each cable's moment arm `R e` and the
+/// pulley frame of a pulley of positive radius (or why it has none).
+#[derive(Debug, Clone)]
+pub struct PoseFrames {
+    arms: smallvec::SmallVec<[Vector3<f64>; 12]>,
+    swivels: smallvec::SmallVec<[Result<Option<PulleySwivel>, InvalidCableInput>; 12]>,
+}
+
+impl PoseFrames {
+    /// The frames of every cable of `routes` at `pose`.
+    pub fn new(routes: &[CableRoute], pose: &Pose) -> Self {
+        let mut arms = smallvec::SmallVec::with_capacity(routes.len());
+        let mut swivels = smallvec::SmallVec::with_capacity(routes.len());
+        for route in routes {
+            let arm = pose.rotation * route.anchor;
+            swivels.push(if route.pulley.radius > 0.0 {
+                let anchor = pose.position + arm;
+                PulleySwivel::new(&route.pulley.point, route.pulley.axis.as_ref(), &anchor)
+                    .map(Some)
+            } else {
+                Ok(None)
+            });
+            arms.push(arm);
+        }
+        PoseFrames { arms, swivels }
+    }
 }
 
 impl CableResponse {
@@ -34,35 +63,70 @@ impl CableResponse {
         if !law.model().is_elastic() {
             return Ok(None);
         }
+        let frames = PoseFrames::new(routes, pose);
+        Self::at_frames(law, routes, &frames, geometry, tensions, geometric, None)
+    }
+
+    /// [`CableResponse::at`] with the pose's pulley frames made once for every load
+    /// case, and optionally the stiffness of an earlier response at the same pose:
+    /// `reuse = (k, K)` with `k` the axial stiffnesses `K` was built from. Without the
+    /// geometric term, `K` depends on the tensions only through `k`, so where every `k_i`
+    /// is the same to the bit (the log law's `E A_c / L`), `K` and its input checks are
+    /// the same too and are not redone. The result is the same to the bit as
+    /// [`CableResponse::at`]'s, errors included.
+    pub fn at_frames(
+        law: &CableLaw,
+        routes: &[CableRoute],
+        frames: &PoseFrames,
+        geometry: &[CableGeometry],
+        tensions: &[f64],
+        geometric: GeometricStiffness,
+        reuse: Option<(&[f64], &Matrix6<f64>)>,
+    ) -> Result<Option<CableResponse>, String> {
+        if !law.model().is_elastic() {
+            return Ok(None);
+        }
         let mut states = Vec::with_capacity(routes.len());
-        // NB: on the stack: this runs for every load case of every point.
-        let mut inputs: smallvec::SmallVec<[CableStiffnessInput; 12]> =
-            smallvec::SmallVec::with_capacity(routes.len());
         for (i, (route, g)) in routes.iter().zip(geometry).enumerate() {
             let state = match law.state(g.length, tensions[i]) {
                 Ok(Some(s)) => s,
                 Ok(None) => return Ok(None),
                 Err(e) => return Err(format!("cable {}: {e}", route.name)),
             };
-            let arm = pose.rotation * route.anchor;
-            let pulley = if route.pulley.radius > 0.0 {
-                let anchor = pose.position + arm;
-                Some(
-                    PulleySwivel::new(&route.pulley.point, route.pulley.axis.as_ref(), &anchor)
-                        .map_err(|e| format!("cable {}: {e}", route.name))?,
-                )
-            } else {
-                None
-            };
+            // NB: checked in the same order as one cable after the other would.
+            if let Err(e) = &frames.swivels[i] {
+                return Err(format!("cable {}: {e}", route.name));
+            }
+            states.push(state);
+        }
+        if let Some((k, stiffness)) = reuse {
+            let same = geometric == GeometricStiffness::Exclude
+                && k.len() == states.len()
+                && tensions.iter().all(|t| t.is_finite())
+                && k.iter()
+                    .zip(&states)
+                    .all(|(a, s)| a.to_bits() == s.axial_stiffness.to_bits());
+            if same {
+                return Ok(Some(CableResponse {
+                    states,
+                    stiffness: *stiffness,
+                }));
+            }
+        }
+        // NB: on the stack: this runs for every load case of every point.
+        let mut inputs: smallvec::SmallVec<[CableStiffnessInput; 12]> =
+            smallvec::SmallVec::with_capacity(routes.len());
+        for (i, (g, state)) in geometry.iter().zip(&states).enumerate() {
+            // NB: every frame is Ok here (checked above).
+            let pulley = frames.swivels[i].as_ref().ok().copied().flatten();
             inputs.push(CableStiffnessInput {
                 direction: g.unit,
-                moment_arm: arm,
+                moment_arm: frames.arms[i],
                 free_length: g.free_length,
                 tension: tensions[i],
                 axial_stiffness: state.axial_stiffness,
                 pulley,
             });
-            states.push(state);
         }
         let stiffness = platform_stiffness(&inputs, geometric).map_err(|e| e.to_string())?;
         Ok(Some(CableResponse { states, stiffness }))

@@ -382,6 +382,95 @@ impl StiffnessEigen {
     }
 }
 
+/// Whether every eigenvalue of the symmetric part of `k` is certainly above `s`, without
+/// an eigen-decomposition: a Cholesky factorisation of `(k + k^T) / 2 - s' I` succeeds,
+/// with `s'` above `s` by 1e-9 of `k`'s Frobenius norm, a margin far above the rounding
+/// of the factorisation and of [`StiffnessEigen`]'s eigenvalues (a few 1e-15 of the
+/// norm), so that the smallest eigenvalue [`StiffnessEigen`] computes is then above `s`
+/// too. `false` proves nothing (a non-finite `k` or `s` gives `false`).
+pub fn eigenvalues_above(k: &Matrix6<f64>, s: f64) -> bool {
+    if !(s.is_finite() && k.iter().all(|x| x.is_finite())) {
+        return false;
+    }
+    let sym = (k + k.transpose()) * 0.5;
+    let shift = s + 1e-9 * sym.norm();
+    cholesky(&(sym - Matrix6::identity() * shift)).is_some()
+}
+
+/// The lower Cholesky factor of a symmetric 6 x 6 matrix (its lower triangle is read);
+/// `None` where a pivot is not positive (or NaN).
+fn cholesky(a: &Matrix6<f64>) -> Option<Matrix6<f64>> {
+    let mut l = Matrix6::<f64>::zeros();
+    for j in 0..6 {
+        let mut d = a[(j, j)];
+        for p in 0..j {
+            d -= l[(j, p)] * l[(j, p)];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return None;
+        }
+        let ljj = d.sqrt();
+        l[(j, j)] = ljj;
+        for i in j + 1..6 {
+            let mut v = a[(i, j)];
+            for p in 0..j {
+                v -= l[(i, p)] * l[(j, p)];
+            }
+            l[(i, j)] = v / ljj;
+        }
+    }
+    Some(l)
+}
+
+/// Largest condition number of `K` under which [`CompliancePrecheck`] answers.
+const PRECHECK_CONDITION: f64 = 1e6;
+
+/// A cheap, certified upper test of [`compliance_displacement`]'s translational norm for
+/// a symmetric, well-conditioned `K`: a Cholesky solve instead of the
+/// eigen-decomposition. Both solutions are backward stable, so where the condition
+/// number is proved at most 1e6 (every eigenvalue above 1e-6 of the Frobenius norm,
+/// [`eigenvalues_above`]) they differ by under 1e-8 of `|K^-1 w|`: a margin of 1e-6 of
+/// it covers that.
+#[derive(Debug, Clone)]
+pub struct CompliancePrecheck {
+    l: Matrix6<f64>,
+}
+
+impl CompliancePrecheck {
+    /// `None` unless `k` is finite, symmetric and proved well-conditioned.
+    pub fn new(k: &Matrix6<f64>) -> Option<Self> {
+        if *k != k.transpose() || !eigenvalues_above(k, k.norm() / PRECHECK_CONDITION) {
+            return None;
+        }
+        cholesky(k).map(|l| CompliancePrecheck { l })
+    }
+
+    /// Whether the norm of the translational part of `K^-1 w`, as
+    /// [`compliance_displacement`] computes it, is certainly below `limit`.
+    pub fn below(&self, wrench: &Vector6<f64>, limit: f64) -> bool {
+        if !wrench.iter().all(|x| x.is_finite()) {
+            return false;
+        }
+        let l = &self.l;
+        // L y = w, then L^T x = y.
+        let mut y = *wrench;
+        for i in 0..6 {
+            for p in 0..i {
+                y[i] -= l[(i, p)] * y[p];
+            }
+            y[i] /= l[(i, i)];
+        }
+        let mut x = y;
+        for i in (0..6).rev() {
+            for p in i + 1..6 {
+                x[i] -= l[(p, i)] * x[p];
+            }
+            x[i] /= l[(i, i)];
+        }
+        x.fixed_rows::<3>(0).norm() + 1e-6 * x.norm() < limit
+    }
+}
+
 /// Small pose change `K^-1 w` (translation, rotation vector) under an extra external
 /// wrench `w` (force, moment about the platform centre) added at equilibrium, to first
 /// order (`K dx = w`, since the cable wrench changes by `-K dx`). `None` when `k` or

@@ -243,7 +243,10 @@ pub fn analyze(
         .with_geometric_stiffness(opts.geometric_stiffness)
         .with_largest_tilt(opts.largest_tilt)
         .with_cable_distance(opts.interference_columns)
-        .with_margin(opts.margin_columns);
+        .with_margin(opts.margin_columns)
+        // NB: without the cable columns only the summary's stiffness extremes are
+        // written: points that cannot reach them are not decomposed.
+        .with_point_stiffness(columns.cable);
     let writer = csv::CsvWriter::new(columns);
     let start = std::time::Instant::now();
     let refined = match opts.extent {

@@ -2,7 +2,7 @@
 //! handed on in grid order (x fastest, then y, then z), chunk by chunk, so memory does
 //! not grow with the grid and output does not depend on the thread count.
 
-use super::point::{Analysis, PointRecord};
+use super::point::{Analysis, PointRecord, StiffnessBound};
 use super::summary::Summary;
 use crate::error::{Error, Result};
 use crate::grid::Grid;
@@ -53,6 +53,10 @@ where
 {
     let start = Instant::now();
     let mut summary = Summary::start(analysis);
+    // NB: the run's stiffness extremes so far; only the work done depends on when
+    // which thread offers what, never a record the summary uses.
+    let bound = StiffnessBound::default();
+    let bound = &bound;
     std::thread::scope(|scope| -> Result<()> {
         let (tx, rx) = std::sync::mpsc::sync_channel::<(Vec<PointRecord>, Vec<String>)>(2);
         let summary = &mut summary;
@@ -74,8 +78,12 @@ where
                 .into_par_iter()
                 .with_max_len(MAX_LEAF)
                 .map_init(
-                    || analysis.evaluator(),
-                    |ev, k| ev.evaluate(point_of(first + k as u64)),
+                    || analysis.evaluator_with_bound(Some(bound)),
+                    |ev, k| {
+                        let rec = ev.evaluate(point_of(first + k as u64));
+                        bound.offer(&rec);
+                        rec
+                    },
                 )
                 .collect();
             let text: Vec<String> = records.par_chunks(FORMAT_BLOCK).map(&format).collect();

@@ -17,7 +17,7 @@ pub use crate::grid::{Grid, COORDINATE_RESOLUTION, MAX_GRID_POINTS};
 pub use driver::{run_grid, run_points, CHUNK, FORMAT_BLOCK};
 pub use point::{
     Analysis, CablePoint, CaseResult, CatenaryColumns, InfeasibleCause, PointEvaluator,
-    PointRecord, PointStatus, INLINE_CABLES,
+    PointRecord, PointStatus, StiffnessBound, INLINE_CABLES,
 };
 pub use refine::{fine_grid, refine, RefineStats, MAX_REFINE_LEVELS};
 pub use shard::{RowsChecksum, Shard};

@@ -5,10 +5,10 @@
 
 use super::catenary::{catenary_of, solve_catenary, CatenaryCable};
 use crate::cable::catenary::ElasticCatenary;
-use crate::cable::response::CableResponse;
+use crate::cable::response::{CableResponse, PoseFrames};
 use crate::cable::stiffness::{
-    compliance_displacement, smallest_eigen, GeometricStiffness, StiffnessEigen,
-    DEFAULT_SINGULAR_TOLERANCE,
+    compliance_displacement, eigenvalues_above, smallest_eigen, CompliancePrecheck,
+    GeometricStiffness, StiffnessEigen, DEFAULT_SINGULAR_TOLERANCE,
 };
 use crate::cable::{CableLaw, TensionModel};
 use crate::config::{Condition, Config};
@@ -20,8 +20,9 @@ use crate::kinematics::{
 use crate::margin::{wrench_closure, Closure, MarginEvaluator};
 use crate::orientation::OrientationTally;
 use crate::wrench::{required_wrench, LoadCase};
-use nalgebra::{DMatrix, Rotation3, Vector3, Vector6};
+use nalgebra::{DMatrix, Matrix6, Rotation3, Vector3, Vector6};
 use smallvec::SmallVec;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The overall status of a grid point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -165,16 +166,21 @@ pub struct CablePoint {
     pub elongation: Vec<f64>,
     /// Axial stiffnesses `k_i` under the worst case's tensions (N/m).
     pub axial_stiffness: Vec<f64>,
-    /// Smallest eigenvalue of the platform stiffness (worst case).
+    /// Smallest eigenvalue of the platform stiffness (worst case). Under
+    /// [`Analysis::with_point_stiffness`]`(false)`, `f64::INFINITY` where it was proved
+    /// larger than another point's of the same run, so that it cannot be the run's
+    /// smallest (then not computed).
     pub k_min: f64,
-    /// Its unit eigenvector (translation, rotation).
+    /// Its unit eigenvector (translation, rotation); zero where `k_min` is not computed.
     pub k_min_direction: [f64; 6],
     /// Largest elongation over cables and load cases (m) and its cable and case.
     pub max_elongation: (f64, usize, usize),
     /// Largest `|l_linear - l_log|` over cables and cases (m) and its cable and case.
     pub max_model_difference: (f64, usize, usize),
     /// Largest translational compliance displacement `|K^-1 w|` over cases (m) and its
-    /// case; `None` where `K` is singular.
+    /// case; `None` where `K` is singular. Under
+    /// [`Analysis::with_point_stiffness`]`(false)`, over the cases where it was not
+    /// proved smaller than another point's of the same run (`None` if there are none).
     pub max_compliance: Option<(f64, usize)>,
     /// The catenary model's per-cable figures under the worst case's tensions.
     pub catenary: Option<CatenaryColumns>,
@@ -214,6 +220,9 @@ pub struct Analysis<'a> {
     pub cable_distance: bool,
     /// Whether each point gets its capacity margin.
     pub margin: bool,
+    /// Whether every feasible point needs its own `k_min` and compliance (true), or
+    /// only the run's extremes ([`Analysis::with_point_stiffness`]).
+    pub point_stiffness: bool,
 }
 
 impl<'a> Analysis<'a> {
@@ -237,6 +246,7 @@ impl<'a> Analysis<'a> {
             largest_tilt: None,
             cable_distance: false,
             margin: false,
+            point_stiffness: true,
         }
         .with_load_cases(config.load_cases.clone())
     }
@@ -293,8 +303,29 @@ impl<'a> Analysis<'a> {
         self
     }
 
+    /// Whether every feasible point needs its own smallest stiffness eigenvalue and
+    /// compliance ([`CablePoint::k_min`], [`CablePoint::max_compliance`]), as the cable
+    /// columns do: the default. With `false`, a run of [`super::run_points`] computes
+    /// them only where they could be the run's extremes (the summary's
+    /// `min_stiffness` and `max_compliance_displacement`, which stay the same to the
+    /// bit): a point is skipped where a Cholesky factorisation proves its value beyond
+    /// one another point of the run already reached ([`StiffnessBound`]).
+    pub fn with_point_stiffness(mut self, on: bool) -> Self {
+        self.point_stiffness = on;
+        self
+    }
+
     /// A per-thread evaluator with its own buffers and solver.
     pub fn evaluator(&self) -> PointEvaluator<'_> {
+        self.evaluator_with_bound(None)
+    }
+
+    /// [`Self::evaluator`] sharing the run's stiffness extremes so far, to skip what
+    /// cannot change them (only when [`Self::with_point_stiffness`] is off).
+    pub(super) fn evaluator_with_bound<'b>(
+        &'b self,
+        bound: Option<&'b StiffnessBound>,
+    ) -> PointEvaluator<'b> {
         let n = self.config.cable_count();
         PointEvaluator {
             analysis: self,
@@ -312,6 +343,65 @@ impl<'a> Analysis<'a> {
             catenary: Ok(Vec::new()),
             wrenches: self.wrenches.clone(),
             margin: MarginEvaluator::default(),
+            bound: bound.filter(|_| !self.point_stiffness),
+        }
+    }
+}
+
+/// The smallest `k_min` and the largest compliance displacement of the feasible
+/// points of one run found so far, shared by its threads. Every value in it is one a
+/// record of the run carries, so a point proved beyond it cannot be the run's extreme:
+/// which points are skipped depends on the schedule, the extremes do not.
+#[derive(Debug)]
+pub struct StiffnessBound {
+    k_min: AtomicU64,
+    compliance: AtomicU64,
+}
+
+impl Default for StiffnessBound {
+    fn default() -> Self {
+        StiffnessBound {
+            k_min: AtomicU64::new(f64::INFINITY.to_bits()),
+            compliance: AtomicU64::new(f64::NEG_INFINITY.to_bits()),
+        }
+    }
+}
+
+impl StiffnessBound {
+    /// The smallest `k_min` and the largest compliance so far.
+    fn get(&self) -> (f64, f64) {
+        (
+            f64::from_bits(self.k_min.load(Ordering::Relaxed)),
+            f64::from_bits(self.compliance.load(Ordering::Relaxed)),
+        )
+    }
+
+    /// Takes in the figures of `rec`, a record the run's summary counts.
+    pub fn offer(&self, rec: &PointRecord) {
+        let Some(cp) = rec
+            .cable
+            .as_ref()
+            .filter(|_| rec.status == PointStatus::Feasible)
+        else {
+            return;
+        };
+        if cp.k_min.is_finite() {
+            update(&self.k_min, cp.k_min, |new, old| new < old);
+        }
+        if let Some((d, _)) = cp.max_compliance.filter(|m| m.0.is_finite()) {
+            update(&self.compliance, d, |new, old| new > old);
+        }
+    }
+}
+
+/// Replaces the f64 in `cell` by `value` while `better(value, current)`.
+fn update(cell: &AtomicU64, value: f64, better: impl Fn(f64, f64) -> bool) {
+    let mut old = cell.load(Ordering::Relaxed);
+    while better(value, f64::from_bits(old)) {
+        match cell.compare_exchange_weak(old, value.to_bits(), Ordering::Relaxed, Ordering::Relaxed)
+        {
+            Ok(_) => return,
+            Err(now) => old = now,
         }
     }
 }
@@ -375,6 +465,9 @@ pub struct PointEvaluator<'a> {
     /// `w_req` per load case at the orientation `pose.rotation`.
     wrenches: Vec<Vector6<f64>>,
     margin: MarginEvaluator,
+    /// The run's stiffness extremes so far, when a point needs only to be compared
+    /// with them.
+    bound: Option<&'a StiffnessBound>,
 }
 
 impl PointEvaluator<'_> {
@@ -536,7 +629,10 @@ impl PointEvaluator<'_> {
         }
         let mut best: Option<SmallVec<[f64; INLINE_CABLES]>> = None;
         let mut error: Option<(usize, String)> = None;
-        let mut cable = CableTracker::default();
+        let mut cable = CableTracker {
+            bound: self.bound.map(StiffnessBound::get),
+            ..CableTracker::default()
+        };
         for c in 0..self.wrenches.len() {
             let solve = self.solve_case(c);
             if let Some(r) = solve.recovered_by {
@@ -662,13 +758,22 @@ impl PointEvaluator<'_> {
         worst: bool,
     ) -> std::result::Result<(), String> {
         let config = self.analysis.config;
-        let Some(mut resp) = CableResponse::at(
+        if !config.cable_law.model().is_elastic() {
+            return Ok(());
+        }
+        // NB: the pulley frames depend on the pose only: made once per point.
+        let frames = tracker
+            .frames
+            .get_or_insert_with(|| PoseFrames::new(&config.routes, &self.pose));
+        let reuse = tracker.last.as_ref().map(|e| (e.axial.as_slice(), &e.k));
+        let Some(mut resp) = CableResponse::at_frames(
             &config.cable_law,
             &config.routes,
-            &self.pose,
+            frames,
             &self.geometry,
             &self.t,
             self.analysis.geometric_stiffness,
+            reuse,
         )?
         else {
             return Ok(());
@@ -699,9 +804,24 @@ impl PointEvaluator<'_> {
             }
         }
         if let Some((lin, log)) = &self.analysis.model_pair {
+            // NB: where the config's law is one of the pair, its unstretched lengths
+            // are the states' (the same function of the same numbers); not under the
+            // catenary, whose states now hold the catenaries' lengths.
+            let straight = config.cable.model != TensionModel::Catenary;
+            let same_lin = straight && config.cable_law == *lin;
+            let same_log = straight && config.cable_law == *log;
             for (i, g) in self.geometry.iter().enumerate() {
-                let l_lin = lin.unstretched_length(g.length, self.t[i]);
-                let l_log = log.unstretched_length(g.length, self.t[i]);
+                let own = resp.states[i].unstretched_length;
+                let l_lin = if same_lin {
+                    Ok(Some(own))
+                } else {
+                    lin.unstretched_length(g.length, self.t[i])
+                };
+                let l_log = if same_log {
+                    Ok(Some(own))
+                } else {
+                    log.unstretched_length(g.length, self.t[i])
+                };
                 if let (Ok(Some(a)), Ok(Some(b))) = (l_lin, l_log) {
                     let d = (a - b).abs();
                     if tracker.max_model_difference.is_none_or(|m| d > m.0) {
@@ -716,37 +836,115 @@ impl PointEvaluator<'_> {
         let w = &self.wrenches[c];
         // NB: under the log law (k = E A_c / L) K does not depend on the tensions, so
         // every load case has the same K: decompose it once, bit for bit the same.
-        // NB: the decomposition stays in `last_eigen`, not copied per case: the worst
-        // case borrows it there until a case with another K replaces it.
-        if !matches!(&tracker.last_eigen, Some((last, _)) if last == k) {
-            let eig = if *k == k.transpose() {
-                StiffnessEigen::new(k)
-            } else {
-                None
-            };
-            let old = tracker.last_eigen.replace((*k, eig));
+        // NB: the decomposition stays in `last`, not copied per case: the worst case
+        // borrows it there until a case with another K replaces it.
+        if !matches!(&tracker.last, Some(e) if same_matrix(&e.k, k)) {
+            let axial = resp.states.iter().map(|s| s.axial_stiffness).collect();
+            let old = tracker.last.replace(StiffnessEntry::new(*k, axial));
             if tracker.worst_is_last {
                 tracker.worst_is_last = false;
-                tracker.worst_eigen = old.and_then(|(_, e)| e);
+                tracker.worst_entry = old;
             }
         }
-        let eig = tracker.last_eigen.as_ref().and_then(|(_, e)| e.as_ref());
-        let dx = match eig {
-            Some(e) => e.compliance(k, w, DEFAULT_SINGULAR_TOLERANCE),
-            None => compliance_displacement(k, w, DEFAULT_SINGULAR_TOLERANCE),
-        };
-        if let Some(d) = dx.map(|x| x.fixed_rows::<3>(0).norm()) {
-            if tracker.max_compliance.is_none_or(|m| d > m.0) {
-                tracker.max_compliance = Some((d, c));
+        let bound = tracker.bound;
+        if let Some(entry) = tracker.last.as_mut() {
+            // Skipped where a Cholesky solve proves it below the run's largest so far.
+            let skip = match bound {
+                Some((_, largest)) if largest > 0.0 && entry.symmetric => {
+                    entry.precheck().is_some_and(|p| p.below(w, largest))
+                }
+                _ => false,
+            };
+            if !skip {
+                let dx = match entry.eigen() {
+                    Some(e) => e.compliance(k, w, DEFAULT_SINGULAR_TOLERANCE),
+                    None => compliance_displacement(k, w, DEFAULT_SINGULAR_TOLERANCE),
+                };
+                if let Some(d) = dx.map(|x| x.fixed_rows::<3>(0).norm()) {
+                    if tracker.max_compliance.is_none_or(|m| d > m.0) {
+                        tracker.max_compliance = Some((d, c));
+                    }
+                }
             }
         }
         if worst {
             tracker.worst = Some(resp);
             tracker.worst_is_last = true;
-            tracker.worst_eigen = None;
+            tracker.worst_entry = None;
             tracker.worst_catenary = catenary;
         }
         Ok(())
+    }
+}
+
+/// One platform stiffness of a point, with its eigen-decomposition once made and what
+/// Cholesky factorisations proved of its eigenvalues.
+struct StiffnessEntry {
+    k: Matrix6<f64>,
+    /// The axial stiffnesses `K` was made from.
+    axial: SmallVec<[f64; INLINE_CABLES]>,
+    symmetric: bool,
+    /// `None` until made; then `None` inside for a non-symmetric or non-finite `K`.
+    eig: Option<Option<StiffnessEigen>>,
+    /// The same for the compliance's Cholesky precheck.
+    precheck: Option<Option<CompliancePrecheck>>,
+    /// Every eigenvalue is proved above this ...
+    above: f64,
+    /// ... and a proof failed at this.
+    failed: f64,
+}
+
+impl StiffnessEntry {
+    fn new(k: Matrix6<f64>, axial: SmallVec<[f64; INLINE_CABLES]>) -> Self {
+        StiffnessEntry {
+            symmetric: same_matrix(&k, &k.transpose()),
+            k,
+            axial,
+            eig: None,
+            precheck: None,
+            above: f64::NEG_INFINITY,
+            failed: f64::INFINITY,
+        }
+    }
+
+    /// The decomposition of a symmetric `K`, made on first use.
+    fn eigen(&mut self) -> Option<&StiffnessEigen> {
+        let (k, symmetric) = (&self.k, self.symmetric);
+        self.eig
+            .get_or_insert_with(|| {
+                if symmetric {
+                    StiffnessEigen::new(k)
+                } else {
+                    None
+                }
+            })
+            .as_ref()
+    }
+
+    /// The compliance's precheck, made on first use.
+    fn precheck(&mut self) -> Option<&CompliancePrecheck> {
+        let k = &self.k;
+        self.precheck
+            .get_or_insert_with(|| CompliancePrecheck::new(k))
+            .as_ref()
+    }
+
+    /// Whether every eigenvalue is proved above `s` ([`eigenvalues_above`]).
+    fn proves_above(&mut self, s: f64) -> bool {
+        if s <= self.above {
+            return true;
+        }
+        // NB: a larger s than one that failed would fail too.
+        if s >= self.failed {
+            return false;
+        }
+        let proved = eigenvalues_above(&self.k, s);
+        if proved {
+            self.above = s;
+        } else {
+            self.failed = s;
+        }
+        proved
     }
 }
 
@@ -754,38 +952,59 @@ impl PointEvaluator<'_> {
 #[derive(Default)]
 struct CableTracker {
     worst: Option<CableResponse>,
-    /// The worst case's eigen-decomposition, when its stiffness is symmetric.
-    worst_eigen: Option<StiffnessEigen>,
+    /// The worst case's stiffness, when it is not the one in `last`.
+    worst_entry: Option<StiffnessEntry>,
     /// The worst case's catenary figures, under the catenary model.
     worst_catenary: Option<CatenaryColumns>,
-    /// The last case's stiffness and its decomposition, for the next case with the same.
-    last_eigen: Option<(nalgebra::Matrix6<f64>, Option<StiffnessEigen>)>,
-    /// Whether the worst case's decomposition is the one in `last_eigen`.
+    /// The last case's stiffness, for the next case with the same.
+    last: Option<StiffnessEntry>,
+    /// Whether the worst case's stiffness is the one in `last`.
     worst_is_last: bool,
     max_elongation: Option<(f64, usize, usize)>,
     max_model_difference: Option<(f64, usize, usize)>,
     max_compliance: Option<(f64, usize)>,
+    /// The run's smallest `k_min` and largest compliance so far, when the point needs
+    /// only to be compared with them.
+    bound: Option<(f64, f64)>,
+    /// The pose's pulley frames, made at the first case.
+    frames: Option<PoseFrames>,
+}
+
+/// `a == b`, entry by entry (as `Matrix6`'s `==`) over the contiguous storage.
+fn same_matrix(a: &Matrix6<f64>, b: &Matrix6<f64>) -> bool {
+    a.as_slice() == b.as_slice()
 }
 
 impl CableTracker {
     fn finish(self) -> Option<CablePoint> {
         let worst = self.worst?;
-        let worst_eigen = if self.worst_is_last {
-            self.last_eigen.and_then(|(_, e)| e)
+        let mut entry = if self.worst_is_last {
+            self.last
         } else {
-            self.worst_eigen
+            self.worst_entry
         };
-        let eig = match &worst_eigen {
-            Some(e) => e.smallest(),
-            None => smallest_eigen(&worst.stiffness)?,
+        // NB: not decomposed yet only under a bound; skipped where K - k I is proved
+        // positive definite for the run's smallest k so far.
+        let proved = match (&mut entry, self.bound) {
+            (Some(e), Some((smallest, _))) if e.eig.is_none() => e.proves_above(smallest),
+            _ => false,
         };
-        let mut dir = [0.0; 6];
-        dir.copy_from_slice(eig.vector.as_slice());
+        let (k_min, dir) = if proved {
+            (f64::INFINITY, [0.0; 6])
+        } else {
+            let eig = match entry.as_mut().and_then(StiffnessEntry::eigen) {
+                Some(e) => e.smallest(),
+                None => smallest_eigen(&worst.stiffness)?,
+            };
+            let mut dir = [0.0; 6];
+            dir.copy_from_slice(eig.vector.as_slice());
+            (eig.value, dir)
+        };
         Some(CablePoint {
             unstretched: worst.states.iter().map(|s| s.unstretched_length).collect(),
             elongation: worst.states.iter().map(|s| s.elongation).collect(),
             axial_stiffness: worst.states.iter().map(|s| s.axial_stiffness).collect(),
-            k_min: eig.value,
+            k_min,
             k_min_direction: dir,
             max_elongation: self.max_elongation?,
             max_model_difference: self.max_model_difference.unwrap_or((0.0, 0, 0)),

@@ -362,10 +362,12 @@ impl CableSummary {
         {
             self.max_model_difference = Some(extreme(d, Some(c), Some(i)));
         }
-        if self
-            .min_stiffness
-            .as_ref()
-            .is_none_or(|m| cp.k_min < m.value)
+        // NB: an infinite k_min was not computed: proved above another point's.
+        if cp.k_min.is_finite()
+            && self
+                .min_stiffness
+                .as_ref()
+                .is_none_or(|m| cp.k_min < m.value)
         {
             self.min_stiffness = Some(extreme(cp.k_min, None, None));
         }
