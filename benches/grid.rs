@@ -18,13 +18,17 @@ fn paper(method: &str, step: f64) -> Config {
 }
 
 fn run(config: &Config, threads: usize) -> u64 {
+    run_analysis(&Analysis::new(config), threads)
+}
+
+fn run_analysis(analysis: &Analysis<'_>, threads: usize) -> u64 {
+    let config = analysis.config;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
-    let analysis = Analysis::new(config);
     let grid = config.grid.clone().unwrap();
-    pool.install(|| run_grid(&analysis, &grid, 0..grid.len(), |_| Ok(())))
+    pool.install(|| run_grid(analysis, &grid, 0..grid.len(), |_| Ok(())))
         .unwrap()
         .feasible
 }
@@ -56,11 +60,17 @@ fn bench(c: &mut Criterion) {
 }
 
 /// The elastic overhead: the paper's 343 points with the log cable law (the
-/// paper's) against a rigid cable, one thread, the same solver.
+/// paper's) against a rigid cable, one thread, the same solver, as `analyze` runs
+/// them without the cable columns (only the summary's stiffness extremes), and the
+/// log law with every point's stiffness figures (`log+columns`, as `--columns cable`).
 fn elastic(c: &mut Criterion) {
     let mut g = c.benchmark_group("grid343_cable");
     g.sample_size(20);
-    for model in ["rigid", "log"] {
+    for (name, model, every_point) in [
+        ("rigid", "rigid", false),
+        ("log", "log", false),
+        ("log+columns", "log", true),
+    ] {
         let sets = [
             format!("cable.model=\"{model}\""),
             "grid.step=0.1".to_string(),
@@ -68,7 +78,8 @@ fn elastic(c: &mut Criterion) {
         let src = std::fs::read_to_string("configs/paper.toml").expect("configs/paper.toml");
         let config = Config::from_str_with_overrides(&src, "configs/paper.toml", &sets, None)
             .expect("configs/paper.toml");
-        g.bench_function(model, |b| b.iter(|| run(&config, 1)));
+        let analysis = Analysis::new(&config).with_point_stiffness(every_point);
+        g.bench_function(name, |b| b.iter(|| run_analysis(&analysis, 1)));
     }
     g.finish();
 }

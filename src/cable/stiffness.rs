@@ -1022,6 +1022,106 @@ mod tests {
         assert_eq!(smallest_eigen(&bad), None);
     }
 
+    /// A symmetric K = Q diag(lambda) Q^T with a random orthogonal Q (a rotation of
+    /// each 3 x 3 block, then a mixing of the blocks) and eigenvalues spread over
+    /// `spread` decades.
+    fn known_spectrum(rng: &mut Rng, spread: f64) -> (Matrix6<f64>, Vector6<f64>) {
+        let lambda = Vector6::from_fn(|_, _| 10f64.powf(rng.uniform(0.0, spread)) * 1e3);
+        let r1 = Rotation3::new(rng.vec3(-3.0, 3.0));
+        let r2 = Rotation3::new(rng.vec3(-3.0, 3.0));
+        let mut q = Matrix6::zeros();
+        q.fixed_view_mut::<3, 3>(0, 0).copy_from(r1.matrix());
+        q.fixed_view_mut::<3, 3>(3, 3).copy_from(r2.matrix());
+        // A Givens rotation between the blocks, so that no eigenvector stays in one.
+        let (c, sn) = (0.6f64, 0.8f64);
+        let mut g = Matrix6::identity();
+        for i in 0..3 {
+            g[(i, i)] = c;
+            g[(i + 3, i + 3)] = c;
+            g[(i, i + 3)] = -sn;
+            g[(i + 3, i)] = sn;
+        }
+        let q = g * q;
+        let k = q * Matrix6::from_diagonal(&lambda) * q.transpose();
+        // Exactly symmetric, as W diag(k) W^T is.
+        ((k + k.transpose()) * 0.5, lambda)
+    }
+
+    /// The Cholesky test proves an eigenvalue bound only where the decomposition's
+    /// smallest eigenvalue is above it, and does prove bounds a little below it.
+    #[test]
+    fn eigenvalue_test_agrees_with_the_decomposition() {
+        let mut rng = Rng(23);
+        for _ in 0..200 {
+            let (k, _) = known_spectrum(&mut rng, 4.0);
+            let smallest = smallest_eigen(&k).unwrap().value;
+            for f in [0.0, 0.5, 0.99, 0.999_999, 1.0, 1.000_001, 1.01, 2.0] {
+                let s = f * smallest;
+                if eigenvalues_above(&k, s) {
+                    assert!(smallest > s, "{smallest} proved above {s}");
+                }
+            }
+            assert!(eigenvalues_above(&k, 0.99 * smallest));
+            assert!(!eigenvalues_above(&k, smallest));
+            assert!(eigenvalues_above(&k, -1.0));
+        }
+        // Singular, indefinite and non-finite matrices prove nothing above 0.
+        let mut k = Matrix6::from_diagonal(&Vector6::new(5.0, 3.0, 4.0, 0.0, 6.0, 7.0));
+        assert!(!eigenvalues_above(&k, 0.0));
+        k[(3, 3)] = -1.0;
+        assert!(!eigenvalues_above(&k, -0.5));
+        k[(3, 3)] = f64::NAN;
+        assert!(!eigenvalues_above(&k, -10.0));
+        assert!(!eigenvalues_above(&Matrix6::identity(), f64::NAN));
+    }
+
+    /// The precheck says "below" only where the eigen-decomposition's compliance is
+    /// below, and says it for limits just above it; it declines ill-conditioned and
+    /// non-symmetric matrices.
+    #[test]
+    fn compliance_precheck_agrees_with_the_decomposition() {
+        let mut rng = Rng(29);
+        let mut answered = 0;
+        for _ in 0..200 {
+            let (k, lambda) = known_spectrum(&mut rng, 7.0);
+            let w = Vector6::from_fn(|_, _| rng.uniform(-100.0, 100.0));
+            let exact = compliance_displacement(&k, &w, DEFAULT_SINGULAR_TOLERANCE)
+                .unwrap()
+                .fixed_rows::<3>(0)
+                .norm();
+            let condition = lambda.max() / lambda.min();
+            let Some(p) = CompliancePrecheck::new(&k) else {
+                assert!(condition > 1e5, "declined at condition {condition:e}");
+                continue;
+            };
+            assert!(
+                condition < 1e6 * 1.01,
+                "answered at condition {condition:e}"
+            );
+            answered += 1;
+            for f in [0.5, 0.999_999, 1.0, 1.000_000_1, 1.001, 2.0] {
+                if p.below(&w, f * exact) {
+                    assert!(exact < f * exact, "{exact:e} said below {:e}", f * exact);
+                }
+            }
+            // Where the translational part is not tiny against the whole, a limit 0.1 %
+            // above it is proved.
+            let full = compliance_displacement(&k, &w, DEFAULT_SINGULAR_TOLERANCE)
+                .unwrap()
+                .norm();
+            if exact > 1e-2 * full {
+                assert!(p.below(&w, 1.001 * exact));
+            }
+            assert!(!p.below(&w, exact));
+        }
+        assert!(answered > 50, "{answered} answered");
+        let mut skewed = Matrix6::identity();
+        skewed[(0, 1)] = 0.1;
+        assert!(CompliancePrecheck::new(&skewed).is_none());
+        let singular = Matrix6::from_diagonal(&Vector6::new(5.0, 3.0, 4.0, 0.0, 6.0, 7.0));
+        assert!(CompliancePrecheck::new(&singular).is_none());
+    }
+
     #[test]
     fn smallest_eigen_of_a_known_matrix() {
         let k = Matrix6::from_diagonal(&Vector6::new(5.0, 3.0, 4.0, 2.0, 6.0, 7.0));

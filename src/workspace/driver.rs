@@ -171,6 +171,72 @@ mod tests {
         assert!(summaries.windows(2).all(|w| w[0] == w[1]));
     }
 
+    /// Without every point's stiffness figures, the summary is the same to the bit
+    /// as with them, on 1 and 2 threads, for the log law (one K per point), the linear
+    /// law (one K per case) and with the geometric term (a non-symmetric K); each
+    /// record differs only where a figure was proved unable to set an extreme.
+    #[test]
+    fn summary_stiffness_figures_do_not_depend_on_the_points_computed() {
+        let runs: [(&str, bool); 3] = [("log", false), ("linear", false), ("log", true)];
+        for (model, geometric) in runs {
+            let sets = [format!("cable.model=\"{model}\""), "grid.step=0.1".into()];
+            let config = Config::load("configs/paper.toml".as_ref(), &sets).unwrap();
+            let grid = config.grid.clone().unwrap();
+            let run = |every_point: bool, threads: usize| {
+                let analysis = Analysis::new(&config)
+                    .with_geometric_stiffness(geometric)
+                    .with_point_stiffness(every_point);
+                let mut records = Vec::new();
+                let mut s = pool(threads)
+                    .install(|| {
+                        run_grid(&analysis, &grid, 0..grid.len(), |r| {
+                            records.extend_from_slice(r);
+                            Ok(())
+                        })
+                    })
+                    .unwrap();
+                (s.threads, s.wall_seconds, s.points_per_second) = (0, 0.0, 0.0);
+                (s, records)
+            };
+            let (full, every) = run(true, 1);
+            let cs = full.cable.as_ref().unwrap();
+            let k_least = cs.min_stiffness.as_ref().unwrap().value;
+            let d_most = cs.max_compliance_displacement.as_ref().unwrap().value;
+            for threads in [1, 2] {
+                let (summary, records) = run(false, threads);
+                assert_eq!(
+                    summary, full,
+                    "{model} geometric={geometric} {threads} threads"
+                );
+                let mut skipped = 0;
+                for (a, b) in every.iter().zip(&records) {
+                    let (Some(ca), Some(cb)) = (&a.cable, &b.cable) else {
+                        assert_eq!(a, b);
+                        continue;
+                    };
+                    if cb.k_min.to_bits() != ca.k_min.to_bits() {
+                        assert_eq!(cb.k_min, f64::INFINITY);
+                        assert!(ca.k_min > k_least, "{} skipped", ca.k_min);
+                        skipped += 1;
+                    }
+                    if cb.max_compliance != ca.max_compliance {
+                        assert!(ca.max_compliance.unwrap().0 < d_most);
+                    }
+                    let mut same = b.clone();
+                    let c = same.cable.as_mut().unwrap();
+                    (c.k_min, c.k_min_direction, c.max_compliance) =
+                        (ca.k_min, ca.k_min_direction, ca.max_compliance);
+                    assert_eq!(&same, a);
+                }
+                assert!(
+                    skipped > every.len() / 2,
+                    "{skipped} of {} skipped",
+                    every.len()
+                );
+            }
+        }
+    }
+
     #[test]
     fn run_grid_evaluates_exactly_its_range() {
         let config = Config::load("configs/minimal.toml".as_ref(), &[]).unwrap();
