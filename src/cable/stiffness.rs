@@ -399,27 +399,31 @@ pub fn eigenvalues_above(k: &Matrix6<f64>, s: f64) -> bool {
 
 /// The lower Cholesky factor of a symmetric 6 x 6 matrix (its lower triangle is read);
 /// `None` where a pivot is not positive (or NaN).
+// NB: the indices are the factorisation's; iterators would hide them.
+#[allow(clippy::needless_range_loop)]
 fn cholesky(a: &Matrix6<f64>) -> Option<Matrix6<f64>> {
-    let mut l = Matrix6::<f64>::zeros();
+    // NB: on plain arrays (column-major, as the matrix): no bounds checks in the loops.
+    let a: [[f64; 6]; 6] = (*a).into();
+    let mut l = [[0.0f64; 6]; 6];
     for j in 0..6 {
-        let mut d = a[(j, j)];
+        let mut d = a[j][j];
         for p in 0..j {
-            d -= l[(j, p)] * l[(j, p)];
+            d -= l[p][j] * l[p][j];
         }
         if d.is_nan() || d <= 0.0 {
             return None;
         }
         let ljj = d.sqrt();
-        l[(j, j)] = ljj;
+        l[j][j] = ljj;
         for i in j + 1..6 {
-            let mut v = a[(i, j)];
+            let mut v = a[j][i];
             for p in 0..j {
-                v -= l[(i, p)] * l[(j, p)];
+                v -= l[p][i] * l[p][j];
             }
-            l[(i, j)] = v / ljj;
+            l[j][i] = v / ljj;
         }
     }
-    Some(l)
+    Some(Matrix6::from(l))
 }
 
 /// Largest condition number of `K` under which [`CompliancePrecheck`] answers.
