@@ -44,3 +44,60 @@ fn fine_grid_csv_is_identical_with_one_and_two_threads() {
     let csv = same_with_one_and_two_threads(&config("paper.toml"), &["--set", "grid.step=0.05"]);
     assert_eq!(VoxelMap::parse(&csv).rows.len(), 13 * 13 * 13);
 }
+
+/// Without `--columns cable` a point's `k_min` and compliance are computed only where
+/// they could be the run's extremes: the summary is the same as with the columns (every
+/// point computed), on 1 and 2 threads, and its smallest `k_min` is the smallest of
+/// the column.
+#[test]
+fn summary_stiffness_is_the_same_with_and_without_the_cable_columns() {
+    let dir = super::common::tempdir();
+    for extra in [
+        &["--set", "grid.step=0.05"][..],
+        &[
+            "--set",
+            "grid.step=0.05",
+            "--set",
+            "cable.model=\"linear\"",
+            "--geometric-stiffness",
+        ][..],
+    ] {
+        let mut summaries = Vec::new();
+        let mut k_least = f64::INFINITY;
+        for columns in [true, false] {
+            for threads in ["1", "2"] {
+                let path = dir.path().join(format!("s-{columns}-{threads}.json"));
+                let mut args: Vec<&str> = extra.to_vec();
+                args.extend(["--threads", threads, "--summary", path.to_str().unwrap()]);
+                if columns {
+                    args.extend(["--columns", "cable"]);
+                }
+                let (_, csv) = analyze_ok(&config("paper.toml"), &args);
+                if columns {
+                    let map = VoxelMap::parse(&csv);
+                    k_least = (0..map.rows.len())
+                        .filter(|&r| map.feasible(r))
+                        .map(|r| map.num(r, "k_min"))
+                        .fold(k_least, f64::min);
+                }
+                let text = std::fs::read_to_string(&path).unwrap();
+                let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+                for k in ["wall_seconds", "points_per_second", "threads"] {
+                    json.as_object_mut().unwrap().remove(k);
+                }
+                summaries.push(json);
+            }
+        }
+        let cable = &summaries[0]["cable"];
+        assert_eq!(cable["min_stiffness"]["value"].as_f64(), Some(k_least));
+        assert!(
+            cable["max_compliance_displacement"]["value"]
+                .as_f64()
+                .unwrap()
+                > 0.0
+        );
+        for s in &summaries[1..] {
+            assert_eq!(s, &summaries[0], "{extra:?}");
+        }
+    }
+}
