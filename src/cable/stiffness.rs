@@ -382,6 +382,99 @@ impl StiffnessEigen {
     }
 }
 
+/// Whether every eigenvalue of the symmetric part of `k` is certainly above `s`, without
+/// an eigen-decomposition: a Cholesky factorisation of `(k + k^T) / 2 - s' I` succeeds,
+/// with `s'` above `s` by 1e-9 of `k`'s Frobenius norm, a margin far above the rounding
+/// of the factorisation and of [`StiffnessEigen`]'s eigenvalues (a few 1e-15 of the
+/// norm), so that the smallest eigenvalue [`StiffnessEigen`] computes is then above `s`
+/// too. `false` proves nothing (a non-finite `k` or `s` gives `false`).
+pub fn eigenvalues_above(k: &Matrix6<f64>, s: f64) -> bool {
+    if !(s.is_finite() && k.iter().all(|x| x.is_finite())) {
+        return false;
+    }
+    let sym = (k + k.transpose()) * 0.5;
+    let shift = s + 1e-9 * sym.norm();
+    cholesky(&(sym - Matrix6::identity() * shift)).is_some()
+}
+
+/// The lower Cholesky factor of a symmetric 6 x 6 matrix (its lower triangle is read);
+/// `None` where a pivot is not positive (or NaN).
+// NB: the indices are the factorisation's; iterators would hide them.
+#[allow(clippy::needless_range_loop)]
+fn cholesky(a: &Matrix6<f64>) -> Option<Matrix6<f64>> {
+    // NB: on plain arrays (column-major, as the matrix): no bounds checks in the loops.
+    let a: [[f64; 6]; 6] = (*a).into();
+    let mut l = [[0.0f64; 6]; 6];
+    for j in 0..6 {
+        let mut d = a[j][j];
+        for p in 0..j {
+            d -= l[p][j] * l[p][j];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return None;
+        }
+        let ljj = d.sqrt();
+        l[j][j] = ljj;
+        for i in j + 1..6 {
+            let mut v = a[j][i];
+            for p in 0..j {
+                v -= l[p][i] * l[p][j];
+            }
+            l[j][i] = v / ljj;
+        }
+    }
+    Some(Matrix6::from(l))
+}
+
+/// Largest condition number of `K` under which [`CompliancePrecheck`] answers.
+const PRECHECK_CONDITION: f64 = 1e6;
+
+/// A cheap, certified upper test of [`compliance_displacement`]'s translational norm for
+/// a symmetric, well-conditioned `K`: a Cholesky solve instead of the
+/// eigen-decomposition. Both solutions are backward stable, so where the condition
+/// number is proved at most 1e6 (every eigenvalue above 1e-6 of the Frobenius norm,
+/// [`eigenvalues_above`]) they differ by under 1e-8 of `|K^-1 w|`: a margin of 1e-6 of
+/// it covers that.
+#[derive(Debug, Clone)]
+pub struct CompliancePrecheck {
+    l: Matrix6<f64>,
+}
+
+impl CompliancePrecheck {
+    /// `None` unless `k` is finite, symmetric and proved well-conditioned.
+    pub fn new(k: &Matrix6<f64>) -> Option<Self> {
+        if *k != k.transpose() || !eigenvalues_above(k, k.norm() / PRECHECK_CONDITION) {
+            return None;
+        }
+        cholesky(k).map(|l| CompliancePrecheck { l })
+    }
+
+    /// Whether the norm of the translational part of `K^-1 w`, as
+    /// [`compliance_displacement`] computes it, is certainly below `limit`.
+    pub fn below(&self, wrench: &Vector6<f64>, limit: f64) -> bool {
+        if !wrench.iter().all(|x| x.is_finite()) {
+            return false;
+        }
+        let l = &self.l;
+        // L y = w, then L^T x = y.
+        let mut y = *wrench;
+        for i in 0..6 {
+            for p in 0..i {
+                y[i] -= l[(i, p)] * y[p];
+            }
+            y[i] /= l[(i, i)];
+        }
+        let mut x = y;
+        for i in (0..6).rev() {
+            for p in i + 1..6 {
+                x[i] -= l[(p, i)] * x[p];
+            }
+            x[i] /= l[(i, i)];
+        }
+        x.fixed_rows::<3>(0).norm() + 1e-6 * x.norm() < limit
+    }
+}
+
 /// Small pose change `K^-1 w` (translation, rotation vector) under an extra external
 /// wrench `w` (force, moment about the platform centre) added at equilibrium, to first
 /// order (`K dx = w`, since the cable wrench changes by `-K dx`). `None` when `k` or
@@ -931,6 +1024,106 @@ mod tests {
             None
         );
         assert_eq!(smallest_eigen(&bad), None);
+    }
+
+    /// A symmetric K = Q diag(lambda) Q^T with a random orthogonal Q (a rotation of
+    /// each 3 x 3 block, then a mixing of the blocks) and eigenvalues spread over
+    /// `spread` decades.
+    fn known_spectrum(rng: &mut Rng, spread: f64) -> (Matrix6<f64>, Vector6<f64>) {
+        let lambda = Vector6::from_fn(|_, _| 10f64.powf(rng.uniform(0.0, spread)) * 1e3);
+        let r1 = Rotation3::new(rng.vec3(-3.0, 3.0));
+        let r2 = Rotation3::new(rng.vec3(-3.0, 3.0));
+        let mut q = Matrix6::zeros();
+        q.fixed_view_mut::<3, 3>(0, 0).copy_from(r1.matrix());
+        q.fixed_view_mut::<3, 3>(3, 3).copy_from(r2.matrix());
+        // A Givens rotation between the blocks, so that no eigenvector stays in one.
+        let (c, sn) = (0.6f64, 0.8f64);
+        let mut g = Matrix6::identity();
+        for i in 0..3 {
+            g[(i, i)] = c;
+            g[(i + 3, i + 3)] = c;
+            g[(i, i + 3)] = -sn;
+            g[(i + 3, i)] = sn;
+        }
+        let q = g * q;
+        let k = q * Matrix6::from_diagonal(&lambda) * q.transpose();
+        // Exactly symmetric, as W diag(k) W^T is.
+        ((k + k.transpose()) * 0.5, lambda)
+    }
+
+    /// The Cholesky test proves an eigenvalue bound only where the decomposition's
+    /// smallest eigenvalue is above it, and does prove bounds a little below it.
+    #[test]
+    fn eigenvalue_test_agrees_with_the_decomposition() {
+        let mut rng = Rng(23);
+        for _ in 0..200 {
+            let (k, _) = known_spectrum(&mut rng, 4.0);
+            let smallest = smallest_eigen(&k).unwrap().value;
+            for f in [0.0, 0.5, 0.99, 0.999_999, 1.0, 1.000_001, 1.01, 2.0] {
+                let s = f * smallest;
+                if eigenvalues_above(&k, s) {
+                    assert!(smallest > s, "{smallest} proved above {s}");
+                }
+            }
+            assert!(eigenvalues_above(&k, 0.99 * smallest));
+            assert!(!eigenvalues_above(&k, smallest));
+            assert!(eigenvalues_above(&k, -1.0));
+        }
+        // Singular, indefinite and non-finite matrices prove nothing above 0.
+        let mut k = Matrix6::from_diagonal(&Vector6::new(5.0, 3.0, 4.0, 0.0, 6.0, 7.0));
+        assert!(!eigenvalues_above(&k, 0.0));
+        k[(3, 3)] = -1.0;
+        assert!(!eigenvalues_above(&k, -0.5));
+        k[(3, 3)] = f64::NAN;
+        assert!(!eigenvalues_above(&k, -10.0));
+        assert!(!eigenvalues_above(&Matrix6::identity(), f64::NAN));
+    }
+
+    /// The precheck says "below" only where the eigen-decomposition's compliance is
+    /// below, and says it for limits just above it; it declines ill-conditioned and
+    /// non-symmetric matrices.
+    #[test]
+    fn compliance_precheck_agrees_with_the_decomposition() {
+        let mut rng = Rng(29);
+        let mut answered = 0;
+        for _ in 0..200 {
+            let (k, lambda) = known_spectrum(&mut rng, 7.0);
+            let w = Vector6::from_fn(|_, _| rng.uniform(-100.0, 100.0));
+            let exact = compliance_displacement(&k, &w, DEFAULT_SINGULAR_TOLERANCE)
+                .unwrap()
+                .fixed_rows::<3>(0)
+                .norm();
+            let condition = lambda.max() / lambda.min();
+            let Some(p) = CompliancePrecheck::new(&k) else {
+                assert!(condition > 1e5, "declined at condition {condition:e}");
+                continue;
+            };
+            assert!(
+                condition < 1e6 * 1.01,
+                "answered at condition {condition:e}"
+            );
+            answered += 1;
+            for f in [0.5, 0.999_999, 1.0, 1.000_000_1, 1.001, 2.0] {
+                if p.below(&w, f * exact) {
+                    assert!(exact < f * exact, "{exact:e} said below {:e}", f * exact);
+                }
+            }
+            // Where the translational part is not tiny against the whole, a limit 0.1 %
+            // above it is proved.
+            let full = compliance_displacement(&k, &w, DEFAULT_SINGULAR_TOLERANCE)
+                .unwrap()
+                .norm();
+            if exact > 1e-2 * full {
+                assert!(p.below(&w, 1.001 * exact));
+            }
+            assert!(!p.below(&w, exact));
+        }
+        assert!(answered > 50, "{answered} answered");
+        let mut skewed = Matrix6::identity();
+        skewed[(0, 1)] = 0.1;
+        assert!(CompliancePrecheck::new(&skewed).is_none());
+        let singular = Matrix6::from_diagonal(&Vector6::new(5.0, 3.0, 4.0, 0.0, 6.0, 7.0));
+        assert!(CompliancePrecheck::new(&singular).is_none());
     }
 
     #[test]

@@ -238,9 +238,13 @@ fn a_fit_report_drives_the_analysis() {
             assert!((v.sqrt() - se).abs() <= 1e-12 * se, "{}", names[i]);
         }
     }
+    // NB: a 4-cable rigid body gets the equilibrium map, which takes no uncertainty;
+    // as a point mass its translational workspace does.
     cdpr([
         "analyze",
         &d("fitted.toml"),
+        "--set",
+        "platform.motion=\"3T\"",
         "--uncertainty",
         &d("report.json"),
         "--samples",
