@@ -266,9 +266,65 @@ fn fill_column(w: &mut DMatrix<f64>, i: usize, arm: &Vector3<f64>, unit: &Vector
     col[5] = moment.z;
 }
 
+/// Relative size below which a singular value of the structure matrix counts as zero
+/// in [`structure_rank`]: far above rounding (about 1e-16 of the largest), far below
+/// any design a robot could be built to.
+pub const RANK_TOLERANCE: f64 = 1e-9;
+
+/// The rank of the structure matrix `w` restricted to the wrench rows `rows` (a motion
+/// pattern's, [`crate::motion::MotionPattern::rows`]): the number of its singular values
+/// above [`RANK_TOLERANCE`] times the largest. Below `rows.len()` the cables cannot
+/// produce every wrench of those rows at this pose, whatever their tensions.
+pub fn structure_rank(w: &DMatrix<f64>, rows: &[usize]) -> usize {
+    let kept = w.select_rows(rows);
+    let sv = kept.singular_values();
+    let largest = sv.iter().copied().fold(0.0, f64::max);
+    if largest.is_nan() || largest <= 0.0 {
+        return 0;
+    }
+    sv.iter().filter(|&&s| s > RANK_TOLERANCE * largest).count()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A rank test that can fail both ways: cables whose lines all cross the z axis
+    /// cannot make a moment about it (rank 5), one anchor moved off that pattern can.
+    #[test]
+    fn structure_rank_sees_a_missing_moment() {
+        let mut w = DMatrix::zeros(6, 8);
+        let pose = Pose {
+            position: Vector3::new(0.1, -0.2, 1.0),
+            rotation: Rotation3::identity(),
+        };
+        // NB: pulley points homothetic to the anchors about the centre's vertical: every
+        // cable's line lies in a vertical plane through the platform centre.
+        let corners = [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)];
+        let mut routes = Vec::new();
+        for (k, z) in [(0.0, 0.0), (1.0, 0.3)] {
+            for &(sx, sy) in &corners {
+                let anchor = Vector3::new(0.1 * sx, 0.1 * sy, 0.1 * k - 0.05);
+                let point = pose.position + Vector3::new(20.0 * anchor.x, 20.0 * anchor.y, 2.0 + z);
+                routes.push(CableRoute {
+                    name: format!("C{}", routes.len() + 1),
+                    pulley: Pulley {
+                        point,
+                        radius: 0.0,
+                        axis: Vector3::z_axis(),
+                    },
+                    anchor,
+                });
+            }
+        }
+        structure_matrix_only(&routes, &pose, &mut w).unwrap();
+        assert_eq!(structure_rank(&w, &[0, 1, 2, 3, 4, 5]), 5);
+        assert_eq!(structure_rank(&w, &[0, 1, 2]), 3);
+        routes[0].anchor.y += 0.02;
+        structure_matrix_only(&routes, &pose, &mut w).unwrap();
+        assert_eq!(structure_rank(&w, &[0, 1, 2, 3, 4, 5]), 6);
+        assert_eq!(structure_rank(&DMatrix::zeros(6, 8), &[0, 1]), 0);
+    }
     use proptest::prelude::*;
 
     fn pulley(point: [f64; 3], radius: f64, axis: [f64; 3]) -> Pulley {

@@ -184,6 +184,7 @@ pub fn analyze(
     if let Some(statics) = crate::underactuated::Statics::new(&config) {
         return analyze_underactuated(opts, &config, &grid, &statics, warnings);
     }
+    warnings.extend(singular_design_message(&config, &grid));
     let elastic = config.cable.model != TensionModel::Rigid;
     let columns = csv::Columns {
         cable: opts.cable_columns && elastic,
@@ -620,4 +621,45 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
         .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(|e| Error::Internal(format!("cannot start worker threads: {e}")))
+}
+
+/// A warning when the structure matrix, at the platform orientation and restricted to
+/// the motion pattern's rows, is rank-deficient at every valid pose of a 3 x 3 x 3
+/// sample of the grid (its corners, edge midpoints and centre): a design whose cables
+/// cannot make some wrench anywhere, e.g. no moment about z when every cable's line
+/// crosses the vertical through the centre. Every point then needs the clarabel
+/// fallback, and the feasible set does not survive a small change of the geometry.
+fn singular_design_message(config: &crate::Config, grid: &crate::grid::Grid) -> Option<String> {
+    use crate::kinematics::{structure_matrix_only, structure_rank, Pose};
+    // NB: a point mass as 6D has no moments to make; cable_count_message says so.
+    if crate::underactuated::is_point_mass(config) {
+        return None;
+    }
+    let rows = config.motion.rows();
+    let mut w = nalgebra::DMatrix::zeros(6, config.cable_count());
+    let mut sampled = 0;
+    let mut largest_rank = 0;
+    let pick = |axis: usize, k: u64| grid.coordinate(axis, k * (grid.counts[axis] - 1) / 2);
+    for i in 0..3 {
+        for j in 0..3 {
+            for k in 0..3 {
+                let pose = Pose {
+                    position: [pick(0, i), pick(1, j), pick(2, k)].into(),
+                    rotation: config.orientation,
+                };
+                if structure_matrix_only(&config.routes, &pose, &mut w).is_err() {
+                    continue;
+                }
+                sampled += 1;
+                largest_rank = largest_rank.max(structure_rank(&w, rows));
+            }
+        }
+    }
+    (sampled > 0 && largest_rank < rows.len()).then(|| {
+        format!(
+            "the structure matrix has rank {largest_rank}, below the {} wrench components of motion \"{}\", at every one of the {sampled} valid poses sampled over the grid: the cables cannot make every wrench there (some component is a combination of the others), so each point goes through the clarabel fallback and its verdict does not survive a small change of the geometry; check the pulley points and anchors, or choose the motion pattern the robot has",
+            rows.len(),
+            config.motion.name()
+        )
+    })
 }

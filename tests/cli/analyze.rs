@@ -194,6 +194,17 @@ fn the_equilibrium_map_refuses_what_it_cannot_do() {
     }
 }
 
+/// A design whose cables can make no moment about z anywhere (its pulley points are
+/// homothetic to the anchors in plan) is named as singular, with the rank found.
+#[test]
+fn a_singular_design_is_named() {
+    let dir = super::common::tempdir();
+    let robot = dir.path().join("robot.toml");
+    std::fs::write(&robot, include_str!("../../src/fit/test_robot.toml")).unwrap();
+    let (out, _) = analyze_ok(&robot, &[]);
+    out.stderr_has(&["warning: the structure matrix has rank 5", "motion \"6D\""]);
+}
+
 #[test]
 fn eight_cables_give_no_warning() {
     let (out, _) = analyze_ok(&fixture("small.toml"), &[]);
