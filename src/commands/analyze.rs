@@ -475,20 +475,7 @@ fn analyze_underactuated(
     if config.condition == crate::config::Condition::WrenchClosure {
         return refuse("[analysis] condition = \"wrench_closure\"");
     }
-    let default_static = config.load_cases.len() == 1
-        && config.load_cases[0]
-            == crate::wrench::LoadCase::acceleration("static", Default::default());
-    if !default_static {
-        warnings.push(format!(
-            "the under-actuated analysis balances the platform's weight at rest; the config's {} load case(s) are not used",
-            config.load_cases.len()
-        ));
-    }
-    if config.cable.model == TensionModel::Catenary {
-        warnings.push(
-            "the under-actuated analysis takes the cables straight: the catenary's sag is not applied to the equilibrium (its lengths are the linear law's)".into(),
-        );
-    }
+    warnings.extend(underactuated_warnings(config));
     let pool = thread_pool(opts.threads)?;
     let mut out = Output::create(&opts.output)?;
     let mut summary_out = opts
@@ -526,6 +513,27 @@ fn analyze_underactuated(
         picture_warnings: Vec::new(),
         pictures: Vec::new(),
     })
+}
+
+/// What the under-actuated analysis of `config` leaves out, to tell the user: load
+/// cases other than the weight at rest, and a catenary's sag.
+pub fn underactuated_warnings(config: &crate::Config) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let default_static = config.load_cases.len() == 1
+        && config.load_cases[0]
+            == crate::wrench::LoadCase::acceleration("static", Default::default());
+    if !default_static {
+        warnings.push(format!(
+            "the under-actuated analysis balances the platform's weight at rest; the config's {} load case(s) are not used",
+            config.load_cases.len()
+        ));
+    }
+    if config.cable.model == TensionModel::Catenary {
+        warnings.push(
+            "the under-actuated analysis takes the cables straight: the catenary's sag is not applied to the equilibrium (its lengths are the linear law's)".into(),
+        );
+    }
+    warnings
 }
 
 /// `option` writes a file beside the voxel map, which standard output is not.
