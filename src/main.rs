@@ -397,8 +397,12 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 source: source(p.config),
                 at: p.at,
                 geometric_stiffness: p.geometric_stiffness,
+                compare_models: p.compare_models,
             };
             let report = commands::pose(&opts)?;
+            for w in &report.warnings {
+                say(&format!("warning: {w}"));
+            }
             if p.compare_models && report.cable_model == "rigid" {
                 return Err(Failure::Usage(
                     "--compare-models compares the commanded lengths of the linear and log cable models, and this config's cable is rigid: give an elastic model, e.g. --set cable.model=log (with cable.modulus or a DMA table)".into(),

@@ -1,5 +1,10 @@
 //! `cdpr-wfw pose`: everything about one platform position: per cable the pulley
 //! kinematics, per load case the required wrench and the tension distribution.
+//!
+//! An under-actuated robot (MODEL.md 11) gets its equilibrium at the position instead
+//! of the load cases, and the cable geometry at the orientation it reaches. With an
+//! `[orientation_set]` every orientation of the set gets its verdict, as `analyze`
+//! evaluates the point.
 
 use super::ConfigSource;
 use crate::cable::stiffness::{
@@ -23,6 +28,77 @@ pub struct PoseOptions {
     pub at: [f64; 3],
     /// Include the geometric term in the platform stiffness.
     pub geometric_stiffness: bool,
+    /// Whether the commanded lengths of the linear and log models are to be compared
+    /// (refused for an under-actuated robot).
+    pub compare_models: bool,
+}
+
+/// The equilibrium of an under-actuated robot at the commanded position (MODEL.md 11).
+#[derive(Debug, Clone, Serialize)]
+pub struct EquilibriumReport {
+    /// What is solved: `rigid_body` or `point_mass`.
+    pub kind: &'static str,
+    /// Number of cables.
+    pub cable_count: usize,
+    /// The coordinates held: the position, and the yaw (4 cables) and pitch (5).
+    pub commanded: Vec<&'static str>,
+    /// The angles that settle where the weight is balanced.
+    pub free: Vec<&'static str>,
+    /// Roll, pitch, yaw reached (rad); the last iterate without an equilibrium.
+    #[serde(rename = "rpy_rad")]
+    pub rpy: [f64; 3],
+    /// Whether an equilibrium was found (the tensions and lengths are meaningful).
+    pub found: bool,
+    /// Tensions (N), config order; empty without an equilibrium.
+    pub tensions: Vec<f64>,
+    /// Cable lengths that command the pose (m); empty without an equilibrium.
+    pub lengths: Vec<f64>,
+    /// Whether the equilibrium is stable with the lengths held.
+    pub stable: Option<bool>,
+    /// Smallest eigenvalue of the reduced stiffness (none without a free direction).
+    pub stiffness_min: Option<f64>,
+    /// `|W t - w|` (N and N m).
+    pub residual: f64,
+    /// `feasible`, `infeasible` or `solver_error`, as in the equilibrium map.
+    pub status: &'static str,
+    /// `tension_min`, `tension_max`, `unstable` or `no_equilibrium`; none when feasible.
+    pub cause: Option<&'static str>,
+    /// A note on the solve, if any.
+    pub detail: Option<String>,
+}
+
+/// One orientation of the set at the position.
+#[derive(Debug, Clone, Serialize)]
+pub struct OrientationReport {
+    /// Roll, pitch, yaw (rad).
+    #[serde(rename = "rpy_rad")]
+    pub rpy: [f64; 3],
+    /// `feasible`, `infeasible`, `invalid_pose`, `solver_error` or `interference`.
+    pub status: &'static str,
+    /// Why it is not feasible, when established.
+    pub cause: Option<&'static str>,
+    /// Largest tension over the load cases (N), when feasible.
+    pub max_tension: Option<f64>,
+    /// The evaluation's note (a failure's reason, a recovery), if any.
+    pub detail: Option<String>,
+}
+
+/// The position over the config's orientation set.
+#[derive(Debug, Clone, Serialize)]
+pub struct OrientationSetReport {
+    /// `all` or `any`: which orientations a feasible position needs.
+    pub require: &'static str,
+    /// Every orientation of the set, in the set's order, each evaluated.
+    pub orientations: Vec<OrientationReport>,
+    /// How many of them are feasible.
+    pub feasible_count: usize,
+    /// The index of the first orientation that is not feasible, if any.
+    pub first_failing: Option<usize>,
+    /// The voxel map's `orientations_feasible`: under `all` the feasible orientations
+    /// before the first failure (where analyze stops), under `any` every feasible one.
+    pub orientations_feasible: usize,
+    /// The verdict under `require`.
+    pub feasible: bool,
 }
 
 /// One cable under one load case's tensions (elastic tension models).
@@ -149,16 +225,31 @@ pub struct PoseReport {
     pub cables: Vec<CableReport>,
     /// Per load case.
     pub load_cases: Vec<CaseReport>,
-    /// True if every load case is feasible.
+    /// True if every load case is feasible; with an orientation set, its verdict; for an
+    /// under-actuated robot, whether the equilibrium is feasible.
     pub feasible: bool,
     /// Cable distances and the configured interference checks.
     pub interference: InterferenceReport,
+    /// The equilibrium, for an under-actuated robot (then `load_cases` is empty).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub equilibrium: Option<EquilibriumReport>,
+    /// The verdict over the orientation set, when the config has one (then `feasible`
+    /// is this set's verdict, and the cables and load cases are at zero roll, pitch and
+    /// yaw, which the set replaces).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orientation_set: Option<OrientationSetReport>,
+    /// What to tell the user on standard error.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// Evaluates one pose. An invalid pose is an error of the position option (`at`),
 /// naming the cable.
 pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
     let config = opts.source.load()?;
+    if let Some(statics) = crate::underactuated::Statics::new(&config) {
+        return pose_underactuated(opts, &config, &statics);
+    }
     let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
     let mut ev = analysis.evaluator();
     ev.kinematics(opts.at).map_err(|fault| {
@@ -310,7 +401,14 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
             }
         });
     }
-    let feasible = load_cases.iter().all(|c| c.status == "feasible");
+    let orientation_set = config
+        .orientation_set
+        .as_ref()
+        .map(|set| orientation_set_report(&analysis, opts.at, set));
+    let feasible = match &orientation_set {
+        Some(o) => o.feasible,
+        None => load_cases.iter().all(|c| c.status == "feasible"),
+    };
     Ok(PoseReport {
         position: opts.at,
         cable_model: config.cable_law.model().name(),
@@ -318,6 +416,204 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
         load_cases,
         feasible,
         interference,
+        equilibrium: None,
+        orientation_set,
+        warnings: Vec::new(),
+    })
+}
+
+/// Every orientation of `set` at `position`, each evaluated as `analyze` evaluates one
+/// (the same evaluator), and the verdict under the set's `require`.
+fn orientation_set_report(
+    analysis: &Analysis<'_>,
+    position: [f64; 3],
+    set: &crate::orientation::OrientationSet,
+) -> OrientationSetReport {
+    use crate::orientation::Require;
+    use crate::workspace::PointStatus;
+    // NB: a fresh evaluator: turning one leaves its pose and wrenches turned.
+    let mut ev = analysis.evaluator();
+    let orientations: Vec<OrientationReport> = set
+        .rpy
+        .iter()
+        .zip(&set.rotations)
+        .map(|(rpy, rotation)| {
+            let rec = ev.evaluate_at(position, rotation);
+            let feasible = rec.status == PointStatus::Feasible;
+            OrientationReport {
+                rpy: *rpy,
+                status: rec.status.name(),
+                cause: rec.cause.map(InfeasibleCause::name),
+                max_tension: feasible.then_some(rec.max_tension),
+                detail: (!rec.detail.is_empty()).then(|| rec.detail.clone()),
+            }
+        })
+        .collect();
+    let is_feasible = |o: &OrientationReport| o.status == PointStatus::Feasible.name();
+    let feasible_count = orientations.iter().filter(|o| is_feasible(o)).count();
+    let first_failing = orientations.iter().position(|o| !is_feasible(o));
+    let (orientations_feasible, feasible) = match set.require {
+        Require::All => (
+            first_failing.unwrap_or(orientations.len()),
+            first_failing.is_none(),
+        ),
+        Require::Any => (feasible_count, feasible_count > 0),
+    };
+    OrientationSetReport {
+        require: set.require.name(),
+        orientations,
+        feasible_count,
+        first_failing,
+        orientations_feasible,
+        feasible,
+    }
+}
+
+/// `pose` on an under-actuated robot: the equilibrium at the commanded position, the
+/// cable geometry and pair distances at the orientation reached. Options that concern
+/// the load cases are refused, as `analyze` refuses them for the equilibrium map.
+fn pose_underactuated(
+    opts: &PoseOptions,
+    config: &crate::Config,
+    statics: &crate::underactuated::Statics<'_>,
+) -> Result<PoseReport> {
+    use crate::underactuated::{Kind, Outcome as Eq};
+    let m = config.cable_count();
+    // NB: an option by its name (the caller spells it), a config key as written.
+    let flag = |name: &'static str, why: &str| {
+        Err(Error::option(
+            name,
+            "",
+            format!("not available for the under-actuated pose of a robot of {m} cables (its equilibrium at the position): {why}"),
+        ))
+    };
+    let key = |key: &str, why: &str| {
+        Err(Error::Mismatch(format!(
+            "{key} is not available for the under-actuated pose of a robot of {m} cables (its equilibrium at the position): {why}"
+        )))
+    };
+    if opts.geometric_stiffness {
+        return flag(
+            "geometric-stiffness",
+            "the stability of the equilibrium always includes the geometric term",
+        );
+    }
+    if opts.compare_models {
+        return flag(
+            "compare-models",
+            "the commanding lengths are those of the config's cable model; run pose once with cable.model = \"linear\" and once with \"log\" to compare them",
+        );
+    }
+    if config.orientation_set.is_some() {
+        return key(
+            "an [orientation_set]",
+            "the free angles settle where the weight is balanced, so the orientation is not the config's to set; remove the table",
+        );
+    }
+    if config.condition == crate::config::Condition::WrenchClosure {
+        return key(
+            "[analysis] condition = \"wrench_closure\"",
+            "the equilibrium balances the weight at rest, not a wrench set",
+        );
+    }
+    let warnings = super::analyze::underactuated_warnings(config);
+    let e = statics.solve(opts.at);
+    let at = || format!("{},{},{}", opts.at[0], opts.at[1], opts.at[2]);
+    if e.outcome == Eq::InvalidPose {
+        return Err(Error::option(
+            "at",
+            at(),
+            format!("invalid pose: {}", e.detail),
+        ));
+    }
+    let found = e.outcome != Eq::NoEquilibrium;
+    let kind = statics.kind();
+    let free = kind.free_angles().to_vec();
+    let commanded = ["x", "y", "z", "yaw", "pitch", "roll"]
+        .into_iter()
+        .filter(|c| !free.contains(c))
+        .take(config.cable_count())
+        .collect();
+    let rpy = e.rpy;
+    let pose = Pose {
+        position: opts.at.into(),
+        rotation: nalgebra::Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+    };
+    // NB: the geometry where the platform hangs; without an equilibrium there is no
+    // such pose to describe.
+    let mut geometry = Vec::new();
+    if found {
+        let mut w = nalgebra::DMatrix::zeros(6, config.cable_count());
+        crate::kinematics::structure_matrix(&config.routes, &pose, &mut w, &mut geometry).map_err(
+            |(i, why)| {
+                Error::option(
+                    "at",
+                    at(),
+                    format!(
+                        "invalid pose at the orientation reached: cable {}: {why}",
+                        config.routes[i].name
+                    ),
+                )
+            },
+        )?;
+    }
+    let cables = config
+        .routes
+        .iter()
+        .zip(&geometry)
+        .map(|(r, g)| CableReport {
+            name: r.name.clone(),
+            free_length: g.free_length,
+            wrap_angle: (r.pulley.radius > 0.0).then_some(g.wrap_angle),
+            length: g.length,
+            unit: g.unit.into(),
+            tangent_point: g.tangent_point.into(),
+        })
+        .collect();
+    let interference = if found {
+        interference_report(config, &pose, &geometry)
+    } else {
+        InterferenceReport {
+            pairs: Vec::new(),
+            cable_limit: config.interference.cable_limit,
+            cable_cable: config.interference.cable_cable,
+            cause: None,
+            detail: None,
+        }
+    };
+    let equilibrium = EquilibriumReport {
+        kind: match kind {
+            Kind::RigidBody { .. } => "rigid_body",
+            Kind::PointMass => "point_mass",
+        },
+        cable_count: config.cable_count(),
+        commanded,
+        free,
+        rpy,
+        found,
+        tensions: if found {
+            e.tensions.clone()
+        } else {
+            Vec::new()
+        },
+        lengths: e.lengths.clone(),
+        stable: e.stable,
+        stiffness_min: e.stiffness_min,
+        residual: e.residual,
+        status: e.outcome.status().name(),
+        cause: (e.outcome != Eq::Feasible).then(|| e.outcome.cause()),
+        detail: (!e.detail.is_empty()).then(|| e.detail.clone()),
+    };
+    Ok(PoseReport {
+        position: opts.at,
+        cable_model: config.cable_law.model().name(),
+        cables,
+        load_cases: Vec::new(),
+        feasible: e.outcome == Eq::Feasible,
+        interference,
+        equilibrium: Some(equilibrium),
+        orientation_set: None,
+        warnings,
     })
 }
 
@@ -362,15 +658,47 @@ impl PoseReport {
     pub fn to_text(&self, compare_models: bool) -> String {
         let mut s = String::new();
         let [x, y, z] = self.position;
-        let _ = writeln!(
-            s,
-            "pose ({x}, {y}, {z}): {}",
-            if self.feasible {
-                "wrench-feasible"
-            } else {
-                "not wrench-feasible"
+        if let Some(e) = &self.equilibrium {
+            e.write_text(&mut s, self);
+            if self.cables.is_empty() {
+                return s;
             }
-        );
+            let [r, p, y] = e.rpy;
+            let _ = writeln!(
+                s,
+                "\ncables at the equilibrium (roll {r:.6}, pitch {p:.6}, yaw {y:.6} rad):"
+            );
+        } else if let Some(o) = &self.orientation_set {
+            let _ = writeln!(
+                s,
+                "pose ({x}, {y}, {z}): {} over the orientation set ({} of {} orientations feasible, require = {})",
+                if o.feasible {
+                    "wrench-feasible"
+                } else {
+                    "not wrench-feasible"
+                },
+                o.feasible_count,
+                o.orientations.len(),
+                o.require
+            );
+            o.write_text(&mut s);
+            // NB: a config with a set has no `platform.orientation` (validation refuses
+            // both): the details are at zero angles, which the set need not hold.
+            let _ = writeln!(
+                s,
+                "\ncables and load cases at roll = pitch = yaw = 0 (the orientation_set replaces platform.orientation):"
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "pose ({x}, {y}, {z}): {}",
+                if self.feasible {
+                    "wrench-feasible"
+                } else {
+                    "not wrench-feasible"
+                }
+            );
+        }
         let _ = writeln!(
             s,
             "{:<8} {:>10} {:>10} {:>10}  {:>26}  {:>26}",
@@ -509,5 +837,121 @@ impl PoseReport {
             let _ = writeln!(s, "interference ({c}): {d}");
         }
         s
+    }
+}
+
+impl EquilibriumReport {
+    /// The equilibrium section of [`PoseReport::to_text`].
+    fn write_text(&self, s: &mut String, report: &PoseReport) {
+        let [x, y, z] = report.position;
+        // NB: an equilibrium with a tension below the limit is a solution of the
+        // equations, not a place where the platform hangs: say "equilibrium found".
+        let verdict = match (self.status, self.cause) {
+            ("feasible", _) => "equilibrium found, feasible".to_string(),
+            (_, Some("no_equilibrium")) => "no equilibrium found (solver_error)".to_string(),
+            (status, Some(cause)) => format!("equilibrium found, {status} ({cause})"),
+            (status, None) => status.to_string(),
+        };
+        let _ = writeln!(s, "pose ({x}, {y}, {z}): {verdict}");
+        let what = match self.kind {
+            "point_mass" => "a point mass".to_string(),
+            _ => format!("free {}", self.free.join(", ")),
+        };
+        let _ = writeln!(
+            s,
+            "under-actuated, {} cables: commanded {}; {what}",
+            self.cable_count,
+            self.commanded.join(", "),
+        );
+        let name = |i: usize| {
+            report
+                .cables
+                .get(i)
+                .map_or_else(|| format!("#{}", i + 1), |c| c.name.clone())
+        };
+        let labels = ["roll", "pitch", "yaw"];
+        let reached = if self.found {
+            "orientation reached"
+        } else {
+            "last iterate"
+        };
+        let angles: Vec<String> = labels
+            .iter()
+            .zip(self.rpy)
+            .map(|(l, a)| format!("{l} {a:.6} rad ({:.4} deg)", a.to_degrees()))
+            .collect();
+        let _ = writeln!(s, "  {reached}: {}", angles.join(", "));
+        if self.found {
+            let t: Vec<String> = self
+                .tensions
+                .iter()
+                .enumerate()
+                .map(|(i, v)| format!("{}={v:.3}", name(i)))
+                .collect();
+            let _ = writeln!(s, "  tensions [N]: {}", t.join("  "));
+            let l: Vec<String> = self
+                .lengths
+                .iter()
+                .enumerate()
+                .map(|(i, v)| format!("{}={v:.6}", name(i)))
+                .collect();
+            let _ = writeln!(s, "  commanding lengths [m]: {}", l.join("  "));
+        }
+        match (self.stable, self.stiffness_min) {
+            (Some(st), Some(k)) => {
+                let _ = writeln!(
+                    s,
+                    "  {}: smallest reduced stiffness eigenvalue {k:.6e}",
+                    if st { "stable" } else { "unstable" }
+                );
+            }
+            (Some(st), None) => {
+                let _ = writeln!(
+                    s,
+                    "  {} (no free direction: the cable lengths fix the pose)",
+                    if st { "stable" } else { "unstable" }
+                );
+            }
+            (None, _) => {}
+        }
+        let _ = writeln!(s, "  residual |W t - w|: {:.3e}", self.residual);
+        let _ = writeln!(
+            s,
+            "  outcome: {}{}",
+            self.status,
+            self.cause.map(|c| format!(" ({c})")).unwrap_or_default()
+        );
+        if let Some(d) = &self.detail {
+            let _ = writeln!(s, "  {d}");
+        }
+    }
+}
+
+impl OrientationSetReport {
+    /// The per-orientation lines of [`PoseReport::to_text`].
+    fn write_text(&self, s: &mut String) {
+        let _ = writeln!(
+            s,
+            "  {:>4} {:>10} {:>10} {:>10}  verdict",
+            "#", "roll [deg]", "pitch [deg]", "yaw [deg]"
+        );
+        for (k, o) in self.orientations.iter().enumerate() {
+            let [r, p, y] = o.rpy.map(f64::to_degrees);
+            let verdict = match (o.cause, o.max_tension) {
+                (Some(c), _) => format!("{} ({c})", o.status),
+                (None, Some(t)) => format!("{} (max tension {t:.3} N)", o.status),
+                (None, None) => o.status.to_string(),
+            };
+            let _ = writeln!(s, "  {k:>4} {r:>10.4} {p:>10.4} {y:>10.4}  {verdict}");
+        }
+        let _ = writeln!(
+            s,
+            "  orientations_feasible (as in the voxel map): {}{}",
+            self.orientations_feasible,
+            match (self.require, self.first_failing) {
+                ("all", Some(k)) => format!(" (require = all stops at orientation #{k})"),
+                _ => String::new(),
+            }
+        );
     }
 }
