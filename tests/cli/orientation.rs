@@ -1,7 +1,8 @@
 //! `[orientation_set]`: a position analysed over several platform orientations, on the
 //! paper's robot (its grid of 343 points).
 
-use super::common::{analyze, analyze_ok, config, tempdir, VoxelMap};
+use super::common::{analyze, analyze_ok, cdpr, config, tempdir, VoxelMap};
+use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// Five degrees (rad), as the config gives it.
@@ -290,4 +291,185 @@ fn the_largest_tilt_leaves_every_other_column_alone() {
     out.code(2)
         .no_panic()
         .stderr_has(&["orientation_set", "largest tilt"]);
+}
+
+/// `pose CONFIG --at AT --json`, which must succeed, parsed.
+fn pose_json(config: &Path, at: &str) -> Value {
+    let out = cdpr(["pose", config.to_str().unwrap(), "--at", at, "--json"]);
+    out.code(0);
+    serde_json::from_str(&out.stdout)
+        .unwrap_or_else(|e| panic!("pose --json is not JSON ({e}):\n{}", out.stdout))
+}
+
+/// `pose` over an orientation set gives, at a grid point, analyze's verdict and
+/// `orientations_feasible` there, under `all` and `any`; each orientation's own verdict
+/// is that of the run at that fixed orientation (also past the first failure, where
+/// analyze stops); the first failing orientation, its cause, and the largest tension
+/// (the worst orientation's under `all`, the least loaded feasible one's under `any`)
+/// are the CSV's.
+#[test]
+fn pose_over_an_orientation_set_agrees_with_analyze_at_its_points() {
+    let dir = tempdir();
+    for axis in ["roll", "pitch"] {
+        let angles = [-FIVE_DEG, 0.0, FIVE_DEG];
+        let singles: Vec<VoxelMap> = angles.iter().map(|&a| fixed(rpy(axis, a))).collect();
+        for require in ["all", "any"] {
+            let path = paper_with(dir.path(), &set_of(axis, require));
+            let (_, csv) = analyze_ok(&path, &[]);
+            let map = VoxelMap::parse(&csv);
+            // The first row of every orientations_feasible count, and the grid's centre.
+            let mut rows = vec![map.find([0.0, 0.0, 0.4]).unwrap()];
+            for n in 0..=3 {
+                let count = |r: usize| map.num(r, "orientations_feasible") == n as f64;
+                rows.extend((0..map.rows.len()).find(|&r| count(r)));
+            }
+            let counts: Vec<f64> = rows
+                .iter()
+                .map(|&r| map.num(r, "orientations_feasible"))
+                .collect();
+            assert!(
+                counts.iter().any(|&c| c > 0.0 && c < 3.0),
+                "{axis}, {require}: some point must be mixed: {counts:?}"
+            );
+            for r in rows {
+                let at = format!(
+                    "{},{},{}",
+                    map.get(r, "x"),
+                    map.get(r, "y"),
+                    map.get(r, "z")
+                );
+                let what = format!("{axis}, {require}, at {at}");
+                let json = pose_json(&path, &at);
+                let set = &json["orientation_set"];
+                assert_eq!(set["require"], require, "{what}");
+                assert_eq!(json["feasible"], map.feasible(r), "{what}");
+                assert_eq!(set["feasible"], map.feasible(r), "{what}");
+                assert_eq!(
+                    set["orientations_feasible"].as_f64(),
+                    Some(map.num(r, "orientations_feasible")),
+                    "{what}"
+                );
+                let each = set["orientations"].as_array().unwrap();
+                assert_eq!(each.len(), 3, "{what}");
+                for (k, o) in each.iter().enumerate() {
+                    assert_eq!(
+                        o["rpy_rad"][["roll", "pitch", "yaw"]
+                            .iter()
+                            .position(|&n| n == axis)
+                            .unwrap()],
+                        angles[k],
+                        "{what}"
+                    );
+                    assert_eq!(o["status"], singles[k].get(r, "status"), "{what}, #{k}");
+                    if o["status"] == "feasible" {
+                        assert_eq!(
+                            o["max_tension"].as_f64(),
+                            Some(singles[k].num(r, "max_tension")),
+                            "{what}, #{k}"
+                        );
+                    }
+                }
+                let feasible: Vec<f64> = each
+                    .iter()
+                    .filter(|o| o["status"] == "feasible")
+                    .map(|o| o["max_tension"].as_f64().unwrap())
+                    .collect();
+                assert_eq!(set["feasible_count"].as_u64(), Some(feasible.len() as u64));
+                let first = each.iter().position(|o| o["status"] != "feasible");
+                assert_eq!(
+                    set["first_failing"].as_u64(),
+                    first.map(|k| k as u64),
+                    "{what}"
+                );
+                match (require, first) {
+                    ("all", Some(k)) => {
+                        for (a, column) in ["failed_roll", "failed_pitch", "failed_yaw"]
+                            .iter()
+                            .enumerate()
+                        {
+                            assert_eq!(
+                                each[k]["rpy_rad"][a].as_f64(),
+                                Some(map.num(r, column)),
+                                "{what}"
+                            );
+                        }
+                        assert_eq!(
+                            each[k]["cause"].as_str().unwrap_or(""),
+                            map.get(r, "cause"),
+                            "{what}"
+                        );
+                    }
+                    ("all", None) => {
+                        let worst = feasible.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                        assert_eq!(worst, map.num(r, "max_tension"), "{what}");
+                    }
+                    (_, _) if !feasible.is_empty() => {
+                        let least = feasible.iter().copied().fold(f64::INFINITY, f64::min);
+                        assert_eq!(least, map.num(r, "max_tension"), "{what}");
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+}
+
+/// The paper's robot is singular in yaw: at the grid's centre a +-5 degree yaw set is
+/// infeasible under `all` (at -5 and +5 degrees, by `tension_min`, feasible only at the
+/// paper's own orientation), while a roll set of the same size is feasible there.
+#[test]
+fn pose_at_the_centre_fails_a_yaw_set_and_passes_a_roll_set() {
+    let dir = tempdir();
+    let yaw = pose_json(&paper_with(dir.path(), &set_of("yaw", "all")), "0,0,0.4");
+    let set = &yaw["orientation_set"];
+    assert_eq!(yaw["feasible"], false, "{set}");
+    assert_eq!(set["orientations_feasible"], 0, "{set}");
+    assert_eq!(set["first_failing"], 0, "{set}");
+    let status: Vec<&str> = set["orientations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["status"].as_str().unwrap())
+        .collect();
+    assert_eq!(status, ["infeasible", "feasible", "infeasible"], "{set}");
+    for k in [0, 2] {
+        assert_eq!(set["orientations"][k]["cause"], "tension_min", "{set}");
+    }
+    let roll = pose_json(&paper_with(dir.path(), &set_of("roll", "all")), "0,0,0.4");
+    assert_eq!(roll["feasible"], true, "{}", roll["orientation_set"]);
+    assert_eq!(roll["orientation_set"]["orientations_feasible"], 3);
+    // The text says the same.
+    let out = cdpr([
+        "pose",
+        paper_with(dir.path(), &set_of("yaw", "all"))
+            .to_str()
+            .unwrap(),
+        "--at",
+        "0,0,0.4",
+    ]);
+    out.code(0).stdout_has(&[
+        "pose (0, 0, 0.4): not wrench-feasible over the orientation set (1 of 3 orientations feasible, require = all)",
+        "-5.0000  infeasible (tension_min)",
+        "orientations_feasible (as in the voxel map): 0 (require = all stops at orientation #0)",
+        "cables and load cases at roll = pitch = yaw = 0",
+    ]);
+}
+
+/// A position invalid at the set's zero orientation is an error naming `--at`.
+#[test]
+fn pose_over_an_orientation_set_at_an_invalid_position_names_at() {
+    let dir = tempdir();
+    // P1's anchor on P1's pulley (see the pose tests).
+    let out = cdpr([
+        "pose",
+        paper_with(dir.path(), &set_of("roll", "all"))
+            .to_str()
+            .unwrap(),
+        "--at",
+        "-0.325,0.41,1.014",
+    ]);
+    out.code(2)
+        .no_panic()
+        .stderr_has(&["--at", "invalid pose", "P1"]);
+    assert_eq!(out.stdout, "");
 }
