@@ -593,3 +593,31 @@ fn underactuated_pose_text_has_the_equilibrium() {
         "{row}"
     );
 }
+
+/// docs/scampi.md shows `pose` at a corner of SCAMPI's grid: its lines are the output's
+/// first lines, byte for byte (up to the `...` where the example stops).
+#[test]
+fn the_scampi_page_shows_the_pose_output() {
+    let page = std::fs::read_to_string(super::common::root().join("docs/scampi.md")).unwrap();
+    let command = "    $ cdpr-wfw pose configs/scampi.toml --at -0.5,-4.5,2";
+    let start = page
+        .lines()
+        .position(|l| l == command)
+        .expect("docs/scampi.md shows the pose command");
+    let shown: Vec<&str> = page
+        .lines()
+        .skip(start + 1)
+        .take_while(|l| *l != "    ...")
+        .map(|l| l.strip_prefix("    ").unwrap_or(l))
+        .collect();
+    assert!(shown.len() > 10, "{shown:?}");
+    let out = cdpr([
+        "pose",
+        config("scampi.toml").to_str().unwrap(),
+        "--at",
+        "-0.5,-4.5,2",
+    ]);
+    out.code(0);
+    let printed: Vec<&str> = out.stdout.lines().take(shown.len()).collect();
+    assert_eq!(printed, shown);
+}
