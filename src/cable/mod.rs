@@ -483,6 +483,11 @@ impl CableLaw {
         let Some((x, ea)) = self.strain(tension)? else {
             return Ok(None);
         };
+        self.state_at(length, x, ea)
+    }
+
+    /// [`CableLaw::state`] at a validated length and strain `x` of axial rigidity `ea`.
+    fn state_at(&self, length: f64, x: f64, ea: f64) -> Result<Option<CableState>, CableError> {
         let Some(unstretched_length) = self.model.unstretched_at_strain(length, x) else {
             return Ok(None);
         };
@@ -505,6 +510,61 @@ impl CableLaw {
             axial_stiffness,
         }))
     }
+
+    /// [`CableLaw::state`] with the unstretched length and the elongation left out
+    /// (NaN) where `wanted(x)` at the strain `x = (t - T_0) / (E A_c)` says they are not
+    /// needed and they are proved to exist: the straight laws at `|x| <= 1/2` and a
+    /// geometric length in `[1e-100, 1e100]`, where neither can fail. The result is
+    /// otherwise [`CableLaw::state`]'s to the bit, errors included; the second value
+    /// says whether the two were left out.
+    pub fn state_if(
+        &self,
+        geometric_length: f64,
+        tension: f64,
+        wanted: impl FnOnce(f64) -> bool,
+    ) -> Result<Option<(CableState, bool)>, CableError> {
+        let length = require_positive("geometric_length", geometric_length)?;
+        let Some((x, ea)) = self.strain(tension)? else {
+            return Ok(None);
+        };
+        let straight = matches!(self.model, TensionModel::Log | TensionModel::Linear);
+        // NB: l = L e^-x or L / (1 + x) is then within [L / 2, 2 L]: finite, positive.
+        let proved = straight && x.abs() <= 0.5 && (1e-100..=1e100).contains(&length);
+        if proved && !wanted(x) {
+            let axial_stiffness = match self.model.stiffness_at_strain(ea, length, x) {
+                Some(k) => finite("axial stiffness", k)?,
+                None => 0.0,
+            };
+            let state = CableState {
+                unstretched_length: f64::NAN,
+                elongation: f64::NAN,
+                axial_stiffness,
+            };
+            return Ok(Some((state, true)));
+        }
+        self.state_at(length, x, ea).map(|s| s.map(|s| (s, false)))
+    }
+}
+
+/// An upper bound of the elongation `L - l` that [`CableLaw::state`] computes at
+/// strain `x` (the same rounded `x`) and geometric length `L`, under the log or the
+/// linear law at `|x| <= 1/2`: the exact elongation is at most `L x` for both
+/// (`1 - e^-x <= x`, `x / (1 + x) <= x`), the computed one within a few roundings of it.
+pub fn elongation_bound(length: f64, x: f64) -> f64 {
+    let lx = length * x;
+    // NB: the roundings are below 1e-15 |L x|; the margin is a thousand times that.
+    lx + 1e-12 * lx.abs() + f64::MIN_POSITIVE
+}
+
+/// An upper bound of `|l_linear - l_log|` as computed from the two laws' unstretched
+/// lengths at the same strain `x`, `|x| <= 1/2`, and geometric length `L`: exactly
+/// `L (1 / (1 + x) - e^-x) = L sum_(n>=2) (-x)^n (1 - 1/n!)`, at most
+/// `L (x^2 / 2 + |x|^3 / (1 - |x|))`; each computed length is within a few roundings
+/// of at most `2 L`, so `1e-13 L` more covers them.
+pub fn model_difference_bound(length: f64, x: f64) -> f64 {
+    let a = x.abs();
+    let g = 0.5 * a * a + a * a * a / (1.0 - a);
+    length * g * (1.0 + 1e-12) + 1e-13 * length + f64::MIN_POSITIVE
 }
 
 #[cfg(test)]
@@ -698,5 +758,139 @@ mod tests {
         assert_eq!(parse("linear").unwrap(), TensionModel::Linear);
         assert_eq!(parse("rigid").unwrap(), TensionModel::Rigid);
         assert!(parse("Log").is_err());
+    }
+
+    /// The state of one cable under `model` at geometric length `length` and strain
+    /// about `x` through [`CableLaw::state_if`], with the strain it computed: `None`
+    /// where it computed none (out of `|x| <= 1/2` after rounding) or failed.
+    fn pruned_state(
+        model: TensionModel,
+        t0: f64,
+        length: f64,
+        x: f64,
+        keep: bool,
+    ) -> Option<(CableState, bool, f64)> {
+        let law = law(model, t0);
+        let tension = t0 + x * law.axial_rigidity().unwrap();
+        let mut seen = None;
+        let (state, left_out) = law
+            .state_if(length, tension, |x| {
+                seen = Some(x);
+                keep
+            })
+            .ok()??;
+        Some((state, left_out, seen?))
+    }
+
+    /// Checks both bounds and `state_if` against `state` at one (L, x): the bounds are
+    /// at least the computed elongation and `|l_linear - l_log|` and within their
+    /// second-order term of them (so that they can prune). False where the strain
+    /// rounded out of `|x| <= 1/2` (nothing to check).
+    fn check_bounds(t0: f64, length: f64, x: f64) -> bool {
+        let mut differences = Vec::new();
+        for model in [TensionModel::Log, TensionModel::Linear] {
+            let Some((kept, false, xs)) = pruned_state(model, t0, length, x, true) else {
+                return false;
+            };
+            let law = law(model, t0);
+            let tension = t0 + x * law.axial_rigidity().unwrap();
+            let full = law.state(length, tension).unwrap().unwrap();
+            let bits = |s: &CableState| {
+                [s.unstretched_length, s.elongation, s.axial_stiffness].map(f64::to_bits)
+            };
+            assert_eq!(
+                bits(&kept),
+                bits(&full),
+                "{model:?} L = {length:e}, x = {xs:e}"
+            );
+            let (left, true, _) = pruned_state(model, t0, length, x, false).unwrap() else {
+                panic!("{model:?} L = {length:e}, x = {xs:e}: not left out");
+            };
+            assert!(left.unstretched_length.is_nan() && left.elongation.is_nan());
+            assert_eq!(
+                left.axial_stiffness.to_bits(),
+                full.axial_stiffness.to_bits()
+            );
+            let bound = elongation_bound(length, xs);
+            assert!(
+                bound >= full.elongation,
+                "{model:?} L = {length:e}, x = {xs:e}: bound {bound:e} < {:e}",
+                full.elongation
+            );
+            let slack = 2.0 * length * xs * xs + 1e-11 * (length * xs).abs() + 1e-300;
+            assert!(
+                bound - full.elongation <= slack,
+                "{model:?} {length:e} {xs:e}"
+            );
+            differences.push((full.unstretched_length, xs));
+        }
+        let [(l_log, x_log), (l_lin, x_lin)] = differences[..] else {
+            unreachable!("two models");
+        };
+        assert_eq!(x_log.to_bits(), x_lin.to_bits());
+        let d = (l_lin - l_log).abs();
+        let bound = model_difference_bound(length, x_log);
+        assert!(
+            bound >= d,
+            "L = {length:e}, x = {x_log:e}: bound {bound:e} < {d:e}"
+        );
+        let a = x_log.abs();
+        assert!(bound - d <= length * (1.5 * a * a + 1e-12) + 1e-300);
+        true
+    }
+
+    /// Lengths and strains at the ends of the range where the bounds are used.
+    #[test]
+    fn length_bounds_hold_at_edge_values() {
+        let tiny = [0.0, 5e-324, f64::MIN_POSITIVE, 1e-300, 1e-17, 1e-9, 1e-3];
+        let strains: Vec<f64> = tiny
+            .iter()
+            .chain(&[0.1, 0.4999999999999999, 0.5])
+            .flat_map(|&x| [x, -x])
+            .collect();
+        let lengths = [1e-100, 1e-30, 1e-3, 0.3, 1.0, 2.7, 1e3, 1e30, 1e100];
+        let mut checked = 0;
+        for t0 in [0.0, 50.0, -3.0] {
+            for &length in &lengths {
+                for &x in &strains {
+                    checked += usize::from(check_bounds(t0, length, x));
+                }
+            }
+        }
+        // NB: only x = +-1/2 may round out of the range.
+        let all = 3 * lengths.len() * strains.len();
+        assert!(checked >= all - 3 * 2 * lengths.len(), "{checked} of {all}");
+        // Beyond |x| = 1/2, or under the catenary, nothing is left out.
+        for (model, x) in [
+            (TensionModel::Log, 0.6),
+            (TensionModel::Linear, -0.6),
+            (TensionModel::Catenary, 1e-3),
+        ] {
+            let law = law(model, 0.0);
+            let t = x * law.axial_rigidity().unwrap();
+            let (s, left_out) = law.state_if(1.0, t, |_| false).unwrap().unwrap();
+            assert!(!left_out && s.elongation.is_finite(), "{model:?}");
+            assert_eq!(Some(s), law.state(1.0, t).unwrap());
+        }
+        let r = CableLaw::rigid().state_if(1.0, 10.0, |_| panic!("rigid"));
+        assert_eq!(r, Ok(None));
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20000))]
+
+        /// Random lengths over the whole range (log-uniform) and strains of every size
+        /// and sign up to 0.49.
+        #[test]
+        fn length_bounds_hold_at_random_values(
+            log_length in -100.0..100.0f64,
+            log_strain in -20.0..-0.31f64,
+            negative: bool,
+            t0 in -100.0..1000.0f64,
+        ) {
+            let x = 10f64.powf(log_strain);
+            let x = if negative { -x } else { x };
+            proptest::prop_assert!(check_bounds(t0, 10f64.powf(log_length), x));
+        }
     }
 }

@@ -83,12 +83,39 @@ impl CableResponse {
         geometric: GeometricStiffness,
         reuse: Option<(&[f64], &Matrix6<f64>)>,
     ) -> Result<Option<CableResponse>, String> {
+        Self::at_frames_if(
+            law, routes, frames, geometry, tensions, geometric, reuse, None,
+        )
+    }
+
+    /// [`CableResponse::at_frames`] with, where `wanted` is given, a cable's
+    /// unstretched length and elongation left out (NaN) where
+    /// `wanted(cable, L, x)` at its geometric length `L` and strain `x` says they are
+    /// not needed ([`CableLaw::state_if`]). Everything else, errors included, is the
+    /// same to the bit.
+    #[allow(clippy::too_many_arguments)]
+    pub fn at_frames_if(
+        law: &CableLaw,
+        routes: &[CableRoute],
+        frames: &PoseFrames,
+        geometry: &[CableGeometry],
+        tensions: &[f64],
+        geometric: GeometricStiffness,
+        reuse: Option<(&[f64], &Matrix6<f64>)>,
+        mut wanted: Option<&mut dyn FnMut(usize, f64, f64) -> bool>,
+    ) -> Result<Option<CableResponse>, String> {
         if !law.model().is_elastic() {
             return Ok(None);
         }
         let mut states = Vec::with_capacity(routes.len());
         for (i, (route, g)) in routes.iter().zip(geometry).enumerate() {
-            let state = match law.state(g.length, tensions[i]) {
+            let state = match &mut wanted {
+                None => law.state(g.length, tensions[i]),
+                Some(f) => law
+                    .state_if(g.length, tensions[i], |x| f(i, g.length, x))
+                    .map(|s| s.map(|s| s.0)),
+            };
+            let state = match state {
                 Ok(Some(s)) => s,
                 Ok(None) => return Ok(None),
                 Err(e) => return Err(format!("cable {}: {e}", route.name)),

@@ -174,7 +174,8 @@ mod tests {
     /// Without every point's stiffness figures, the summary is the same to the bit
     /// as with them, on 1 and 2 threads, for the log law (one K per point), the linear
     /// law (one K per case) and with the geometric term (a non-symmetric K); each
-    /// record differs only where a figure was proved unable to set an extreme.
+    /// record differs only where a figure was proved unable to set an extreme, and in
+    /// its per-cable columns, which are not made.
     #[test]
     fn summary_stiffness_figures_do_not_depend_on_the_points_computed() {
         let runs: [(&str, bool); 3] = [("log", false), ("linear", false), ("log", true)];
@@ -202,13 +203,15 @@ mod tests {
             let cs = full.cable.as_ref().unwrap();
             let k_least = cs.min_stiffness.as_ref().unwrap().value;
             let d_most = cs.max_compliance_displacement.as_ref().unwrap().value;
+            let e_most = cs.max_elongation.as_ref().unwrap().value;
+            let m_most = cs.max_model_difference.as_ref().unwrap().value;
             for threads in [1, 2] {
                 let (summary, records) = run(false, threads);
                 assert_eq!(
                     summary, full,
                     "{model} geometric={geometric} {threads} threads"
                 );
-                let mut skipped = 0;
+                let (mut skipped, mut lengths_skipped) = (0, 0);
                 for (a, b) in every.iter().zip(&records) {
                     let (Some(ca), Some(cb)) = (&a.cable, &b.cable) else {
                         assert_eq!(a, b);
@@ -222,15 +225,41 @@ mod tests {
                     if cb.max_compliance != ca.max_compliance {
                         assert!(ca.max_compliance.unwrap().0 < d_most);
                     }
+                    // A length figure left out is below the run's extreme, and what
+                    // was found instead is one of the point's (or -inf: none).
+                    if cb.max_elongation != ca.max_elongation {
+                        assert!(ca.max_elongation.0 < e_most, "{:?}", ca.max_elongation);
+                        assert!(cb.max_elongation.0 <= ca.max_elongation.0);
+                        lengths_skipped += 1;
+                    }
+                    if cb.max_model_difference != ca.max_model_difference {
+                        assert!(ca.max_model_difference.0 < m_most);
+                        assert!(cb.max_model_difference.0 <= ca.max_model_difference.0);
+                    }
+                    assert!(cb.unstretched.is_empty() && cb.elongation.is_empty());
+                    assert!(cb.axial_stiffness.is_empty());
+                    assert_eq!(ca.unstretched.len(), config.cable_count());
                     let mut same = b.clone();
                     let c = same.cable.as_mut().unwrap();
                     (c.k_min, c.k_min_direction, c.max_compliance) =
                         (ca.k_min, ca.k_min_direction, ca.max_compliance);
+                    (c.max_elongation, c.max_model_difference) =
+                        (ca.max_elongation, ca.max_model_difference);
+                    (c.unstretched, c.elongation, c.axial_stiffness) = (
+                        ca.unstretched.clone(),
+                        ca.elongation.clone(),
+                        ca.axial_stiffness.clone(),
+                    );
                     assert_eq!(&same, a);
                 }
                 assert!(
                     skipped > every.len() / 2,
                     "{skipped} of {} skipped",
+                    every.len()
+                );
+                assert!(
+                    lengths_skipped > every.len() / 2,
+                    "{lengths_skipped} of {} with lengths left out",
                     every.len()
                 );
             }

@@ -10,7 +10,7 @@ use crate::cable::stiffness::{
     compliance_displacement, eigenvalues_above, smallest_eigen, CompliancePrecheck,
     GeometricStiffness, StiffnessEigen, DEFAULT_SINGULAR_TOLERANCE,
 };
-use crate::cable::{CableLaw, TensionModel};
+use crate::cable::{elongation_bound, model_difference_bound, CableLaw, TensionModel};
 use crate::config::{Condition, Config};
 use crate::distribution::{Outcome, Solve, TensionDistributor};
 use crate::interference::Hit;
@@ -372,8 +372,26 @@ impl<'a> Analysis<'a> {
                 .map(|r| r.analyses.iter().map(|a| a.evaluator()).collect())
                 .unwrap_or_default(),
             bound: bound.filter(|_| !self.point_stiffness),
+            lengths_pruned: lengths_prunable(self),
         }
     }
+}
+
+/// Whether the bounds [`elongation_bound`] and [`model_difference_bound`] hold for the
+/// cable states of `analysis`: a straight law (not the catenary, whose states are
+/// replaced), and a model pair whose strain is the law's, bit for bit.
+fn lengths_prunable(analysis: &Analysis<'_>) -> bool {
+    let law = &analysis.config.cable_law;
+    let straight = matches!(law.model(), TensionModel::Log | TensionModel::Linear);
+    let same_strain = |p: &CableLaw| {
+        p.reference_tension().to_bits() == law.reference_tension().to_bits()
+            && p.axial_rigidity().map(f64::to_bits) == law.axial_rigidity().map(f64::to_bits)
+    };
+    straight
+        && analysis
+            .model_pair
+            .as_ref()
+            .is_none_or(|(lin, log)| same_strain(lin) && same_strain(log))
 }
 
 /// The smallest `k_min` and the largest compliance displacement of the feasible
@@ -384,6 +402,9 @@ impl<'a> Analysis<'a> {
 pub struct StiffnessBound {
     k_min: AtomicU64,
     compliance: AtomicU64,
+    /// The largest elongation and the largest model difference so far.
+    elongation: AtomicU64,
+    difference: AtomicU64,
 }
 
 impl Default for StiffnessBound {
@@ -391,6 +412,8 @@ impl Default for StiffnessBound {
         StiffnessBound {
             k_min: AtomicU64::new(f64::INFINITY.to_bits()),
             compliance: AtomicU64::new(f64::NEG_INFINITY.to_bits()),
+            elongation: AtomicU64::new(f64::NEG_INFINITY.to_bits()),
+            difference: AtomicU64::new(f64::NEG_INFINITY.to_bits()),
         }
     }
 }
@@ -401,6 +424,14 @@ impl StiffnessBound {
         (
             f64::from_bits(self.k_min.load(Ordering::Relaxed)),
             f64::from_bits(self.compliance.load(Ordering::Relaxed)),
+        )
+    }
+
+    /// The largest elongation and model difference so far.
+    fn get_lengths(&self) -> (f64, f64) {
+        (
+            f64::from_bits(self.elongation.load(Ordering::Relaxed)),
+            f64::from_bits(self.difference.load(Ordering::Relaxed)),
         )
     }
 
@@ -418,6 +449,15 @@ impl StiffnessBound {
         }
         if let Some((d, _)) = cp.max_compliance.filter(|m| m.0.is_finite()) {
             update(&self.compliance, d, |new, old| new > old);
+        }
+        // NB: an infinite (-inf) figure was not computed: proved below another point's.
+        if cp.max_elongation.0.is_finite() {
+            update(&self.elongation, cp.max_elongation.0, |new, old| new > old);
+        }
+        if cp.max_model_difference.0.is_finite() {
+            update(&self.difference, cp.max_model_difference.0, |new, old| {
+                new > old
+            });
         }
     }
 }
@@ -498,6 +538,9 @@ pub struct PointEvaluator<'a> {
     /// The run's stiffness extremes so far, when a point needs only to be compared
     /// with them.
     bound: Option<&'a StiffnessBound>,
+    /// Whether, under a bound, the elongations and model differences are pruned too
+    /// ([`lengths_prunable`]).
+    lengths_pruned: bool,
 }
 
 impl PointEvaluator<'_> {
@@ -683,6 +726,10 @@ impl PointEvaluator<'_> {
         let mut error: Option<(usize, String)> = None;
         let mut cable = CableTracker {
             bound: self.bound.map(StiffnessBound::get),
+            lengths_bound: self
+                .bound
+                .filter(|_| self.lengths_pruned)
+                .map(StiffnessBound::get_lengths),
             ..CableTracker::default()
         };
         for c in 0..self.wrenches.len() {
@@ -819,19 +866,40 @@ impl PointEvaluator<'_> {
         if !config.cable_law.model().is_elastic() {
             return Ok(());
         }
+        let law = &config.cable_law;
         // NB: the pulley frames depend on the pose only: made once per point.
         let frames = tracker
             .frames
             .get_or_insert_with(|| PoseFrames::new(&config.routes, &self.pose));
         let reuse = tracker.last.as_ref().map(|e| (e.axial.as_slice(), &e.k));
-        let Some(mut resp) = CableResponse::at_frames(
-            &config.cable_law,
+        // NB: under a bound, a cable's elongation and model difference are computed
+        // only where a proved upper bound reaches the run's largest so far or the
+        // point's own (skipping values strictly below either changes no extreme, ties
+        // included).
+        let pair = self.analysis.model_pair.is_some();
+        let thresholds = tracker.lengths_bound.map(|(e, d)| {
+            (
+                tracker.max_elongation.map_or(e, |m| m.0.max(e)),
+                tracker.max_model_difference.map_or(d, |m| m.0.max(d)),
+            )
+        });
+        let mut wanted = thresholds.map(|(e_most, d_most)| {
+            move |_: usize, length: f64, x: f64| {
+                elongation_bound(length, x) >= e_most
+                    || (pair && model_difference_bound(length, x) >= d_most)
+            }
+        });
+        let Some(mut resp) = CableResponse::at_frames_if(
+            law,
             &config.routes,
             frames,
             &self.geometry,
             &self.t,
             self.analysis.geometric_stiffness,
             reuse,
+            wanted
+                .as_mut()
+                .map(|f| f as &mut dyn FnMut(usize, f64, f64) -> bool),
         )?
         else {
             return Ok(());
@@ -857,6 +925,12 @@ impl PointEvaluator<'_> {
             });
         }
         for (i, s) in resp.states.iter().enumerate() {
+            // NB: NaN: left out, proved below the largest so far.
+            if s.unstretched_length.is_nan() {
+                tracker.pruned = true;
+                tracker.difference_pruned |= pair;
+                continue;
+            }
             if tracker.max_elongation.is_none_or(|m| s.elongation > m.0) {
                 tracker.max_elongation = Some((s.elongation, i, c));
             }
@@ -870,6 +944,9 @@ impl PointEvaluator<'_> {
             let same_log = straight && config.cable_law == *log;
             for (i, g) in self.geometry.iter().enumerate() {
                 let own = resp.states[i].unstretched_length;
+                if own.is_nan() {
+                    continue;
+                }
                 let l_lin = if same_lin {
                     Ok(Some(own))
                 } else {
@@ -1026,6 +1103,12 @@ struct CableTracker {
     bound: Option<(f64, f64)>,
     /// The pose's pulley frames, made at the first case.
     frames: Option<PoseFrames>,
+    /// The run's largest elongation and model difference so far, under a bound.
+    lengths_bound: Option<(f64, f64)>,
+    /// Whether some cable's elongation was left out ...
+    pruned: bool,
+    /// ... and its model difference with it.
+    difference_pruned: bool,
 }
 
 /// `a == b`, entry by entry (as `Matrix6`'s `==`) over the contiguous storage.
@@ -1058,14 +1141,34 @@ impl CableTracker {
             dir.copy_from_slice(eig.vector.as_slice());
             (eig.value, dir)
         };
+        // NB: under a bound only the summary's figures are written: no per-cable vectors.
+        let column = |f: fn(&crate::cable::CableState) -> f64| -> Vec<f64> {
+            if self.bound.is_some() {
+                Vec::new()
+            } else {
+                worst.states.iter().map(f).collect()
+            }
+        };
+        // NB: -inf where every value was left out: it cannot be the run's largest.
+        let left_out = (f64::NEG_INFINITY, 0, 0);
+        let max_elongation = match self.max_elongation {
+            Some(m) => m,
+            None if self.pruned => left_out,
+            None => return None,
+        };
+        let max_model_difference = match self.max_model_difference {
+            Some(m) => m,
+            None if self.difference_pruned => left_out,
+            None => (0.0, 0, 0),
+        };
         Some(CablePoint {
-            unstretched: worst.states.iter().map(|s| s.unstretched_length).collect(),
-            elongation: worst.states.iter().map(|s| s.elongation).collect(),
-            axial_stiffness: worst.states.iter().map(|s| s.axial_stiffness).collect(),
+            unstretched: column(|s| s.unstretched_length),
+            elongation: column(|s| s.elongation),
+            axial_stiffness: column(|s| s.axial_stiffness),
             k_min,
             k_min_direction: dir,
-            max_elongation: self.max_elongation?,
-            max_model_difference: self.max_model_difference.unwrap_or((0.0, 0, 0)),
+            max_elongation,
+            max_model_difference,
             max_compliance: self.max_compliance,
             catenary: self.worst_catenary,
         })

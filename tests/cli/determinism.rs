@@ -45,25 +45,33 @@ fn fine_grid_csv_is_identical_with_one_and_two_threads() {
     assert_eq!(VoxelMap::parse(&csv).rows.len(), 13 * 13 * 13);
 }
 
-/// Without `--columns cable` a point's `k_min` and compliance are computed only where
-/// they could be the run's extremes: the summary is the same as with the columns (every
-/// point computed), on 1 and 2 threads, and its smallest `k_min` is the smallest of
-/// the column.
+/// Without `--columns cable` a point's `k_min`, compliance, largest elongation and
+/// largest model difference are computed only where they could be the run's extremes:
+/// the summary file is the same to the byte (its timing lines and thread count aside)
+/// as with the columns (every point computed), on 1 and 2 threads, for the log and the
+/// linear law (with and without the geometric term), over the paper config's four load
+/// cases and over one; its smallest `k_min` is the smallest of the column, and its
+/// largest elongation at least the largest of the worst cases' columns.
 #[test]
 fn summary_stiffness_is_the_same_with_and_without_the_cable_columns() {
     let dir = super::common::tempdir();
-    for extra in [
-        &["--set", "grid.step=0.05"][..],
-        &[
-            "--set",
-            "grid.step=0.05",
-            "--set",
-            "cable.model=\"linear\"",
-            "--geometric-stiffness",
-        ][..],
-    ] {
+    let step = ["--set", "grid.step=0.05"];
+    let linear = ["--set", "cable.model=\"linear\""];
+    let one_case = [
+        "--set",
+        "load_cases=[{ name = \"x100\", acceleration = [100.0, 0.0, 0.0] }]",
+    ];
+    let runs: [Vec<&str>; 5] = [
+        step.to_vec(),
+        [&step[..], &linear[..]].concat(),
+        [&step[..], &linear[..], &["--geometric-stiffness"][..]].concat(),
+        [&step[..], &one_case[..]].concat(),
+        [&step[..], &linear[..], &one_case[..]].concat(),
+    ];
+    for extra in &runs {
         let mut summaries = Vec::new();
         let mut k_least = f64::INFINITY;
+        let mut dl_most = f64::NEG_INFINITY;
         for columns in [true, false] {
             for threads in ["1", "2"] {
                 let path = dir.path().join(format!("s-{columns}-{threads}.json"));
@@ -75,21 +83,29 @@ fn summary_stiffness_is_the_same_with_and_without_the_cable_columns() {
                 let (_, csv) = analyze_ok(&config("paper.toml"), &args);
                 if columns {
                     let map = VoxelMap::parse(&csv);
-                    k_least = (0..map.rows.len())
-                        .filter(|&r| map.feasible(r))
-                        .map(|r| map.num(r, "k_min"))
-                        .fold(k_least, f64::min);
+                    for r in (0..map.rows.len()).filter(|&r| map.feasible(r)) {
+                        k_least = k_least.min(map.num(r, "k_min"));
+                        for i in 1..=map.cables() {
+                            dl_most = dl_most.max(map.num(r, &format!("dl{i}")));
+                        }
+                    }
                 }
                 let text = std::fs::read_to_string(&path).unwrap();
-                let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
-                for k in ["wall_seconds", "points_per_second", "threads"] {
-                    json.as_object_mut().unwrap().remove(k);
-                }
-                summaries.push(json);
+                let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+                let timing = ["\"wall_seconds\"", "\"points_per_second\"", "\"threads\""];
+                let kept: Vec<&str> = text
+                    .lines()
+                    .filter(|l| !timing.iter().any(|k| l.trim_start().starts_with(k)))
+                    .collect();
+                assert_eq!(kept.len() + 3, text.lines().count(), "{text}");
+                summaries.push((kept.join("\n"), json));
             }
         }
-        let cable = &summaries[0]["cable"];
+        let cable = &summaries[0].1["cable"];
         assert_eq!(cable["min_stiffness"]["value"].as_f64(), Some(k_least));
+        let dl = cable["max_elongation"]["value"].as_f64().unwrap();
+        assert!(dl >= dl_most && dl_most > 0.0, "{dl} against {dl_most}");
+        assert!(cable["max_model_difference"]["value"].as_f64().unwrap() > 0.0);
         assert!(
             cable["max_compliance_displacement"]["value"]
                 .as_f64()
@@ -97,7 +113,7 @@ fn summary_stiffness_is_the_same_with_and_without_the_cable_columns() {
                 > 0.0
         );
         for s in &summaries[1..] {
-            assert_eq!(s, &summaries[0], "{extra:?}");
+            assert_eq!(s.0, summaries[0].0, "{extra:?}");
         }
     }
 }
