@@ -443,7 +443,20 @@ pub struct CompliancePrecheck {
 impl CompliancePrecheck {
     /// `None` unless `k` is finite, symmetric and proved well-conditioned.
     pub fn new(k: &Matrix6<f64>) -> Option<Self> {
-        if *k != k.transpose() || !eigenvalues_above(k, k.norm() / PRECHECK_CONDITION) {
+        Self::with_floor_proved(k, false)
+    }
+
+    /// The eigenvalue floor the precheck needs proved: every eigenvalue of `k` above
+    /// it bounds the condition number by 1e6.
+    pub fn floor(k: &Matrix6<f64>) -> f64 {
+        k.norm() / PRECHECK_CONDITION
+    }
+
+    /// [`CompliancePrecheck::new`], where `proved` says that every eigenvalue of `k`
+    /// was already proved above [`CompliancePrecheck::floor`] (by [`eigenvalues_above`]
+    /// at that floor or above it), so that the proof is not made again.
+    pub fn with_floor_proved(k: &Matrix6<f64>, proved: bool) -> Option<Self> {
+        if *k != k.transpose() || !(proved || eigenvalues_above(k, Self::floor(k))) {
             return None;
         }
         cholesky(k).map(|l| CompliancePrecheck { l })

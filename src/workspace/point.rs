@@ -985,9 +985,9 @@ impl PointEvaluator<'_> {
         if let Some(entry) = tracker.last.as_mut() {
             // Skipped where a Cholesky solve proves it below the run's largest so far.
             let skip = match bound {
-                Some((_, largest)) if largest > 0.0 && entry.symmetric => {
-                    entry.precheck().is_some_and(|p| p.below(w, largest))
-                }
+                Some((smallest, largest)) if largest > 0.0 && entry.symmetric => entry
+                    .precheck(smallest)
+                    .is_some_and(|p| p.below(w, largest)),
                 _ => false,
             };
             if !skip {
@@ -1056,12 +1056,18 @@ impl StiffnessEntry {
             .as_ref()
     }
 
-    /// The compliance's precheck, made on first use.
-    fn precheck(&mut self) -> Option<&CompliancePrecheck> {
-        let k = &self.k;
-        self.precheck
-            .get_or_insert_with(|| CompliancePrecheck::new(k))
-            .as_ref()
+    /// The compliance's precheck, made on first use. `smallest` is the run's smallest
+    /// `k_min` so far: where it is above the precheck's floor, its proof (which
+    /// [`CableTracker::finish`] needs at the worst case anyway) serves the precheck too.
+    fn precheck(&mut self, smallest: f64) -> Option<&CompliancePrecheck> {
+        if self.precheck.is_none() {
+            // NB: only a finite smallest can be proved; past a failed proof, the
+            // precheck proves its own floor.
+            let floor = CompliancePrecheck::floor(&self.k);
+            let proved = smallest.is_finite() && smallest >= floor && self.proves_above(smallest);
+            self.precheck = Some(CompliancePrecheck::with_floor_proved(&self.k, proved));
+        }
+        self.precheck.as_ref().and_then(Option::as_ref)
     }
 
     /// Whether every eigenvalue is proved above `s` ([`eigenvalues_above`]).
