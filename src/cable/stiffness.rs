@@ -272,12 +272,29 @@ where
 }
 
 /// Elastic stiffness `K_e = W diag(k) W^T` (symmetric, positive semidefinite).
+// NB: summed in place, each cable's `(w_i w_j) k` in the order of `w w^T k`, over the
+// lower triangle: `w_i w_j` is `w_j w_i` to the bit, so the mirror is exact.
+#[allow(clippy::needless_range_loop)]
 pub fn elastic_stiffness(cables: &[CableStiffnessInput]) -> Result<Matrix6<f64>, StiffnessError> {
-    each_cable(cables, |c| {
-        c.validate()?;
+    let mut k = [[0.0f64; 6]; 6];
+    for (index, c) in cables.iter().enumerate() {
+        c.validate()
+            .map_err(|source| StiffnessError::InvalidCable { index, source })?;
         let w = c.wrench_direction();
-        Ok(w * w.transpose() * c.axial_stiffness)
-    })
+        let a = c.axial_stiffness;
+        for j in 0..6 {
+            for i in j..6 {
+                k[j][i] += w[i] * w[j] * a;
+            }
+        }
+    }
+    for j in 0..6 {
+        for i in 0..j {
+            k[j][i] = k[i][j];
+        }
+    }
+    // NB: [[f64; 6]; 6] is column-major for Matrix6::from, as in `cholesky`.
+    Ok(Matrix6::from(k))
 }
 
 /// Geometric stiffness `K_g` (exact, not symmetrised; see the module docs).

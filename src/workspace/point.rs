@@ -10,7 +10,7 @@ use crate::cable::stiffness::{
     compliance_displacement, eigenvalues_above, smallest_eigen, CompliancePrecheck,
     GeometricStiffness, StiffnessEigen, DEFAULT_SINGULAR_TOLERANCE,
 };
-use crate::cable::{elongation_bound, model_difference_bound, CableLaw, TensionModel};
+use crate::cable::{elongation_bound, model_difference_bound, CableLaw, CableState, TensionModel};
 use crate::config::{Condition, Config};
 use crate::distribution::{Outcome, Solve, TensionDistributor};
 use crate::interference::Hit;
@@ -889,6 +889,45 @@ impl PointEvaluator<'_> {
                     || (pair && model_difference_bound(length, x) >= d_most)
             }
         });
+        // NB: a case that leaves out every cable and whose K is the last case's, bit
+        // for bit (the log law's E A_c / L), gets from `at_frames_if` states that are
+        // NaN but for the same axial stiffnesses, and the same K: only the compliance
+        // and the worst case's bookkeeping are left, so they are done without it. Not
+        // under the catenary (whose states are replaced) nor with the geometric term.
+        let same_as_last = match (wanted.as_mut(), tracker.last.as_ref()) {
+            (Some(f), Some(last)) => {
+                self.analysis.catenary.is_none()
+                    && config.cable.model != TensionModel::Catenary
+                    && self.analysis.geometric_stiffness == GeometricStiffness::Exclude
+                    && all_left_out(law, &self.geometry, &self.t, &last.axial, f)
+            }
+            _ => false,
+        };
+        if same_as_last {
+            tracker.pruned = true;
+            tracker.difference_pruned |= pair;
+            track_compliance(tracker, &self.wrenches[c], c);
+            if worst {
+                let last = tracker.last.as_ref().expect("checked above");
+                let states = last
+                    .axial
+                    .iter()
+                    .map(|&axial_stiffness| CableState {
+                        unstretched_length: f64::NAN,
+                        elongation: f64::NAN,
+                        axial_stiffness,
+                    })
+                    .collect();
+                tracker.worst = Some(CableResponse {
+                    states,
+                    stiffness: last.k,
+                });
+                tracker.worst_is_last = true;
+                tracker.worst_entry = None;
+                tracker.worst_catenary = None;
+            }
+            return Ok(());
+        }
         let Some(mut resp) = CableResponse::at_frames_if(
             law,
             &config.routes,
@@ -981,27 +1020,7 @@ impl PointEvaluator<'_> {
                 tracker.worst_entry = old;
             }
         }
-        let bound = tracker.bound;
-        if let Some(entry) = tracker.last.as_mut() {
-            // Skipped where a Cholesky solve proves it below the run's largest so far.
-            let skip = match bound {
-                Some((smallest, largest)) if largest > 0.0 && entry.symmetric => entry
-                    .precheck(smallest)
-                    .is_some_and(|p| p.below(w, largest)),
-                _ => false,
-            };
-            if !skip {
-                let dx = match entry.eigen() {
-                    Some(e) => e.compliance(k, w, DEFAULT_SINGULAR_TOLERANCE),
-                    None => compliance_displacement(k, w, DEFAULT_SINGULAR_TOLERANCE),
-                };
-                if let Some(d) = dx.map(|x| x.fixed_rows::<3>(0).norm()) {
-                    if tracker.max_compliance.is_none_or(|m| d > m.0) {
-                        tracker.max_compliance = Some((d, c));
-                    }
-                }
-            }
-        }
+        track_compliance(tracker, w, c);
         if worst {
             tracker.worst = Some(resp);
             tracker.worst_is_last = true;
@@ -1009,6 +1028,60 @@ impl PointEvaluator<'_> {
             tracker.worst_catenary = catenary;
         }
         Ok(())
+    }
+}
+
+/// Whether every cable of a load case with tensions `t` is left out by `wanted`
+/// ([`CableLaw::state_if`], [`CableLaw::left_out_stiffness`]) with the axial stiffness `axial` of the same cable, bit
+/// for bit: then the case's response is the states left out and the stiffness made
+/// from `axial`. `false` where any cable is not (or its state fails).
+fn all_left_out(
+    law: &CableLaw,
+    geometry: &[CableGeometry],
+    t: &[f64],
+    axial: &[f64],
+    wanted: &mut impl FnMut(usize, f64, f64) -> bool,
+) -> bool {
+    let Some(ea) = law.axial_rigidity() else {
+        return false;
+    };
+    // NB: a non-finite tension would make at_frames_if rebuild K; left_out_stiffness
+    // refuses it.
+    geometry.len() == axial.len()
+        && t.len() == axial.len()
+        && (0..axial.len()).all(|i| {
+            let length = geometry[i].length;
+            law.left_out_stiffness(ea, length, t[i], |x| wanted(i, length, x))
+                .is_some_and(|k| k.to_bits() == axial[i].to_bits())
+        })
+}
+
+/// Updates the point's largest compliance displacement with load case `c`, whose
+/// wrench is `w`, at the stiffness in `tracker.last`.
+fn track_compliance(tracker: &mut CableTracker, w: &Vector6<f64>, c: usize) {
+    let bound = tracker.bound;
+    let Some(entry) = tracker.last.as_mut() else {
+        return;
+    };
+    // Skipped where a Cholesky solve proves it below the run's largest so far.
+    let skip = match bound {
+        Some((smallest, largest)) if largest > 0.0 && entry.symmetric => entry
+            .precheck(smallest)
+            .is_some_and(|p| p.below(w, largest)),
+        _ => false,
+    };
+    if skip {
+        return;
+    }
+    let k = entry.k;
+    let dx = match entry.eigen() {
+        Some(e) => e.compliance(&k, w, DEFAULT_SINGULAR_TOLERANCE),
+        None => compliance_displacement(&k, w, DEFAULT_SINGULAR_TOLERANCE),
+    };
+    if let Some(d) = dx.map(|x| x.fixed_rows::<3>(0).norm()) {
+        if tracker.max_compliance.is_none_or(|m| d > m.0) {
+            tracker.max_compliance = Some((d, c));
+        }
     }
 }
 
