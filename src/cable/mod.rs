@@ -546,40 +546,6 @@ impl CableLaw {
     }
 }
 
-impl CableLaw {
-    /// The axial stiffness of a cable that [`CableLaw::state_if`] leaves out, without
-    /// its state: `Some(k)` exactly where `state_if(geometric_length, tension, wanted)`
-    /// returns `Ok(Some((s, true)))`, `k` being `s.axial_stiffness` to the bit; `None`
-    /// where it would return anything else. `ea` is [`CableLaw::axial_rigidity`]'s
-    /// value, computed once for many cables.
-    // NB: the same tests and arithmetic as state_if, in its order, without the errors.
-    pub fn left_out_stiffness(
-        &self,
-        ea: f64,
-        geometric_length: f64,
-        tension: f64,
-        wanted: impl FnOnce(f64) -> bool,
-    ) -> Option<f64> {
-        let length = geometric_length;
-        if !(length.is_finite() && length > 0.0 && tension.is_finite()) {
-            return None;
-        }
-        if !matches!(self.model, TensionModel::Log | TensionModel::Linear) {
-            return None;
-        }
-        let x = (tension - self.reference_tension) / ea;
-        if !x.is_finite() || self.model.strain_floor().is_some_and(|floor| x <= floor) {
-            return None;
-        }
-        if !(x.abs() <= 0.5 && (1e-100..=1e100).contains(&length)) || wanted(x) {
-            return None;
-        }
-        self.model
-            .stiffness_at_strain(ea, length, x)
-            .filter(|k| k.is_finite())
-    }
-}
-
 /// An upper bound of the elongation `L - l` that [`CableLaw::state`] computes at
 /// strain `x` (the same rounded `x`) and geometric length `L`, under the log or the
 /// linear law at `|x| <= 1/2`: the exact elongation is at most `L x` for both
@@ -910,61 +876,6 @@ mod tests {
         assert_eq!(r, Ok(None));
     }
 
-    /// `left_out_stiffness` against `state_if` at the edges: invalid lengths and
-    /// tensions, strains at and beyond 1/2, the linear law's floor, every model, the
-    /// predicate both ways.
-    #[test]
-    fn left_out_stiffness_is_state_ifs_verdict() {
-        let lengths = [
-            -1.0,
-            0.0,
-            5e-324,
-            1e-101,
-            1e-100,
-            0.7,
-            1e100,
-            1e101,
-            f64::INFINITY,
-            f64::NAN,
-        ];
-        let mut agreed = [0usize; 2];
-        for model in [
-            TensionModel::Rigid,
-            TensionModel::Log,
-            TensionModel::Linear,
-            TensionModel::Catenary,
-        ] {
-            for t0 in [0.0, 40.0] {
-                let law = law(model, t0);
-                let ea = law.axial_rigidity().unwrap_or(1.0);
-                let tensions: Vec<f64> = [-1.5, -1.0, -0.5, -0.49, 0.0, 1e-9, 0.3, 0.5, 0.51, 2.0]
-                    .iter()
-                    .map(|x| t0 + x * ea)
-                    .chain([f64::NAN, f64::INFINITY, f64::NEG_INFINITY])
-                    .collect();
-                for &length in &lengths {
-                    for &t in &tensions {
-                        for want in [false, true] {
-                            let got = law.left_out_stiffness(ea, length, t, |_| want);
-                            let expected = match law.state_if(length, t, |_| want) {
-                                Ok(Some((s, true))) => Some(s.axial_stiffness.to_bits()),
-                                _ => None,
-                            };
-                            assert_eq!(
-                                got.map(f64::to_bits),
-                                expected,
-                                "{model:?} T0 = {t0}, L = {length:e}, t = {t:e}, wanted {want}"
-                            );
-                            agreed[usize::from(got.is_some())] += 1;
-                        }
-                    }
-                }
-            }
-        }
-        // Both answers occur: the comparison is not vacuous.
-        assert!(agreed[0] > 0 && agreed[1] > 0, "{agreed:?}");
-    }
-
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20000))]
 
@@ -980,30 +891,6 @@ mod tests {
             let x = 10f64.powf(log_strain);
             let x = if negative { -x } else { x };
             proptest::prop_assert!(check_bounds(t0, 10f64.powf(log_length), x));
-        }
-
-        /// `left_out_stiffness` gives `state_if`'s verdict and stiffness, bit for
-        /// bit, at random lengths, tensions and elongation thresholds.
-        #[test]
-        fn left_out_stiffness_agrees_with_state_if(
-            log_length in -105.0..105.0f64,
-            strain in -1.2..1.2f64,
-            t0 in -100.0..1000.0f64,
-            threshold in -1e-2..1e-2f64,
-            linear: bool,
-        ) {
-            let model = if linear { TensionModel::Linear } else { TensionModel::Log };
-            let law = law(model, t0);
-            let ea = law.axial_rigidity().unwrap();
-            let length = 10f64.powf(log_length);
-            let t = t0 + strain * ea;
-            let wanted = |x: f64| elongation_bound(length, x) >= threshold;
-            let got = law.left_out_stiffness(ea, length, t, wanted);
-            let expected = match law.state_if(length, t, wanted) {
-                Ok(Some((s, true))) => Some(s.axial_stiffness.to_bits()),
-                _ => None,
-            };
-            proptest::prop_assert_eq!(got.map(f64::to_bits), expected);
         }
     }
 }

@@ -140,23 +140,42 @@ impl CableResponse {
                 }));
             }
         }
-        // NB: on the stack: this runs for every load case of every point.
+        let stiffness =
+            Self::stiffness_at_frames(routes, frames, geometry, tensions, geometric, |i| {
+                states[i].axial_stiffness
+            })?;
+        Ok(Some(CableResponse { states, stiffness }))
+    }
+
+    /// The platform stiffness [`CableResponse::at_frames`] builds, from the cables'
+    /// axial stiffnesses `axial(i)` alone (for cables whose states are not needed):
+    /// the same `K`, to the bit, and the same errors where every state exists.
+    pub fn stiffness_at_frames(
+        routes: &[CableRoute],
+        frames: &PoseFrames,
+        geometry: &[CableGeometry],
+        tensions: &[f64],
+        geometric: GeometricStiffness,
+        axial: impl Fn(usize) -> f64,
+    ) -> Result<Matrix6<f64>, String> {
+        // NB: on the stack: this runs for every point.
         let mut inputs: smallvec::SmallVec<[CableStiffnessInput; 12]> =
             smallvec::SmallVec::with_capacity(routes.len());
-        for (i, (g, state)) in geometry.iter().zip(&states).enumerate() {
-            // NB: every frame is Ok here (checked above).
-            let pulley = frames.swivels[i].as_ref().ok().copied().flatten();
+        for (i, (route, g)) in routes.iter().zip(geometry).enumerate() {
+            let pulley = match &frames.swivels[i] {
+                Ok(p) => *p,
+                Err(e) => return Err(format!("cable {}: {e}", route.name)),
+            };
             inputs.push(CableStiffnessInput {
                 direction: g.unit,
                 moment_arm: frames.arms[i],
                 free_length: g.free_length,
                 tension: tensions[i],
-                axial_stiffness: state.axial_stiffness,
+                axial_stiffness: axial(i),
                 pulley,
             });
         }
-        let stiffness = platform_stiffness(&inputs, geometric).map_err(|e| e.to_string())?;
-        Ok(Some(CableResponse { states, stiffness }))
+        platform_stiffness(&inputs, geometric).map_err(|e| e.to_string())
     }
 
     /// Norm of the translational part of `K^-1 w` (m): how far the platform would move

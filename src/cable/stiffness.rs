@@ -172,6 +172,12 @@ pub enum GeometricStiffness {
 }
 
 fn is_unit(v: &Vector3<f64>) -> bool {
+    // NB: |n^2 - 1| <= 1.9 tol puts |n - 1| within 0.95 tol plus a rounding or two, so
+    // inside the test: the square root only where the squared norm does not decide.
+    let n2 = v.norm_squared();
+    if (n2 - 1.0).abs() <= 1.9 * UNIT_TOLERANCE {
+        return true;
+    }
     v.iter().all(|x| x.is_finite()) && (v.norm() - 1.0).abs() <= UNIT_TOLERANCE
 }
 
@@ -406,6 +412,14 @@ impl StiffnessEigen {
 /// norm), so that the smallest eigenvalue [`StiffnessEigen`] computes is then above `s`
 /// too. `false` proves nothing (a non-finite `k` or `s` gives `false`).
 pub fn eigenvalues_above(k: &Matrix6<f64>, s: f64) -> bool {
+    if *k == k.transpose() {
+        return symmetric_eigenvalues_above(k, k.norm(), s);
+    }
+    shifted_part_definite(k, s)
+}
+
+/// The general form of [`eigenvalues_above`]: `(k + k^T) / 2 - s' I`, as written.
+fn shifted_part_definite(k: &Matrix6<f64>, s: f64) -> bool {
     if !(s.is_finite() && k.iter().all(|x| x.is_finite())) {
         return false;
     }
@@ -414,13 +428,36 @@ pub fn eigenvalues_above(k: &Matrix6<f64>, s: f64) -> bool {
     cholesky(&(sym - Matrix6::identity() * shift)).is_some()
 }
 
-/// The lower Cholesky factor of a symmetric 6 x 6 matrix (its lower triangle is read);
-/// `None` where a pivot is not positive (or NaN).
+/// [`eigenvalues_above`] for a symmetric `k` (`k == k^T`) of Frobenius norm `norm`
+/// (`k.norm()`), made once for many proofs: the same verdict. Below `f64::MAX / 2`,
+/// `(k + k^T) / 2` is `k` to the bit (`x + x` and its half are exact), and above it the
+/// general form overflows and fails; off the diagonal `s' I` subtracts a zero, which
+/// changes at most the sign of a zero, and no pivot (a diagonal entry less squares).
 // NB: the indices are the factorisation's; iterators would hide them.
 #[allow(clippy::needless_range_loop)]
+pub fn symmetric_eigenvalues_above(k: &Matrix6<f64>, norm: f64, s: f64) -> bool {
+    if !(s.is_finite() && k.iter().all(|x| x.abs() <= f64::MAX / 2.0)) {
+        return false;
+    }
+    let shift = s + 1e-9 * norm;
+    let mut a: [[f64; 6]; 6] = (*k).into();
+    for j in 0..6 {
+        a[j][j] -= shift;
+    }
+    cholesky_lower(&a).is_some()
+}
+
+/// The lower Cholesky factor of a symmetric 6 x 6 matrix (its lower triangle is read);
+/// `None` where a pivot is not positive (or NaN).
 fn cholesky(a: &Matrix6<f64>) -> Option<Matrix6<f64>> {
-    // NB: on plain arrays (column-major, as the matrix): no bounds checks in the loops.
-    let a: [[f64; 6]; 6] = (*a).into();
+    cholesky_lower(&(*a).into()).map(Matrix6::from)
+}
+
+/// [`cholesky`] on plain arrays (column-major, as the matrix: `a[column][row]`), so
+/// that the loops have no bounds checks.
+// NB: the indices are the factorisation's; iterators would hide them.
+#[allow(clippy::needless_range_loop)]
+fn cholesky_lower(a: &[[f64; 6]; 6]) -> Option<[[f64; 6]; 6]> {
     let mut l = [[0.0f64; 6]; 6];
     for j in 0..6 {
         let mut d = a[j][j];
@@ -440,7 +477,7 @@ fn cholesky(a: &Matrix6<f64>) -> Option<Matrix6<f64>> {
             l[j][i] = v / ljj;
         }
     }
-    Some(Matrix6::from(l))
+    Some(l)
 }
 
 /// Largest condition number of `K` under which [`CompliancePrecheck`] answers.
@@ -448,13 +485,18 @@ const PRECHECK_CONDITION: f64 = 1e6;
 
 /// A cheap, certified upper test of [`compliance_displacement`]'s translational norm for
 /// a symmetric, well-conditioned `K`: a Cholesky solve instead of the
-/// eigen-decomposition. Both solutions are backward stable, so where the condition
+/// eigen-decomposition. Both solutions are backward stable (the triangular solves too,
+/// with the diagonal's reciprocals for its quotients), so where the condition
 /// number is proved at most 1e6 (every eigenvalue above 1e-6 of the Frobenius norm,
 /// [`eigenvalues_above`]) they differ by under 1e-8 of `|K^-1 w|`: a margin of 1e-6 of
 /// it covers that.
 #[derive(Debug, Clone)]
 pub struct CompliancePrecheck {
-    l: Matrix6<f64>,
+    /// The lower Cholesky factor of `K`, column-major (`l[column][row]`).
+    l: [[f64; 6]; 6],
+    /// The reciprocals of its diagonal: a product for each quotient of the solves,
+    /// within the test's margin.
+    inv_diag: [f64; 6],
 }
 
 impl CompliancePrecheck {
@@ -466,17 +508,34 @@ impl CompliancePrecheck {
     /// The eigenvalue floor the precheck needs proved: every eigenvalue of `k` above
     /// it bounds the condition number by 1e6.
     pub fn floor(k: &Matrix6<f64>) -> f64 {
-        k.norm() / PRECHECK_CONDITION
+        Self::floor_of_norm(k.norm())
+    }
+
+    /// [`CompliancePrecheck::floor`] of a matrix of Frobenius norm `norm`.
+    pub fn floor_of_norm(norm: f64) -> f64 {
+        norm / PRECHECK_CONDITION
     }
 
     /// [`CompliancePrecheck::new`], where `proved` says that every eigenvalue of `k`
     /// was already proved above [`CompliancePrecheck::floor`] (by [`eigenvalues_above`]
     /// at that floor or above it), so that the proof is not made again.
     pub fn with_floor_proved(k: &Matrix6<f64>, proved: bool) -> Option<Self> {
-        if *k != k.transpose() || !(proved || eigenvalues_above(k, Self::floor(k))) {
+        if *k != k.transpose() {
             return None;
         }
-        cholesky(k).map(|l| CompliancePrecheck { l })
+        Self::of_symmetric(k, k.norm(), proved)
+    }
+
+    /// [`CompliancePrecheck::with_floor_proved`] for a symmetric `k` (`k == k^T`) of
+    /// Frobenius norm `norm` (`k.norm()`): the same answer.
+    pub fn of_symmetric(k: &Matrix6<f64>, norm: f64, proved: bool) -> Option<Self> {
+        if !(proved || symmetric_eigenvalues_above(k, norm, Self::floor_of_norm(norm))) {
+            return None;
+        }
+        cholesky_lower(&(*k).into()).map(|l| CompliancePrecheck {
+            inv_diag: std::array::from_fn(|i| 1.0 / l[i][i]),
+            l,
+        })
     }
 
     /// Whether the norm of the translational part of `K^-1 w`, as
@@ -490,16 +549,16 @@ impl CompliancePrecheck {
         let mut y = *wrench;
         for i in 0..6 {
             for p in 0..i {
-                y[i] -= l[(i, p)] * y[p];
+                y[i] -= l[p][i] * y[p];
             }
-            y[i] /= l[(i, i)];
+            y[i] *= self.inv_diag[i];
         }
         let mut x = y;
         for i in (0..6).rev() {
             for p in i + 1..6 {
-                x[i] -= l[(p, i)] * x[p];
+                x[i] -= l[i][p] * x[p];
             }
-            x[i] /= l[(i, i)];
+            x[i] *= self.inv_diag[i];
         }
         x.fixed_rows::<3>(0).norm() + 1e-6 * x.norm() < limit
     }
@@ -544,6 +603,36 @@ fn compliance_by_svd(
 mod tests {
     use super::super::{CableLaw, TensionModel};
     use super::*;
+
+    /// The squared-norm shortcut of `is_unit` gives the plain test's verdict, at the
+    /// tolerance's edge too.
+    #[test]
+    fn is_unit_is_the_norm_test() {
+        let plain = |v: &Vector3<f64>| {
+            v.iter().all(|x| x.is_finite()) && (v.norm() - 1.0).abs() <= UNIT_TOLERANCE
+        };
+        let mut seen = [0usize; 2];
+        for dir in [
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.3, -0.4, 0.5),
+            Vector3::new(-2.0, 7.0, 1e-3),
+        ] {
+            let u = dir.normalize();
+            for k in -3000..=3000 {
+                let v = u * (1.0 + f64::from(k) * 1e-12);
+                assert_eq!(is_unit(&v), plain(&v), "{v:?}");
+                seen[usize::from(plain(&v))] += 1;
+            }
+        }
+        assert!(seen[0] > 0 && seen[1] > 0, "{seen:?}");
+        for v in [
+            Vector3::new(f64::NAN, 0.0, 1.0),
+            Vector3::new(f64::INFINITY, 0.0, 0.0),
+            Vector3::zeros(),
+        ] {
+            assert!(!is_unit(&v) && !plain(&v));
+        }
+    }
     use nalgebra::Rotation3;
     use std::f64::consts::PI;
 

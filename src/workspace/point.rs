@@ -7,10 +7,10 @@ use super::catenary::{catenary_of, solve_catenary, CatenaryCable};
 use crate::cable::catenary::ElasticCatenary;
 use crate::cable::response::{CableResponse, PoseFrames};
 use crate::cable::stiffness::{
-    compliance_displacement, eigenvalues_above, smallest_eigen, CompliancePrecheck,
-    GeometricStiffness, StiffnessEigen, DEFAULT_SINGULAR_TOLERANCE,
+    compliance_displacement, eigenvalues_above, smallest_eigen, symmetric_eigenvalues_above,
+    CompliancePrecheck, GeometricStiffness, StiffnessEigen, DEFAULT_SINGULAR_TOLERANCE,
 };
-use crate::cable::{elongation_bound, model_difference_bound, CableLaw, CableState, TensionModel};
+use crate::cable::{elongation_bound, model_difference_bound, CableLaw, TensionModel};
 use crate::config::{Condition, Config};
 use crate::distribution::{Outcome, Solve, TensionDistributor};
 use crate::interference::Hit;
@@ -889,39 +889,52 @@ impl PointEvaluator<'_> {
                     || (pair && model_difference_bound(length, x) >= d_most)
             }
         });
-        // NB: a case that leaves out every cable and whose K is the last case's, bit
-        // for bit (the log law's E A_c / L), gets from `at_frames_if` states that are
-        // NaN but for the same axial stiffnesses, and the same K: only the compliance
-        // and the worst case's bookkeeping are left, so they are done without it. Not
-        // under the catenary (whose states are replaced) nor with the geometric term.
-        let same_as_last = match (wanted.as_mut(), tracker.last.as_ref()) {
-            (Some(f), Some(last)) => {
+        // NB: a case that leaves out every cable gets from `at_frames_if` states that
+        // are NaN but for the axial stiffnesses (the log law's E A_c / L, the same for
+        // every case), and the K they make: the last case's, bit for bit, or at the
+        // point's first case the K of those stiffnesses. Only that K, the compliance
+        // and the worst case's bookkeeping are left, so they are done without the
+        // states. Not under the catenary (whose states are replaced) nor with the
+        // geometric term.
+        let left_out = match thresholds {
+            Some((e_most, d_most)) => {
                 self.analysis.catenary.is_none()
                     && config.cable.model != TensionModel::Catenary
                     && self.analysis.geometric_stiffness == GeometricStiffness::Exclude
-                    && all_left_out(law, &self.geometry, &self.t, &last.axial, f)
+                    && all_left_out(
+                        law,
+                        &self.geometry,
+                        &self.t,
+                        tracker.last.as_ref().map(|e| e.axial.as_slice()),
+                        (e_most, d_most, pair),
+                    )
             }
-            _ => false,
+            None => false,
         };
-        if same_as_last {
+        if left_out {
+            if tracker.last.is_none() {
+                // NB: all_left_out checked these quotients, the states' stiffnesses.
+                let ea = law.axial_rigidity().unwrap_or(f64::NAN);
+                let axial: SmallVec<[f64; INLINE_CABLES]> =
+                    self.geometry.iter().map(|g| ea / g.length).collect();
+                let k = CableResponse::stiffness_at_frames(
+                    &config.routes,
+                    frames,
+                    &self.geometry,
+                    &self.t,
+                    GeometricStiffness::Exclude,
+                    |i| axial[i],
+                )?;
+                // NB: no earlier K at this point: none for the worst case to keep.
+                tracker.last = Some(StiffnessEntry::new(k, axial));
+            }
             tracker.pruned = true;
             tracker.difference_pruned |= pair;
             track_compliance(tracker, &self.wrenches[c], c);
             if worst {
-                let last = tracker.last.as_ref().expect("checked above");
-                let states = last
-                    .axial
-                    .iter()
-                    .map(|&axial_stiffness| CableState {
-                        unstretched_length: f64::NAN,
-                        elongation: f64::NAN,
-                        axial_stiffness,
-                    })
-                    .collect();
-                tracker.worst = Some(CableResponse {
-                    states,
-                    stiffness: last.k,
-                });
+                // NB: its response is `last`'s stiffness with every state left out,
+                // which under a bound `finish` does not read: not built.
+                tracker.worst_left_out = true;
                 tracker.worst_is_last = true;
                 tracker.worst_entry = None;
                 tracker.worst_catenary = None;
@@ -1023,6 +1036,7 @@ impl PointEvaluator<'_> {
         track_compliance(tracker, w, c);
         if worst {
             tracker.worst = Some(resp);
+            tracker.worst_left_out = false;
             tracker.worst_is_last = true;
             tracker.worst_entry = None;
             tracker.worst_catenary = catenary;
@@ -1031,29 +1045,65 @@ impl PointEvaluator<'_> {
     }
 }
 
-/// Whether every cable of a load case with tensions `t` is left out by `wanted`
-/// ([`CableLaw::state_if`], [`CableLaw::left_out_stiffness`]) with the axial stiffness `axial` of the same cable, bit
-/// for bit: then the case's response is the states left out and the stiffness made
-/// from `axial`. `false` where any cable is not (or its state fails).
+/// Whether every cable of a load case with tensions `t` under the log law is left out
+/// by `track_cable`'s predicate (elongation bound at least `e_most`, or with `pair`
+/// the model-difference bound at least `d_most`; [`CableLaw::state_if`]), with a
+/// finite axial stiffness `E A_c / L`; `axial`, where given, holds these stiffnesses
+/// of the same cables (the point's first K was made from them). Then the case's
+/// response is the states left out and the stiffness made from them. A sufficient test, for
+/// one case at once: `elongation_bound` is a non-decreasing function of the rounded
+/// `L x`, so its largest over the cables decides the elongations exactly;
+/// `model_difference_bound` is non-decreasing in `L` and in `|x|`, so at the largest
+/// of each it bounds every cable's. `false` where any cable might be kept (or its
+/// state might fail, as `state_if` decides it).
 fn all_left_out(
     law: &CableLaw,
     geometry: &[CableGeometry],
     t: &[f64],
-    axial: &[f64],
-    wanted: &mut impl FnMut(usize, f64, f64) -> bool,
+    axial: Option<&[f64]>,
+    (e_most, d_most, pair): (f64, f64, bool),
 ) -> bool {
     let Some(ea) = law.axial_rigidity() else {
         return false;
     };
-    // NB: a non-finite tension would make at_frames_if rebuild K; left_out_stiffness
-    // refuses it.
-    geometry.len() == axial.len()
-        && t.len() == axial.len()
-        && (0..axial.len()).all(|i| {
-            let length = geometry[i].length;
-            law.left_out_stiffness(ea, length, t[i], |x| wanted(i, length, x))
-                .is_some_and(|k| k.to_bits() == axial[i].to_bits())
-        })
+    let n = geometry.len();
+    if law.model() != TensionModel::Log || t.len() != n || axial.is_some_and(|a| a.len() != n) {
+        return false;
+    }
+    let t0 = law.reference_tension();
+    let (mut lx_most, mut a_most, mut length_most) = (f64::NEG_INFINITY, 0.0f64, 0.0f64);
+    for (i, (g, &ti)) in geometry.iter().zip(t).enumerate() {
+        let length = g.length;
+        // NB: state_if's tests: a finite tension, a length in [1e-100, 1e100] (so
+        // finite and positive), a strain of at most 1/2 (so finite); its strain, and
+        // its stiffness E A_c / L under the log law, are these to the bit.
+        let x = (ti - t0) / ea;
+        if !(ti.is_finite() && (1e-100..=1e100).contains(&length) && x.abs() <= 0.5) {
+            return false;
+        }
+        // NB: given, each stiffness is this quotient of the same numbers, made at the
+        // point's first K: not divided again.
+        match axial {
+            Some(a) => debug_assert_eq!(a[i].to_bits(), (ea / length).to_bits()),
+            None if !(ea / length).is_finite() => return false,
+            None => {}
+        }
+        // NB: every value is finite here: plain comparisons serve as max.
+        let lx = length * x;
+        if lx > lx_most {
+            lx_most = lx;
+        }
+        if x.abs() > a_most {
+            a_most = x.abs();
+        }
+        if length > length_most {
+            length_most = length;
+        }
+    }
+    // NB: elongation_bound(L, x) is f(L x) rounded: the same f of the largest L x.
+    let kept = elongation_bound(1.0, lx_most) >= e_most
+        || (pair && model_difference_bound(length_most, a_most) >= d_most);
+    !kept
 }
 
 /// Updates the point's largest compliance displacement with load case `c`, whose
@@ -1092,6 +1142,8 @@ struct StiffnessEntry {
     /// The axial stiffnesses `K` was made from.
     axial: SmallVec<[f64; INLINE_CABLES]>,
     symmetric: bool,
+    /// The Frobenius norm of `K`, for its proofs.
+    norm: f64,
     /// `None` until made; then `None` inside for a non-symmetric or non-finite `K`.
     eig: Option<Option<StiffnessEigen>>,
     /// The same for the compliance's Cholesky precheck.
@@ -1106,6 +1158,7 @@ impl StiffnessEntry {
     fn new(k: Matrix6<f64>, axial: SmallVec<[f64; INLINE_CABLES]>) -> Self {
         StiffnessEntry {
             symmetric: same_matrix(&k, &k.transpose()),
+            norm: k.norm(),
             k,
             axial,
             eig: None,
@@ -1136,9 +1189,13 @@ impl StiffnessEntry {
         if self.precheck.is_none() {
             // NB: only a finite smallest can be proved; past a failed proof, the
             // precheck proves its own floor.
-            let floor = CompliancePrecheck::floor(&self.k);
+            let floor = CompliancePrecheck::floor_of_norm(self.norm);
             let proved = smallest.is_finite() && smallest >= floor && self.proves_above(smallest);
-            self.precheck = Some(CompliancePrecheck::with_floor_proved(&self.k, proved));
+            self.precheck = Some(if self.symmetric {
+                CompliancePrecheck::of_symmetric(&self.k, self.norm, proved)
+            } else {
+                None
+            });
         }
         self.precheck.as_ref().and_then(Option::as_ref)
     }
@@ -1152,7 +1209,11 @@ impl StiffnessEntry {
         if s >= self.failed {
             return false;
         }
-        let proved = eigenvalues_above(&self.k, s);
+        let proved = if self.symmetric {
+            symmetric_eigenvalues_above(&self.k, self.norm, s)
+        } else {
+            eigenvalues_above(&self.k, s)
+        };
         if proved {
             self.above = s;
         } else {
@@ -1174,6 +1235,9 @@ struct CableTracker {
     last: Option<StiffnessEntry>,
     /// Whether the worst case's stiffness is the one in `last`.
     worst_is_last: bool,
+    /// Whether the worst case left out every cable's state (then `worst` is stale and
+    /// its stiffness is the one in `last`).
+    worst_left_out: bool,
     max_elongation: Option<(f64, usize, usize)>,
     max_model_difference: Option<(f64, usize, usize)>,
     max_compliance: Option<(f64, usize)>,
@@ -1196,13 +1260,18 @@ fn same_matrix(a: &Matrix6<f64>, b: &Matrix6<f64>) -> bool {
 }
 
 impl CableTracker {
-    fn finish(self) -> Option<CablePoint> {
-        let worst = self.worst?;
+    // NB: by reference: the tracker is a few kilobytes, not moved for every point.
+    fn finish(&mut self) -> Option<CablePoint> {
+        if self.worst.is_none() && !self.worst_left_out {
+            return None;
+        }
         let mut entry = if self.worst_is_last {
-            self.last
+            self.last.as_mut()
         } else {
-            self.worst_entry
+            self.worst_entry.as_mut()
         };
+        // NB: a worst case left out has the stiffness in `last`.
+        let worst = self.worst.as_ref().filter(|_| !self.worst_left_out);
         // NB: not decomposed yet only under a bound; skipped where K - k I is proved
         // positive definite for the run's smallest k so far.
         let proved = match (&mut entry, self.bound) {
@@ -1212,9 +1281,12 @@ impl CableTracker {
         let (k_min, dir) = if proved {
             (f64::INFINITY, [0.0; 6])
         } else {
-            let eig = match entry.as_mut().and_then(StiffnessEntry::eigen) {
-                Some(e) => e.smallest(),
-                None => smallest_eigen(&worst.stiffness)?,
+            let eig = match entry {
+                Some(e) => match e.eigen() {
+                    Some(eig) => eig.smallest(),
+                    None => smallest_eigen(worst.map_or(&e.k, |w| &w.stiffness))?,
+                },
+                None => smallest_eigen(&worst?.stiffness)?,
             };
             let mut dir = [0.0; 6];
             dir.copy_from_slice(eig.vector.as_slice());
@@ -1222,10 +1294,9 @@ impl CableTracker {
         };
         // NB: under a bound only the summary's figures are written: no per-cable vectors.
         let column = |f: fn(&crate::cable::CableState) -> f64| -> Vec<f64> {
-            if self.bound.is_some() {
-                Vec::new()
-            } else {
-                worst.states.iter().map(f).collect()
+            match worst {
+                Some(w) if self.bound.is_none() => w.states.iter().map(f).collect(),
+                _ => Vec::new(),
             }
         };
         // NB: -inf where every value was left out: it cannot be the run's largest.
@@ -1249,7 +1320,7 @@ impl CableTracker {
             max_elongation,
             max_model_difference,
             max_compliance: self.max_compliance,
-            catenary: self.worst_catenary,
+            catenary: self.worst_catenary.take(),
         })
     }
 }
@@ -1400,6 +1471,120 @@ tension_max = {tension_max:?}
                 alone(xs[c]).max_compliance.unwrap().0.to_bits(),
                 d.to_bits()
             );
+        }
+    }
+
+    /// A straight cable of geometric length `length`, for the pruning tests.
+    fn cable_of_length(length: f64) -> CableGeometry {
+        CableGeometry {
+            free_length: length,
+            wrap_angle: 0.0,
+            length,
+            unit: Vector3::z(),
+            tangent_point: Vector3::zeros(),
+            pulley_centre: Vector3::zeros(),
+        }
+    }
+
+    /// Whether `state_if` leaves out cable `length` at tension `t` under `track_cable`'s
+    /// predicate, with the stiffness `E A_c / L`: `all_left_out`'s claim, cable by cable.
+    fn state_if_leaves_out(
+        law: &CableLaw,
+        length: f64,
+        t: f64,
+        (e_most, d_most, pair): (f64, f64, bool),
+    ) -> bool {
+        let ea = law.axial_rigidity().unwrap();
+        let wanted = |x: f64| {
+            elongation_bound(length, x) >= e_most
+                || (pair && model_difference_bound(length, x) >= d_most)
+        };
+        matches!(
+            law.state_if(length, t, wanted),
+            Ok(Some((s, true))) if s.axial_stiffness.to_bits() == (ea / length).to_bits()
+        )
+    }
+
+    /// The cases `all_left_out` must refuse, one cable at a time, and the one it takes.
+    #[test]
+    fn all_left_out_refuses_what_state_if_keeps() {
+        let law = CableLaw::new(TensionModel::Log, 75e9, 6e-3, 40.0).unwrap();
+        let ea = law.axial_rigidity().unwrap();
+        let lengths = [0.8, 1.1, 1.3];
+        let geometry: Vec<_> = lengths.iter().map(|&l| cable_of_length(l)).collect();
+        let axial: Vec<f64> = lengths.iter().map(|l| ea / l).collect();
+        let t = [100.0, 250.0, 60.0];
+        let limits = (1e-3, 1e-6, true);
+        assert!(t
+            .iter()
+            .zip(&lengths)
+            .all(|(&t, &l)| state_if_leaves_out(&law, l, t, limits)));
+        assert!(all_left_out(&law, &geometry, &t, Some(&axial), limits));
+        assert!(all_left_out(&law, &geometry, &t, None, limits));
+        // One cable above the elongation threshold, or its model difference.
+        let big = [100.0, 250.0, 40.0 + 2e-3 * ea];
+        assert!(!all_left_out(&law, &geometry, &big, None, limits));
+        assert!(!all_left_out(
+            &law,
+            &geometry,
+            &t,
+            None,
+            (f64::NEG_INFINITY, 1e-6, false)
+        ));
+        assert!(!all_left_out(&law, &geometry, &t, None, (1e-3, 0.0, true)));
+        // A tension or a strain state_if refuses to leave out, another law.
+        for bad in [f64::NAN, f64::INFINITY, 40.0 + 0.6 * ea] {
+            let tb = [100.0, bad, 60.0];
+            assert!(!state_if_leaves_out(&law, 1.1, bad, limits));
+            assert!(!all_left_out(&law, &geometry, &tb, None, limits));
+        }
+        let linear = CableLaw::new(TensionModel::Linear, 75e9, 6e-3, 40.0).unwrap();
+        assert!(!all_left_out(&linear, &geometry, &t, None, limits));
+        // Lengths state_if does not leave out.
+        for l in [0.0, 1e-101, f64::NAN] {
+            let g = [
+                cable_of_length(0.8),
+                cable_of_length(l),
+                cable_of_length(1.3),
+            ];
+            assert!(!all_left_out(&law, &g, &t, None, limits));
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(5000))]
+
+        /// Random cases of 1 to 8 cables: `all_left_out` is sufficient (every cable is
+        /// one `state_if` leaves out, with the stiffness given) and, without a model
+        /// pair, exact.
+        #[test]
+        fn all_left_out_agrees_with_state_if(
+            cables in proptest::collection::vec((-2.0..1.5f64, -7.0..-0.2f64, proptest::bool::ANY), 1..9),
+            t0 in -50.0..500.0f64,
+            log_e in -7.0..0.0f64,
+            log_d in -12.0..-3.0f64,
+            pair: bool,
+            given: bool,
+        ) {
+            let law = CableLaw::new(TensionModel::Log, 75e9, 6e-3, t0).unwrap();
+            let ea = law.axial_rigidity().unwrap();
+            let lengths: Vec<f64> = cables.iter().map(|c| 10f64.powf(c.0)).collect();
+            let t: Vec<f64> = cables
+                .iter()
+                .map(|&(_, u, negative)| t0 + if negative { -1.0 } else { 1.0 } * 10f64.powf(u) * ea)
+                .collect();
+            let limits = (10f64.powf(log_e), 10f64.powf(log_d), pair);
+            let geometry: Vec<_> = lengths.iter().map(|&l| cable_of_length(l)).collect();
+            let axial: Vec<f64> = lengths.iter().map(|l| ea / l).collect();
+            let every = lengths
+                .iter()
+                .zip(&t)
+                .all(|(&l, &t)| state_if_leaves_out(&law, l, t, limits));
+            let got = all_left_out(&law, &geometry, &t, given.then_some(&axial[..]), limits);
+            proptest::prop_assert!(!got || every);
+            if !pair {
+                proptest::prop_assert_eq!(got, every);
+            }
         }
     }
 }
