@@ -68,9 +68,8 @@ impl Kind {
         match config.motion {
             MotionPattern::ThreeT => (m == 3).then_some(Kind::PointMass),
             MotionPattern::SixD if is_point_mass(config) => (m == 3).then_some(Kind::PointMass),
-            MotionPattern::SixD => (3..6)
-                .contains(&m)
-                .then_some(Kind::RigidBody { free: 6 - m }),
+            // NB: lazily: `6 - m` underflows for more than six cables.
+            MotionPattern::SixD => (3..6).contains(&m).then(|| Kind::RigidBody { free: 6 - m }),
             _ => None,
         }
     }
