@@ -59,29 +59,33 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-/// The elastic overhead: the paper's 343 points with the log cable law (the
-/// paper's) against a rigid cable, one thread, the same solver, as `analyze` runs
-/// them without the cable columns (only the summary's stiffness extremes), and the
-/// log law with every point's stiffness figures (`log+columns`, as `--columns cable`).
+/// The elastic overhead: the paper's 343 points (10 cm) and 2,197 points (5 cm) with
+/// the log cable law (the paper's) against a rigid cable, one thread, the same
+/// solver, as `analyze` runs them without the cable columns (only the summary's
+/// stiffness extremes), and the log law with every point's stiffness figures
+/// (`log+columns`, as `--columns cable`). The finer grid shows the pruning as a
+/// larger run does: the more points, the fewer of them can set an extreme.
 fn elastic(c: &mut Criterion) {
-    let mut g = c.benchmark_group("grid343_cable");
-    g.sample_size(20);
-    for (name, model, every_point) in [
-        ("rigid", "rigid", false),
-        ("log", "log", false),
-        ("log+columns", "log", true),
-    ] {
-        let sets = [
-            format!("cable.model=\"{model}\""),
-            "grid.step=0.1".to_string(),
-        ];
-        let src = std::fs::read_to_string("configs/paper.toml").expect("configs/paper.toml");
-        let config = Config::from_str_with_overrides(&src, "configs/paper.toml", &sets, None)
-            .expect("configs/paper.toml");
-        let analysis = Analysis::new(&config).with_point_stiffness(every_point);
-        g.bench_function(name, |b| b.iter(|| run_analysis(&analysis, 1)));
+    for (group, step) in [("grid343_cable", "0.1"), ("grid2197_cable", "0.05")] {
+        let mut g = c.benchmark_group(group);
+        g.sample_size(20);
+        for (name, model, every_point) in [
+            ("rigid", "rigid", false),
+            ("log", "log", false),
+            ("log+columns", "log", true),
+        ] {
+            let sets = [
+                format!("cable.model=\"{model}\""),
+                format!("grid.step={step}"),
+            ];
+            let src = std::fs::read_to_string("configs/paper.toml").expect("configs/paper.toml");
+            let config = Config::from_str_with_overrides(&src, "configs/paper.toml", &sets, None)
+                .expect("configs/paper.toml");
+            let analysis = Analysis::new(&config).with_point_stiffness(every_point);
+            g.bench_function(name, |b| b.iter(|| run_analysis(&analysis, 1)));
+        }
+        g.finish();
     }
-    g.finish();
 }
 
 criterion_group!(benches, bench, elastic);
