@@ -41,6 +41,7 @@ pub mod margin;
 pub mod motion;
 pub mod orientation;
 pub mod plot;
+pub mod random;
 pub mod simulate;
 pub mod uncertainty;
 pub mod underactuated;

@@ -20,6 +20,7 @@
 
 use crate::config::Config;
 use crate::error::{Error, Result};
+use crate::random::SplitMix64;
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 
@@ -361,7 +362,7 @@ impl Uncertainty {
         while out.len() < samples {
             let mut delta = DVector::zeros(self.targets.len());
             for (s, v) in &dirs {
-                delta += v * (s * rng.normal());
+                delta += v * (s * rng.normal_cosine());
             }
             match self.apply(config, delta.as_slice()) {
                 Some(c) => out.push(c),
@@ -380,42 +381,6 @@ impl Uncertainty {
             }
         }
         Ok(out)
-    }
-}
-
-/// SplitMix64 (Steele, Lea and Flood 2014): a 64-bit state advanced by a constant and
-/// mixed; portable integer arithmetic, so the same seed gives the same stream
-/// everywhere.
-#[derive(Debug, Clone)]
-pub struct SplitMix64 {
-    state: u64,
-}
-
-impl SplitMix64 {
-    /// A stream from `seed`.
-    pub fn new(seed: u64) -> Self {
-        SplitMix64 { state: seed }
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `(0, 1)`: the top 53 bits, offset by half a unit so never 0.
-    pub fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-
-    /// Standard normal by Box-Muller (the cosine branch; one value per two uniforms,
-    /// so that each draw uses a fixed number of the stream's values).
-    pub fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
     }
 }
 

@@ -139,7 +139,7 @@ mod tests {
     #[test]
     fn finds_a_sine_and_not_noise() {
         let t: Vec<f64> = (0..400).map(|k| k as f64 * 0.5).collect();
-        let mut rng = crate::simulate::SplitMix64::new(7);
+        let mut rng = crate::random::SplitMix64::new(7);
         let noise: Vec<f64> = t.iter().map(|_| rng.normal()).collect();
         let y: Vec<f64> = t
             .iter()

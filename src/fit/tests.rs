@@ -673,7 +673,7 @@ fn dma_slip_is_unexplained() {
 
 #[test]
 fn noise_from_differences_of_white_noise_and_a_ramp() {
-    let mut rng = crate::simulate::SplitMix64::new(9);
+    let mut rng = crate::random::SplitMix64::new(9);
     let r: Vec<f64> = (0..20000).map(|_| 0.5 * rng.normal()).collect();
     let s = super::dma::noise_from_differences(&r);
     assert!((s - 0.5).abs() < 0.02, "{s}");

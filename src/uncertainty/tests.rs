@@ -31,7 +31,7 @@ fn splitmix64_is_the_published_generator() {
 fn normals_have_zero_mean_and_unit_variance() {
     let mut r = SplitMix64::new(7);
     let n = 200_000;
-    let xs: Vec<f64> = (0..n).map(|_| r.normal()).collect();
+    let xs: Vec<f64> = (0..n).map(|_| r.normal_cosine()).collect();
     let mean = xs.iter().sum::<f64>() / n as f64;
     let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
     // 5 standard errors: sqrt(1/n) and sqrt(2/n).
