@@ -343,15 +343,7 @@ fn uncertainty(c: &mut Criterion) {
     let report = serde_json::json!({"covariance": {"parameters": names, "matrix": matrix}});
     let unc = Uncertainty::from_report(&report.to_string(), "bench", &config).expect("report");
     let draws = unc.draws(&config, 64, 1).expect("draws");
-    let rob = Robustness {
-        method: Method::Sampled,
-        analyses: draws
-            .iter()
-            .map(|c| Analysis::new(c).with_verdict_only(true))
-            .collect(),
-        confidence: Some(0.95),
-        k: 3.0,
-    };
+    let rob = Robustness::new(Method::Sampled, &draws, Some(0.95), 3.0);
     for (name, r) in [
         ("uncertainty/nominal", None),
         ("uncertainty/64_draws", Some(&rob)),

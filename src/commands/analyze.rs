@@ -253,19 +253,9 @@ pub fn analyze(
             }
         },
     };
-    let robustness = uncertainty.as_ref().map(|(_, u)| Robustness {
-        method: u.method,
-        analyses: perturbed
-            .iter()
-            .map(|c| {
-                Analysis::new(c)
-                    .with_verdict_only(true)
-                    .with_margin(u.method == Method::Linear)
-            })
-            .collect(),
-        confidence: u.confidence,
-        k: u.k,
-    });
+    let robustness = uncertainty
+        .as_ref()
+        .map(|(_, u)| Robustness::new(u.method, &perturbed, u.confidence, u.k));
     if opts.largest_tilt.is_some() && config.orientation_set.is_some() {
         return Err(Error::Mismatch(
             "the largest tilt is measured from the fixed platform.orientation; it cannot be combined with a config's [orientation_set]".into(),

@@ -181,15 +181,7 @@ fn robust_map(
     seed: u64,
 ) -> Vec<(PointStatus, f64)> {
     let draws = unc.draws(config, samples, seed).unwrap();
-    let rob = Robustness {
-        method: Method::Sampled,
-        analyses: draws
-            .iter()
-            .map(|c| Analysis::new(c).with_verdict_only(true))
-            .collect(),
-        confidence: Some(0.9),
-        k: 3.0,
-    };
+    let rob = Robustness::new(Method::Sampled, &draws, Some(0.9), 3.0);
     let analysis = Analysis::new(config).with_robustness(Some(&rob));
     let mut ev = analysis.evaluator();
     let grid = config.grid.clone().unwrap();
@@ -384,15 +376,7 @@ fn the_linear_worst_case_agrees_with_the_draws() {
         }
     }
     assert_eq!(plus_minus.len(), 2 * n);
-    let rob = Robustness {
-        method: Method::Linear,
-        analyses: plus_minus
-            .iter()
-            .map(|c| Analysis::new(c).with_verdict_only(true).with_margin(true))
-            .collect(),
-        confidence: None,
-        k: 2.0,
-    };
+    let rob = Robustness::new(Method::Linear, &plus_minus, None, 2.0);
     let analysis = Analysis::new(&config)
         .with_margin(true)
         .with_robustness(Some(&rob));

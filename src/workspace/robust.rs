@@ -25,6 +25,32 @@ pub struct Robustness<'a> {
     pub k: f64,
 }
 
+impl<'a> Robustness<'a> {
+    /// The robustness of `method` over the perturbed configs `configs` (the draws, or
+    /// the linear method's `+-sigma_k v_k` pairs): each evaluated for its verdict only,
+    /// and under the linear method for its capacity margin.
+    pub fn new(
+        method: Method,
+        configs: &'a [crate::config::Config],
+        confidence: Option<f64>,
+        k: f64,
+    ) -> Self {
+        Robustness {
+            method,
+            analyses: configs
+                .iter()
+                .map(|c| {
+                    Analysis::new(c)
+                        .with_verdict_only(true)
+                        .with_margin(method == Method::Linear)
+                })
+                .collect(),
+            confidence,
+            k,
+        }
+    }
+}
+
 /// A point's verdict under the uncertainty.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RobustPoint {
