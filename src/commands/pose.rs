@@ -11,10 +11,11 @@ use crate::cable::stiffness::{
     compliance_displacement, smallest_eigen, DEFAULT_SINGULAR_TOLERANCE,
 };
 use crate::cable::{response::CableResponse, CableLaw};
+use crate::config::Config;
 use crate::distribution::Outcome;
 use crate::error::{Error, Result};
 use crate::interference::Hit;
-use crate::kinematics::Pose;
+use crate::kinematics::{CableGeometry, Pose};
 use crate::workspace::{Analysis, InfeasibleCause};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -129,6 +130,23 @@ pub struct CableCase {
     pub k_min_direction: [f64; 6],
     /// `K^-1 w_req` (translation m, rotation rad), when `K` is not singular.
     pub compliance_displacement: Option<[f64; 6]>,
+}
+
+/// Each cable's geometry at the pose, as the report gives it.
+fn cable_reports(config: &Config, geometry: &[CableGeometry]) -> Vec<CableReport> {
+    config
+        .routes
+        .iter()
+        .zip(geometry)
+        .map(|(r, g)| CableReport {
+            name: r.name.clone(),
+            free_length: g.free_length,
+            wrap_angle: (r.pulley.radius > 0.0).then_some(g.wrap_angle),
+            length: g.length,
+            unit: g.unit.into(),
+            tangent_point: g.tangent_point.into(),
+        })
+        .collect()
 }
 
 /// One cable at the pose.
@@ -259,19 +277,7 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
             format!("invalid pose: {fault}"),
         )
     })?;
-    let cables = config
-        .routes
-        .iter()
-        .zip(ev.geometry())
-        .map(|(r, g)| CableReport {
-            name: r.name.clone(),
-            free_length: g.free_length,
-            wrap_angle: (r.pulley.radius > 0.0).then_some(g.wrap_angle),
-            length: g.length,
-            unit: g.unit.into(),
-            tangent_point: g.tangent_point.into(),
-        })
-        .collect();
+    let cables = cable_reports(&config, ev.geometry());
     let results = ev.solve_cases();
     let pose = Pose {
         position: opts.at.into(),
@@ -557,19 +563,7 @@ fn pose_underactuated(
             },
         )?;
     }
-    let cables = config
-        .routes
-        .iter()
-        .zip(&geometry)
-        .map(|(r, g)| CableReport {
-            name: r.name.clone(),
-            free_length: g.free_length,
-            wrap_angle: (r.pulley.radius > 0.0).then_some(g.wrap_angle),
-            length: g.length,
-            unit: g.unit.into(),
-            tangent_point: g.tangent_point.into(),
-        })
-        .collect();
+    let cables = cable_reports(config, &geometry);
     let interference = if found {
         interference_report(config, &pose, &geometry)
     } else {
@@ -621,7 +615,7 @@ fn pose_underactuated(
 fn interference_report(
     config: &crate::Config,
     pose: &Pose,
-    geometry: &[crate::kinematics::CableGeometry],
+    geometry: &[CableGeometry],
 ) -> InterferenceReport {
     let checks = &config.interference;
     let name = |i: usize| config.routes[i].name.clone();
