@@ -95,6 +95,12 @@ pub struct Metrics {
     pub moment_scale: f64,
 }
 
+/// The `[metrics] moment_scale` a config may give (m), from a micrometre to a thousand
+/// kilometres. Far beyond it the scaled moment rows are so much smaller (or larger) than
+/// the force rows that the margin's pivot tolerance, relative to the largest entry,
+/// takes one kind for zero: at 1e12 m every margin came out empty as rank-deficient.
+pub const MOMENT_SCALE_RANGE: [f64; 2] = [1e-6, 1e6];
+
 impl Default for Metrics {
     fn default() -> Self {
         Metrics { moment_scale: 1.0 }
@@ -844,7 +850,7 @@ impl Validator<'_> {
         let solver = self.solver(raw.solver.as_ref());
         let grid = raw.grid.as_ref().and_then(|g| self.grid(g, &mut warnings));
         let orientation_set = self.orientation_set(raw);
-        let motion = self.motion(raw, &routes, &platform, grid.as_ref());
+        let motion = self.motion(raw, &routes, &platform, &gravity, grid.as_ref());
         let interference = self.interference(raw, &routes, &mut warnings);
 
         Config {
@@ -1002,7 +1008,17 @@ impl Validator<'_> {
         use Seg::Key;
         let mut metrics = Metrics::default();
         if let Some(s) = raw.metrics.as_ref().and_then(|m| m.moment_scale) {
-            self.positive(&[Key("metrics"), Key("moment_scale")], s);
+            let path = [Key("metrics"), Key("moment_scale")];
+            let [lo, hi] = MOMENT_SCALE_RANGE;
+            // NB: outside the range the moment rows are so much smaller or larger than
+            // the force rows that the margin's pivot tolerance takes the cables for
+            // rank-deficient (1e12: an empty margin), or the scaled rows overflow.
+            if self.finite(&path, &[s]) && !(lo..=hi).contains(&s) {
+                self.issue(
+                    &path,
+                    format!("must be a length from {lo:e} to {hi:e} m (moments are divided by it before they share a norm with forces), got {s:e}"),
+                );
+            }
             metrics.moment_scale = s;
         }
         let condition = match raw.analysis.as_ref().and_then(|a| a.condition.as_deref()) {
