@@ -10,12 +10,14 @@ use crate::wrench::Platform;
 impl Validator<'_> {
     /// The motion pattern of `raw` (6D when not given). A planar pattern needs the whole
     /// robot in the x-z plane: every pulley and anchor, the centre of mass and the grid
-    /// at y = 0.
+    /// at y = 0, and gravity in that plane (its y component is a row the pattern does
+    /// not balance).
     pub(super) fn motion(
         &mut self,
         raw: &RawConfig,
         routes: &[CableRoute],
         platform: &Platform,
+        gravity: &nalgebra::Vector3<f64>,
         grid: Option<&Grid>,
     ) -> MotionPattern {
         use Seg::{Index, Key};
@@ -46,6 +48,12 @@ impl Validator<'_> {
                     self.issue(&path, format!("{planar}, got y = {y}"));
                 }
             }
+        }
+        if gravity.y != 0.0 {
+            self.issue(
+                &[Key("gravity")],
+                format!("{planar}, got y = {}", gravity.y),
+            );
         }
         if platform.com.y != 0.0 {
             let path = [Key("platform"), Key("com")];
