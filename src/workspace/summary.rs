@@ -151,7 +151,8 @@ pub struct Summary {
     pub cable: Option<CableSummary>,
     /// What a boundary refinement evaluated (`analyze --refine`).
     pub refine: Option<RefineStats>,
-    /// The workspace volume, where the points lie on a grid ([`Summary::set_volume`]).
+    /// The workspace volume, where the points lie on a grid ([`Summary::set_volume`])
+    /// with at least one axis of more than one point (a single point has none).
     pub volume: Option<Volume>,
     /// Points in the wrench-closure workspace, under `[analysis] condition =
     /// "wrench_closure"`.
@@ -258,6 +259,11 @@ impl Summary {
     /// for a refinement, its leaf cells in [`Summary::refine`]).
     pub fn set_volume(&mut self, grid: &crate::grid::Grid) {
         let axes: Vec<usize> = (0..3).filter(|&a| grid.counts[a] > 1).collect();
+        // NB: a single point has no extent; the empty product would call it 1 m^0.
+        if axes.is_empty() && self.refine.is_none() {
+            self.volume = None;
+            return;
+        }
         let voxel: f64 = axes.iter().map(|&a| grid.step[a]).product();
         let closure = self.wrench_closure.map(|n| n as f64 * voxel);
         if let Some(u) = self.uncertainty.as_mut().filter(|u| u.criterion) {
@@ -284,8 +290,9 @@ impl Summary {
     /// The one-line summary printed on stderr.
     pub fn line(&self) -> String {
         let mut s = format!(
-            "{} points, {} feasible ({:.1} %{})",
+            "{} point{}, {} feasible ({:.1} %{})",
             self.points,
+            if self.points == 1 { "" } else { "s" },
             self.feasible,
             100.0 * self.feasible_fraction,
             // NB: a refinement evaluates the boundary densely: a fraction of its points
@@ -355,13 +362,13 @@ impl Summary {
                 .collect();
             s += &format!("; recovered: {}", parts.join(", "));
         }
+        let extent = |dimensions: usize| Extent::of(dimensions);
         if let (Some(v), None) = (&self.volume, &self.refine) {
-            s += &format!(
-                "; workspace volume {:.6} m^{}",
-                v.wrench_feasible, v.dimensions
-            );
-            if let Some(c) = v.wrench_closure {
-                s += &format!(", wrench-closure workspace {c:.6} m^{}", v.dimensions);
+            if let Some(e) = extent(v.dimensions) {
+                s += &format!("; workspace {} {:.6} {}", e.name, v.wrench_feasible, e.unit);
+                if let Some(c) = v.wrench_closure {
+                    s += &format!(", wrench-closure workspace {c:.6} {}", e.unit);
+                }
             }
         }
         if let Some(u) = &self.uncertainty {
@@ -377,37 +384,41 @@ impl Summary {
             s += ")";
             if u.criterion {
                 s += &format!(": {} robust points", u.robust);
-                if let Some(v) = u.robust_volume {
-                    s += &format!(
-                        ", robust volume {v:.6} m^{}",
-                        self.volume.as_ref().map_or(3, |v| v.dimensions)
-                    );
+                let dims = self.volume.as_ref().map_or(0, |v| v.dimensions);
+                if let (Some(v), Some(e)) = (u.robust_volume, extent(dims)) {
+                    s += &format!(", robust {} {v:.6} {}", e.name, e.unit);
                 }
                 if let Some(r) = u.robust_to_nominal {
                     s += &format!(" ({:.1} % of the nominal workspace)", 100.0 * r);
                 }
             }
         }
-        if let Some(v) = self.volume.as_ref().and_then(|v| v.wrench_feasible_bracket) {
+        let refined = self.refine.as_ref().and_then(|r| extent(r.dimensions));
+        if let (Some(v), Some(e)) = (
+            self.volume.as_ref().and_then(|v| v.wrench_feasible_bracket),
+            refined,
+        ) {
             s += &format!(
-                "; its leaf cells bracket the volume from {:.6} (all corners feasible) to {:.6} m^{} (any corner)",
-                v[0],
-                v[1],
-                self.refine.as_ref().map_or(3, |r| r.dimensions)
+                "; its leaf cells bracket the {} from {:.6} (all corners feasible) to {:.6} {} (any corner)",
+                e.name, v[0], v[1], e.unit
             );
         }
         if let Some(r) = &self.refine {
             let evaluated: u64 = r.points_per_level.iter().sum();
             s += &format!(
-                "; refined {} level{}: {} points evaluated, {:.3} % of the {} of the full grid at the finest step; workspace volume {:.6} m^{} (each leaf cell at its own size, times its share of feasible corners)",
+                "; refined {} level{}: {} points evaluated, {:.3} % of the {} of the full grid at the finest step",
                 r.points_per_level.len() - 1,
                 if r.points_per_level.len() == 2 { "" } else { "s" },
                 evaluated,
                 100.0 * evaluated as f64 / r.full_fine_points as f64,
                 r.full_fine_points,
-                r.feasible_volume,
-                r.dimensions
             );
+            if let Some(e) = refined {
+                s += &format!(
+                    "; workspace {} {:.6} {} (each leaf cell at its own size, times its share of feasible corners)",
+                    e.name, r.feasible_volume, e.unit
+                );
+            }
         }
         s += &format!(
             "; {:.3} s, {:.0} points/s, {} thread{}",
@@ -417,6 +428,29 @@ impl Summary {
             if self.threads == 1 { "" } else { "s" }
         );
         s
+    }
+}
+
+/// How the summary names the extent of a workspace of `dimensions` grid axes (those with
+/// more than one point).
+#[derive(Clone, Copy)]
+struct Extent {
+    /// `volume`, `area` or `length`.
+    name: &'static str,
+    /// Its unit.
+    unit: &'static str,
+}
+
+impl Extent {
+    /// The words for `dimensions` axes; `None` for a single point, which has no extent.
+    fn of(dimensions: usize) -> Option<Extent> {
+        let (name, unit) = match dimensions {
+            0 => return None,
+            1 => ("length", "m"),
+            2 => ("area", "m^2"),
+            _ => ("volume", "m^3"),
+        };
+        Some(Extent { name, unit })
     }
 }
 
