@@ -8,6 +8,9 @@
 //!   a `.vti` -1 at lattice points the CSV has no row for;
 //! - `worst_case` (Int32): the feasible point's worst load case, an index into the
 //!   names the file lists in its `load cases:` comment; -1 where there is none;
+//! - `wrench_closure` (Int8, when the CSV has the column): 1 closed, 0 open, 2
+//!   rank-deficient, 3 uncertain, -1 where the field is empty (an invalid pose) or, in a
+//!   `.vti`, the lattice point has no row;
 //! - `present` (UInt8, `.vti` only, written when some lattice point has no row): 1
 //!   where the CSV has a row;
 //! - every numeric column of the CSV (Float64), `max_tension`, `t1..tN`, then the
@@ -18,6 +21,7 @@
 
 use crate::error::{Error, Result};
 use crate::export::Output;
+use crate::margin::Closure;
 use crate::voxel_map::{PointStatus, VoxelMap};
 use std::fmt::Write as _;
 use std::io::Write;
@@ -70,6 +74,16 @@ pub fn status_code(s: PointStatus) -> i8 {
         PointStatus::InvalidPose => 2,
         PointStatus::SolverError => 3,
         PointStatus::Interference => 4,
+    }
+}
+
+/// The `wrench_closure` array's code of a verdict.
+pub fn closure_code(c: Closure) -> i8 {
+    match c {
+        Closure::Open => 0,
+        Closure::Closed => 1,
+        Closure::RankDeficient => 2,
+        Closure::Uncertain => 3,
     }
 }
 
@@ -254,6 +268,17 @@ pub fn vtk_text(map: &VoxelMap, format: VtkFormat) -> Result<String> {
         })
         .collect();
     data_array(&mut s, "Int32", "worst_case", 1, &worst);
+    if let Some(closure) = &map.closure {
+        let codes: Vec<String> = slots
+            .iter()
+            .map(|r| {
+                r.and_then(|r| closure[r])
+                    .map_or(-1, closure_code)
+                    .to_string()
+            })
+            .collect();
+        data_array(&mut s, "Int8", "wrench_closure", 1, &codes);
+    }
     if slots.iter().any(Option::is_none) {
         let present: Vec<String> = slots
             .iter()

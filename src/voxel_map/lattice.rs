@@ -86,6 +86,9 @@ pub struct VoxelMap {
     /// The numeric columns: `max_tension`, `t1..tN`, then every further column whose
     /// non-empty fields are all numbers and that has at least one.
     pub columns: Vec<Column>,
+    /// The wrench-closure verdict per row, when the map has a `wrench_closure` column
+    /// (`None` where its field is empty: an invalid pose).
+    pub closure: Option<Vec<Option<crate::margin::Closure>>>,
     /// The lattice.
     pub lattice: Lattice,
     lookup: HashMap<[usize; 3], usize>,
@@ -176,6 +179,7 @@ impl VoxelMap {
             worst_case,
             load_cases,
             columns,
+            closure: parsed.closure,
             lattice,
             lookup,
         })

@@ -5,6 +5,7 @@
 
 use super::{parse_status, PointStatus};
 use crate::error::{Error, Result};
+use crate::margin::Closure;
 use std::collections::{HashMap, HashSet};
 use std::io::{self, BufRead, BufReader, Read};
 
@@ -17,6 +18,17 @@ pub const REQUIRED_COLUMNS: [&str; 7] = [
     "status",
     "max_tension",
     "worst_case",
+];
+
+/// The column of the wrench-closure verdict (`[analysis] condition = "wrench_closure"`).
+pub const CLOSURE_COLUMN: &str = "wrench_closure";
+
+/// Every wrench-closure verdict, for reading them back by name.
+const CLOSURES: [Closure; 4] = [
+    Closure::Closed,
+    Closure::Open,
+    Closure::RankDeficient,
+    Closure::Uncertain,
 ];
 
 /// Coordinates are matched after rounding to this many units per metre (1 nm).
@@ -47,6 +59,9 @@ pub(crate) struct Table {
     pub(crate) keys: Vec<[i64; 3]>,
     pub(crate) index: HashMap<[i64; 3], usize>,
     pub(crate) lines: Vec<u64>,
+    /// The `wrench_closure` verdict per row, when the map has the column (`None` where
+    /// the field is empty).
+    pub(crate) closure: Option<Vec<Option<Closure>>>,
 }
 
 impl Table {
@@ -145,7 +160,12 @@ impl Table {
             keys: Vec::new(),
             index: HashMap::new(),
             lines: Vec::new(),
+            closure: None,
         };
+        let iclosure = by_name.get(CLOSURE_COLUMN).copied();
+        if iclosure.is_some() {
+            table.closure = Some(Vec::new());
+        }
         let mut worst_ids: HashMap<String, u32> = HashMap::new();
 
         let mut rec = csv::StringRecord::new();
@@ -282,6 +302,22 @@ impl Table {
             table.status.push(status);
             table.worst_case.push(id);
             table.lines.push(line);
+            if let (Some(col), Some(closure)) = (iclosure, table.closure.as_mut()) {
+                let s = field(col);
+                let verdict = if s.is_empty() {
+                    None
+                } else {
+                    Some(
+                        CLOSURES
+                            .into_iter()
+                            .find(|c| c.name() == s)
+                            .ok_or_else(|| {
+                                parse_err(col, "closed, open, rank_deficient, uncertain or empty")
+                            })?,
+                    )
+                };
+                closure.push(verdict);
+            }
         }
         Ok(table)
     }
