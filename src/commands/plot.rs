@@ -145,6 +145,9 @@ pub struct StandardSet {
     dir: PathBuf,
     created: CreatedDir,
     stem: String,
+    /// The voxel map's final path, which the legends name (the pictures are drawn
+    /// from its staged temporary file).
+    csv: PathBuf,
     frame: Option<Frame>,
     pictures: Vec<(PathBuf, Kind, Section, Output)>,
 }
@@ -180,6 +183,7 @@ impl StandardSet {
             dir: dir.to_path_buf(),
             created,
             stem: csv_stem(csv),
+            csv: csv.to_path_buf(),
             frame,
             pictures,
         })
@@ -190,13 +194,14 @@ impl StandardSet {
         &self.dir
     }
 
-    /// Draws every picture of the voxel map read from `map_csv` into its output (not
-    /// committed yet). Slices whose plane is not in the grid are skipped with a
+    /// Draws every picture of the voxel map read from `map_csv` (its staged file) into
+    /// its output (not committed yet), the legends naming the map's final path. Slices whose plane is not in the grid are skipped with a
     /// warning. Returns the outputs to commit with their paths, the warnings, and a
     /// guard to [`CreatedDir::keep`] once they are committed.
     #[allow(clippy::type_complexity)]
     pub fn draw(self, map_csv: &Path) -> Result<(Vec<(PathBuf, Output)>, Vec<String>, CreatedDir)> {
-        let map = VoxelMap::read_file(map_csv)?;
+        let mut map = VoxelMap::read_file(map_csv)?;
+        map.source = self.csv.display().to_string();
         check_frame(&map, self.frame.as_ref())?;
         let mut drawn = Vec::new();
         let mut warnings = Vec::new();
