@@ -5,7 +5,8 @@
 //! not written: `configs/scampi.toml` holds their means, which this prints.
 //!
 //! Usage: `cargo run --example scampi_to_csv -- OUT.csv [SCAMPI_DIR]`. Where the data
-//! folder is absent it says so and exits successfully without writing anything.
+//! folder is absent it says so and exits with status 2 without writing anything (a run
+//! that converted nothing is not a success). `OUT.csv` appears only when complete.
 
 use std::path::{Path, PathBuf};
 
@@ -101,12 +102,30 @@ pub fn convert_dir(dir: &Path) -> Result<Option<Converted>, String> {
         .map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// Writes `text` to `path` through a temporary file beside it, renamed into place when
+/// complete (removed on failure), so that a failed run leaves no partial file.
 #[allow(dead_code)]
-fn main() {
-    let args: Vec<String> = std::env::args().collect();
+fn write_whole(path: &Path, text: &str) -> std::io::Result<()> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let result = std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// The command: `args` as `std::env::args()` gives them (the program name first).
+/// Returns the exit status: 0 when `OUT.csv` was written, 2 when nothing was (no
+/// arguments, no data folder, unreadable data, an unwritable output).
+#[allow(dead_code)]
+pub fn run(args: &[String]) -> i32 {
     let Some(out) = args.get(1) else {
         eprintln!("usage: scampi_to_csv OUT.csv [SCAMPI_DIR (default {SCAMPI_DIR})]");
-        std::process::exit(2);
+        return 2;
     };
     let dir = args
         .get(2)
@@ -115,23 +134,31 @@ fn main() {
     match convert_dir(&dir) {
         Ok(None) => {
             eprintln!(
-                "{} not found: the SCAMPI data is not here, nothing converted",
-                dir.display()
+                "error: {} not found: the SCAMPI data is not here, nothing converted; give the folder that holds scampi_real_1000.csv as the second argument",
+                dir.join("scampi_real_1000.csv").display()
             );
+            2
         }
         Ok(Some((csv, pulleys))) => {
-            if let Err(e) = std::fs::write(out, csv) {
-                eprintln!("cannot write {out}: {e}");
-                std::process::exit(2);
+            if let Err(e) = write_whole(Path::new(out), &csv) {
+                eprintln!("error: cannot write {out}: {e}");
+                return 2;
             }
             eprintln!("wrote {out}; mean pulley positions (m):");
             for (i, p) in pulleys.iter().enumerate() {
                 eprintln!("  {}: [{:.5}, {:.5}, {:.5}]", i + 1, p[0], p[1], p[2]);
             }
+            0
         }
         Err(e) => {
-            eprintln!("{e}");
-            std::process::exit(2);
+            eprintln!("error: {e}");
+            2
         }
     }
+}
+
+#[allow(dead_code)]
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    std::process::exit(run(&args));
 }
