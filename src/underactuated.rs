@@ -22,6 +22,10 @@
 //! is the equilibrium near the configured orientation, not necessarily the one a real
 //! robot reaches from its history.
 //!
+//! Interference: the checks of `[interference]`, `[platform.shape]` and `[[obstacles]]`
+//! are made at the pose the platform settles in (its cables and platform there); an
+//! equilibrium that interferes is reported as such, whatever its tensions.
+//!
 //! Stability: with the cable lengths held, the platform can move only along the null
 //! space `N` of `W^T` (`dL = -W^T dpose`, MODEL.md 2-3). The equilibrium is stable when
 //! `N^T K N` is positive definite, with `K` the stiffness at constant tension (the
@@ -120,6 +124,10 @@ pub enum Outcome {
     NoEquilibrium,
     /// The pose is invalid for some cable (MODEL.md 2).
     InvalidPose,
+    /// Equilibrium found, but at the pose it reaches a cable comes too close to another,
+    /// passes through the platform or an obstacle, or the platform overlaps an obstacle
+    /// (`[interference]`, `[platform.shape]`, `[[obstacles]]`): the cause says which.
+    Interference(crate::workspace::InfeasibleCause),
 }
 
 impl Outcome {
@@ -132,12 +140,13 @@ impl Outcome {
             Outcome::Unstable => "unstable",
             Outcome::NoEquilibrium => "no_equilibrium",
             Outcome::InvalidPose => "invalid_pose",
+            Outcome::Interference(cause) => cause.name(),
         }
     }
 
     /// The voxel-map status: `feasible`, `infeasible` (tension limits, unstable),
-    /// `solver_error` (no equilibrium) or `invalid_pose`, so that every reader of voxel
-    /// maps reads these too.
+    /// `solver_error` (no equilibrium), `invalid_pose` or `interference`, so that every
+    /// reader of voxel maps reads these too.
     pub fn status(self) -> crate::workspace::PointStatus {
         use crate::workspace::PointStatus as S;
         match self {
@@ -145,6 +154,7 @@ impl Outcome {
             Outcome::TensionMin | Outcome::TensionMax | Outcome::Unstable => S::Infeasible,
             Outcome::NoEquilibrium => S::SolverError,
             Outcome::InvalidPose => S::InvalidPose,
+            Outcome::Interference(_) => S::Interference,
         }
     }
 }
@@ -162,8 +172,9 @@ pub struct Equilibrium {
     /// Cable tensions (N), config order.
     pub tensions: Vec<f64>,
     /// Cable lengths that command the pose (m): the geometric lengths (MODEL.md 2) of
-    /// rigid cables, the unstretched ones of elastic cables (MODEL.md 6); empty without
-    /// an equilibrium.
+    /// rigid cables, the unstretched ones of elastic cables (MODEL.md 6), each as its
+    /// encoder reads it under the config's length calibration (`length_offset`,
+    /// `length_scale`, `length_poly`); empty without an equilibrium.
     pub lengths: Vec<f64>,
     /// `|W t - w_req|` at the solution (N and N m).
     pub residual: f64,
@@ -174,7 +185,8 @@ pub struct Equilibrium {
     /// Its smallest eigenvalue, `N` orthonormal in (m, rad) coordinates; `None` where
     /// there is no free direction or no equilibrium.
     pub stiffness_min: Option<f64>,
-    /// What went wrong (`no_equilibrium`, `invalid_pose`), or a note on the tensions.
+    /// What went wrong (`no_equilibrium`, `invalid_pose`, what interferes), or a note on
+    /// the tensions.
     pub detail: String,
 }
 
@@ -381,8 +393,22 @@ impl<'a> Statics<'a> {
                 *l = state.unstretched_length;
             }
         }
+        // What the winches are commanded includes the encoders' calibrated length
+        // error (`length_offset`, `length_scale`, `length_poly`), as in the ordinary map.
+        self.config.calibration.commanded_lengths(&mut lengths);
         let limits = &self.config.limits;
-        let outcome = if t.iter().any(|&x| x < limits.min) {
+        let outcome = if let Some(hit) = self.interference(&g, &rotation, &geometry) {
+            // NB: as in the ordinary map, where the checks settle a point before any
+            // load case: the pose the platform settles in is the one checked.
+            let checks = &self.config.interference;
+            let what = hit.describe(&self.config.routes, &checks.obstacles, checks.cable_limit);
+            detail = if detail.is_empty() {
+                what
+            } else {
+                format!("{what}; {detail}")
+            };
+            Outcome::Interference(interference_cause(hit))
+        } else if t.iter().any(|&x| x < limits.min) {
             Outcome::TensionMin
         } else if t.iter().any(|&x| x > limits.max) {
             Outcome::TensionMax
@@ -403,6 +429,25 @@ impl<'a> Statics<'a> {
             stiffness_min,
             detail,
         }
+    }
+
+    /// The first interference of the configured checks at the equilibrium pose, if
+    /// any check is configured and something interferes.
+    fn interference(
+        &self,
+        position: &Vector3<f64>,
+        rotation: &Rotation3<f64>,
+        geometry: &[CableGeometry],
+    ) -> Option<crate::interference::Hit> {
+        let checks = &self.config.interference;
+        if !checks.is_active() {
+            return None;
+        }
+        let pose = Pose {
+            position: *position,
+            rotation: *rotation,
+        };
+        checks.check(&pose, geometry, false).hit
     }
 
     fn invalid(
@@ -649,6 +694,12 @@ pub fn summarise(
                     .or_default() += 1;
             }
             Outcome::InvalidPose => s.invalid_pose += 1,
+            Outcome::Interference(cause) => {
+                s.interference += 1;
+                *s.interference_causes
+                    .entry(cause.name().to_string())
+                    .or_default() += 1;
+            }
         }
     }
     s.feasible_fraction = if s.points > 0 {
@@ -732,6 +783,17 @@ pub fn length_null_space(w: &DMatrix<f64>, k: usize) -> DMatrix<f64> {
     let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
     order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
     DMatrix::from_fn(6, k, |r, c| eig.eigenvectors[(r, order[c])])
+}
+
+/// The cause column's name of an interference.
+fn interference_cause(hit: crate::interference::Hit) -> crate::workspace::InfeasibleCause {
+    use crate::interference::Hit;
+    use crate::workspace::InfeasibleCause as C;
+    match hit {
+        Hit::CableCable { .. } => C::CableCable,
+        Hit::CablePlatform { .. } => C::CablePlatform,
+        Hit::CableObstacle { .. } | Hit::PlatformObstacle { .. } => C::Obstacle,
+    }
 }
 
 /// The least-squares (minimum-norm) solution of `a x = b`.
