@@ -261,6 +261,12 @@ pub fn analyze(
             "the largest tilt is measured from the fixed platform.orientation; it cannot be combined with a config's [orientation_set]".into(),
         ));
     }
+    if opts.margin_columns || columns.linear {
+        let evaluations = grid.len() as f64
+            * config.orientation_set.as_ref().map_or(1, |s| s.len()) as f64
+            * (1 + perturbed.len()) as f64;
+        warnings.extend(margin_cost(&config, evaluations)?);
+    }
     let pool = thread_pool(opts.threads)?;
     if let Extent::Refine(levels) = opts.extent {
         if !(1..=MAX_REFINE_LEVELS).contains(&levels) {
@@ -504,6 +510,49 @@ fn analyze_underactuated(
         picture_warnings: Vec::new(),
         pictures: Vec::new(),
     })
+}
+
+/// The most facet candidates the capacity margin may enumerate per point.
+pub const MAX_MARGIN_FACETS: f64 = 5.0e6;
+
+/// Seconds one facet candidate of the margin costs on one core (measured: 100 cables,
+/// C(100, 5) = 7.5e7 candidates, 12 s per point).
+const SECONDS_PER_FACET: f64 = 1.6e-7;
+
+/// The cost of the capacity margin at `evaluations` points (grid points times
+/// orientations times perturbed robots): its facet candidates grow as `C(m, k - 1)` for
+/// `m` cables and `k` balanced rows, so a large robot is refused before the work when
+/// one point would need more than [`MAX_MARGIN_FACETS`], and a run estimated at more
+/// than a minute is announced.
+fn margin_cost(config: &crate::Config, evaluations: f64) -> Result<Option<String>> {
+    let m = config.cable_count();
+    let k = config.motion.rows().len();
+    let facets = binomial(m, k.saturating_sub(1));
+    let per_point = facets * SECONDS_PER_FACET;
+    if facets > MAX_MARGIN_FACETS {
+        return Err(Error::option(
+            "columns",
+            "margin",
+            format!(
+                "the capacity margin of {m} cables in {k} rows enumerates C({m}, {}) = {facets:.3e} facet candidates per point (about {per_point:.0} s per point on one core); at most {MAX_MARGIN_FACETS:.0e} are allowed: analyse a robot of fewer cables, or leave out the margin",
+                k - 1
+            ),
+        ));
+    }
+    let total = per_point * evaluations;
+    Ok((total > 60.0).then(|| {
+        format!(
+            "the capacity margin of {m} cables enumerates {facets:.3e} facet candidates per point: about {total:.0} s of one core for {evaluations:.0} evaluations"
+        )
+    }))
+}
+
+/// `C(n, k)` as a float (exact for the sizes that matter here).
+fn binomial(n: usize, k: usize) -> f64 {
+    if k > n {
+        return 0.0;
+    }
+    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }
 
 /// What the under-actuated analysis of `config` leaves out, to tell the user: load
