@@ -177,13 +177,18 @@ impl Config {
             })
         };
         let parse_issue = |e: &toml::de::Error| {
-            ConfigIssue::new(
-                e.span()
-                    .and_then(|s| path_at_offset(src, s.start))
-                    .unwrap_or_default(),
-                e.span().map(|s| line_of_offset(src, s.start)),
-                explain_parse_message(e.message()),
-            )
+            let key = e
+                .span()
+                .and_then(|s| path_at_offset(src, s.start))
+                .unwrap_or_default();
+            let mut message = explain_parse_message(e.message(), &key);
+            // NB: the parser's span of a duplicate key covers the key itself; name it.
+            if message == "duplicate key" {
+                if let Some(k) = e.span().and_then(|s| src.get(s)) {
+                    message = format!("duplicate key `{}`: each key may be given once", k.trim());
+                }
+            }
+            ConfigIssue::new(key, e.span().map(|s| line_of_offset(src, s.start)), message)
         };
         let mut doc =
             toml::de::DeTable::parse(src).map_err(|e| config_error(vec![parse_issue(&e)]))?;
@@ -197,6 +202,16 @@ impl Config {
                 Ok(raw) => break raw,
                 Err(e) => e,
             };
+            // NB: serde stops at the first missing field; every required key the
+            // file lacks is listed at once instead.
+            if e.message().starts_with("missing field") {
+                let missing = missing_required(doc.get_ref(), src);
+                if !missing.is_empty() {
+                    issues.extend(missing);
+                    issues.sort_by_key(|i: &ConfigIssue| i.line);
+                    return Err(config_error(issues));
+                }
+            }
             issues.push(parse_issue(&e));
             let removed = match e.span() {
                 Some(span)
@@ -224,7 +239,7 @@ impl Config {
                     Error::option(
                         "set",
                         s,
-                        format!("`{key}`: {}", explain_parse_message(e.message())),
+                        format!("`{key}`: {}", explain_parse_message(e.message(), &key)),
                     )
                 })?;
             set_keys.push(key);
@@ -281,6 +296,43 @@ impl Config {
     }
 }
 
+/// A warning for pulleys whose point lies inside the grid's box: the platform's
+/// reference point passes through them, so cables there point every way and the
+/// points around them are infeasible by `tension_min` for a reason the map cannot show.
+fn pulleys_within_reach(routes: &[CableRoute], grid: &crate::grid::Grid) -> Option<String> {
+    let hi: Vec<f64> = (0..3)
+        .map(|a| grid.coordinate(a, grid.counts[a].saturating_sub(1)))
+        .collect();
+    let inside: Vec<&str> = routes
+        .iter()
+        .filter(|r| (0..3).all(|a| (grid.lo[a]..=hi[a]).contains(&r.pulley.point[a])))
+        .map(|r| r.name.as_str())
+        .collect();
+    if inside.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "the pulley point of cable(s) {} lies inside the grid's box: the platform reaches it, and positions near a pulley pull its cable in every direction (expect points infeasible by tension_min there); pulleys are usually outside the workspace",
+        inside.join(", ")
+    ))
+}
+
+/// A warning for angles of `key` (rad) above 2 pi in magnitude: degrees typed as
+/// radians, most likely (`[0, 0, 90]` is 90 rad, 5157 degrees).
+fn degrees_as_radians(key: &str, angles: &[f64]) -> Option<String> {
+    let big: Vec<f64> = angles
+        .iter()
+        .copied()
+        .filter(|a| a.is_finite() && a.abs() > std::f64::consts::TAU)
+        .collect();
+    let first = *big.first()?;
+    Some(format!(
+        "{key}: angles are in radians; {first} rad is {:.0} degrees (more than a full turn): if degrees were meant, {first} degrees is {:.6} rad",
+        first.to_degrees(),
+        first.to_radians()
+    ))
+}
+
 /// The load case of a single acceleration: one pure acceleration `a` (m/s^2), gravity added as for
 /// every case, named after its components.
 pub fn acceleration_case(a: Vector3<f64>) -> LoadCase {
@@ -308,9 +360,94 @@ pub(crate) fn one_of(names: &[&str]) -> String {
     }
 }
 
-/// Makes serde's messages about untagged enums say what is expected.
-fn explain_parse_message(message: &str) -> String {
+/// The required keys of the schema: the table (`""` for the top level, `cables[]` for
+/// every entry of an array of tables) and its keys that have no default.
+const REQUIRED: &[(&str, &[&str])] = &[
+    ("", &["platform", "cable"]),
+    ("platform", &["mass", "inertia"]),
+    ("cable", &["diameter", "tension_min", "tension_max"]),
+    ("cables[]", &["name", "pulley", "anchor"]),
+    ("load_cases[]", &["name", "acceleration"]),
+    ("grid", &["x", "y", "z", "step"]),
+];
+
+/// Every required key missing from the parsed file `doc` (of text `src`), each at the
+/// line of the table that lacks it.
+fn missing_required(doc: &toml::de::DeTable, src: &str) -> Vec<ConfigIssue> {
+    use toml::de::DeValue;
+    let mut issues = Vec::new();
+    let mut check = |table: &toml::de::DeTable, name: &str, line: Option<usize>, keys: &[&str]| {
+        for key in keys {
+            if !table.contains_key(*key) {
+                issues.push(ConfigIssue::new(
+                    name.to_string(),
+                    line,
+                    format!("missing field `{key}`{}", unit_hint(key)),
+                ));
+            }
+        }
+    };
+    for (table, keys) in REQUIRED {
+        if table.is_empty() {
+            check(doc, "", None, keys);
+            continue;
+        }
+        let (name, entries) = match table.strip_suffix("[]") {
+            Some(n) => (n, true),
+            None => (*table, false),
+        };
+        let Some(value) = doc.get(name) else {
+            continue;
+        };
+        let line = Some(line_of_offset(src, value.span().start));
+        match value.get_ref() {
+            DeValue::Table(t) if !entries => check(t, name, line, keys),
+            DeValue::Array(a) if entries => {
+                for (i, item) in a.iter().enumerate() {
+                    if let DeValue::Table(t) = item.get_ref() {
+                        let at = Some(line_of_offset(src, item.span().start));
+                        check(t, &format!("{name}[{i}]"), at, keys);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    issues
+}
+
+/// The unit a numeric key of the schema is given in, as a hint for a message.
+fn unit_of(key: &str) -> Option<&'static str> {
+    let last = key.rsplit('.').next().unwrap_or(key);
+    Some(match last {
+        "tension_min" | "tension_max" | "reference_tension" => "N",
+        "diameter" | "radius" | "clearance" | "length_offset" | "moment_scale" | "step" => "m",
+        "mass" => "kg",
+        "modulus" => "Pa",
+        "weight_per_length" => "N/m",
+        "frequency" => "Hz",
+        "time_lag" => "s",
+        _ => return None,
+    })
+}
+
+/// `" (a number in N)"` for a key with a unit, else nothing.
+fn unit_hint(key: &str) -> String {
+    unit_of(key).map_or_else(String::new, |u| format!(" (a number in {u})"))
+}
+
+/// Makes serde's messages say what is expected: untagged enums by their shapes, a wrong
+/// type of a number `key` with its unit.
+fn explain_parse_message(message: &str, key: &str) -> String {
     let m = message.trim();
+    if let (Some(rest), Some(unit)) = (m.strip_prefix("invalid type: "), unit_of(key)) {
+        if rest.ends_with("expected f64") {
+            let got = rest
+                .trim_end_matches("expected f64")
+                .trim_end_matches([',', ' ']);
+            return format!("expected a number in {unit}, got {got}");
+        }
+    }
     if m.contains("untagged enum RawInertia") {
         "expected 3 principal values [Ixx, Iyy, Izz] or a 3x3 matrix [[..], [..], [..]] (kg m^2)"
             .into()
@@ -846,9 +983,23 @@ impl Validator<'_> {
             load_cases.push(LoadCase::acceleration("static", Vector3::zeros()));
         }
 
+        warnings.extend(degrees_as_radians("platform.orientation", &rpy));
+        if let Some(set) = &raw.orientation_set {
+            for (key, list) in [
+                ("roll", &set.roll),
+                ("pitch", &set.pitch),
+                ("yaw", &set.yaw),
+            ] {
+                let name = format!("orientation_set.{key}");
+                warnings.extend(degrees_as_radians(&name, list.as_deref().unwrap_or(&[])));
+            }
+        }
         let (metrics, condition) = self.metrics_and_condition(raw);
         let solver = self.solver(raw.solver.as_ref());
         let grid = raw.grid.as_ref().and_then(|g| self.grid(g, &mut warnings));
+        if let Some(g) = &grid {
+            warnings.extend(pulleys_within_reach(&routes, g));
+        }
         let orientation_set = self.orientation_set(raw);
         let motion = self.motion(raw, &routes, &platform, &gravity, grid.as_ref());
         let interference = self.interference(raw, &routes, &mut warnings);

@@ -402,7 +402,7 @@ fn new_keys_are_checked() {
     );
     out.code(2).stderr_has(&[
         "metrics.moment_scale",
-        "must be > 0",
+        "must be a length from 1e-6 to 1e6 m",
         "analysis.condition",
         "\"wrench_closure\"",
         "wrench_box",

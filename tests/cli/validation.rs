@@ -161,7 +161,11 @@ fn several_problems_are_reported_at_once() {
 fn wrong_type_names_the_key() {
     refused(
         "mass-string.toml",
-        &["mass-string.toml:7", "platform.mass", "f64"],
+        &[
+            "mass-string.toml:7",
+            "platform.mass",
+            "expected a number in kg, got string",
+        ],
     );
 }
 
