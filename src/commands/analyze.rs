@@ -604,7 +604,7 @@ pub fn cable_count_message(config: &crate::Config) -> Option<String> {
         Some(Kind::RigidBody { .. }) => {
             let kind = Kind::of(config)?;
             return Some(format!(
-                "{n} cables: the platform is under-actuated (a rigid body needs at least 7 cables to be wrench-feasible), so the run is its equilibrium map (MODEL.md 11): at each position the commanded coordinates ({}) are held and {} settle where the weight is balanced; the columns give the orientation reached, the tensions, the cable lengths that command it and whether it is stable",
+                "{n} cables: the platform is under-actuated (a rigid body needs at least 6 cables to hold its 6 coordinates), so the run is its equilibrium map (MODEL.md 11): at each position the commanded coordinates ({}) are held and {} settle where the weight is balanced; the columns give the orientation reached, the tensions, the cable lengths that command it and whether it is stable",
                 commanded(n),
                 kind.free_angles().join(", ")
             ));
@@ -636,7 +636,7 @@ pub fn cable_count_message(config: &crate::Config) -> Option<String> {
         )
     } else {
         format!(
-            "{n} cables: a rigid platform (6 DOF) needs at least 7 cables for a wrench-feasible workspace, so few or no points will be feasible; \
+            "{n} cables: a rigid platform (6 DOF) is not fully constrained (wrench closure needs at least 7 cables), so a point is wrench-feasible only where the load cases keep every cable taut (gravity does, for a suspended robot); \
              for a crane, analyse the platform as a point mass (`[platform] motion = \"3T\"`, or every anchor at the centre of mass)"
         )
     })

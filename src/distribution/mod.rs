@@ -130,6 +130,18 @@ impl Recovery {
         }
     }
 
+    /// What the step did, in words for a summary line.
+    pub fn description(self) -> &'static str {
+        match self {
+            Recovery::ReducedRows => "re-solved by clarabel without the bounds far from active",
+            Recovery::AltSettings => "re-solved by clarabel with conservative settings",
+            Recovery::ExactMethod => "settled by the exact method after clarabel failed",
+            Recovery::ClarabelFallback => {
+                "settled by clarabel where the exact method could not certify them"
+            }
+        }
+    }
+
     /// Position in [`Recovery::ALL`].
     pub fn index(self) -> usize {
         self as usize

@@ -349,8 +349,14 @@ impl Summary {
             }
             if let Some(k) = &c.min_stiffness {
                 s += &format!(
-                    "; smallest stiffness eigenvalue {:.4e} (mixed units: N/m for translations, N m/rad for rotations)",
-                    k.value
+                    "; smallest stiffness eigenvalue {:.4e} (mixed units: N/m for translations, N m/rad for rotations{})",
+                    k.value,
+                    // NB: a zero eigenvalue is a motion no cable resists, not a bug.
+                    if k.value.abs() < 1e-9 {
+                        "; 0: the platform can move in some direction without stretching a cable, as a crane swings"
+                    } else {
+                        ""
+                    }
                 );
             }
         }
@@ -358,9 +364,15 @@ impl Summary {
             let parts: Vec<String> = self
                 .recovered
                 .iter()
-                .map(|(k, v)| format!("{v} by {k}"))
+                .map(|(k, v)| {
+                    let what = crate::distribution::Recovery::ALL
+                        .iter()
+                        .find(|r| r.name() == k)
+                        .map_or(k.as_str(), |r| r.description());
+                    format!("{v} {} {what}", if *v == 1 { "point" } else { "points" })
+                })
                 .collect();
-            s += &format!("; recovered: {}", parts.join(", "));
+            s += &format!("; {}", parts.join(", "));
         }
         let extent = |dimensions: usize| Extent::of(dimensions);
         if let (Some(v), None) = (&self.volume, &self.refine) {
@@ -626,18 +638,18 @@ mod tests {
         let analysis = Analysis::new(&config);
         let mut s = summed(&analysis);
         s.threads = 1;
-        let (r1, r3) = (Recovery::ALL[1].name(), Recovery::ALL[3].name());
-        let (first, second) = if r1 < r3 { (r1, r3) } else { (r3, r1) };
-        let count = |name| if name == r1 { 3 } else { 1 };
+        // alt_settings (3 points) sorts before clarabel_fallback (1 point).
+        let (first, second) = (Recovery::ALL[1], Recovery::ALL[3]);
+        assert!(first.name() < second.name());
         assert_eq!(
             s.line(),
             format!(
                 "8 points, 2 feasible (25.0 %), 3 infeasible (1 by tension_max, 1 by tension_min), \
                  1 invalid_pose, 2 solver_error; largest tension 20.0 N (F at (0.1, 0, 0.5), x5); \
-                 mean per-point largest 15.0 N; recovered: {} by {first}, {} by {second}; \
+                 mean per-point largest 15.0 N; 3 points {}, 1 point {}; \
                  2.000 s, 4 points/s, 1 thread",
-                count(first),
-                count(second)
+                first.description(),
+                second.description()
             )
         );
     }
@@ -654,7 +666,7 @@ mod tests {
         s.threads = 2;
         assert_eq!(
             s.line(),
-            "1 points, 0 feasible (0.0 %), 1 infeasible (0 by tension_max, 0 by tension_min); \
+            "1 point, 0 feasible (0.0 %), 1 infeasible (0 by tension_max, 0 by tension_min); \
              no feasible point; 0.000 s, 0 points/s, 2 threads"
         );
     }

@@ -149,7 +149,7 @@ fn fewer_than_seven_cables_warns_and_succeeds() {
     out.stderr_has(&[
         "warning",
         "4 cables",
-        "at least 7 cables",
+        "at least 6 cables",
         "equilibrium map",
         "2 load case(s) are not used",
         "unstable",

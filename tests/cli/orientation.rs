@@ -179,9 +179,9 @@ fn a_point_mass_crane_as_3t_matches_6d_without_a_fallback() {
     let crane = super::common::fixture("crane-point-mass.toml");
     let (six_out, six) = analyze_ok(&crane, &[]);
     let (three_out, three) = analyze_ok(&crane, &["--set", "platform.motion=\"3T\""]);
-    six_out.stderr_has(&["clarabel_fallback"]);
+    six_out.stderr_has(&["settled by clarabel"]);
     assert!(
-        !three_out.stderr.contains("recovered"),
+        !three_out.stderr.contains("settled by"),
         "{}",
         three_out.stderr
     );

@@ -158,7 +158,7 @@ fn clarabel_fallback_output_independent_of_threads_and_shards() {
             .stderr
             .lines()
             .find(|l| l.contains("points, "))
-            .map(|l| l.split("; recovered").next().unwrap().to_string())
+            .map(|l| l.split(" settled by").next().unwrap().to_string())
             .unwrap_or_else(|| panic!("no summary:\n{}", o.stderr));
         (std::fs::read(&out).unwrap(), summary)
     };
