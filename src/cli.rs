@@ -322,7 +322,7 @@ pub struct AnalyzeArgs {
     /// Add a column `largest_tilt`: at each feasible position, the largest angle (rad,
     /// to 1e-4, up to pi/2) by which the platform can turn from its orientation about
     /// x (roll), y (pitch), z (yaw), or any horizontal axis (cone), either way, and stay
-    /// feasible.
+    /// feasible at every angle in between (scanned every degree, then bisected).
     #[arg(long, value_name = "AXIS", value_enum)]
     pub largest_tilt: Option<TiltArg>,
     /// Refine the feasibility boundary: subdivide only cells whose corners disagree,

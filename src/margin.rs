@@ -11,6 +11,11 @@
 //! facet violation when negative. It is positive exactly where every wrench is
 //! available, which makes it an independent check of the tension QP's verdicts.
 //!
+//! Under a motion pattern ([`crate::motion`]) only some rows of `W` and of the wrenches
+//! are balanced: the margin and the closure test are then those of the projection of
+//! `Z` on the `k` rows kept, a zonotope in `k` dimensions whose facets are parallel to
+//! `k - 1` columns ([`MarginEvaluator::margin_in_rows`], [`wrench_closure_in_rows`]).
+//!
 //! Forces (N) and moments (N m) share one Euclidean norm; a moment scale `s` (m) divides
 //! the moment rows of `W` and of every wrench first, so that moments count as forces
 //! at an arm of `s`.
@@ -38,7 +43,8 @@ pub struct Margin {
     /// Index of the wrench of the set that gives it.
     pub wrench: usize,
     /// The unit normal of the facet that gives it, oriented outwards from `Z` at that
-    /// wrench: `r - normal.(w - W t_mid)` is the value.
+    /// wrench: `r - normal.(w - W t_mid)` is the value. Its first `n` entries are used
+    /// (`n` the dimension, the rest 0), in the coordinates of the rows measured.
     pub normal: [f64; MAX_DIMENSION],
 }
 
@@ -256,6 +262,9 @@ pub struct MarginEvaluator {
     rows: Vec<f64>,
 }
 
+/// Every row of the wrench `(fx, fy, fz, mx, my, mz)`.
+pub const ALL_ROWS: [usize; MAX_DIMENSION] = [0, 1, 2, 3, 4, 5];
+
 impl MarginEvaluator {
     /// The margin of `wrenches` at a pose of structure matrix `w_mat` (6 rows), tensions
     /// within `limits`, moments divided by `moment_scale` (m, > 0).
@@ -266,24 +275,47 @@ impl MarginEvaluator {
         moment_scale: f64,
         wrenches: &[Vector6<f64>],
     ) -> Result<Margin, MarginError> {
+        self.margin_in_rows(w_mat, &ALL_ROWS, limits, moment_scale, wrenches)
+    }
+
+    /// [`Self::margin`] in the wrench rows `rows` only (increasing indices into
+    /// `(fx, fy, fz, mx, my, mz)`, as a motion pattern keeps them,
+    /// [`crate::motion::MotionPattern::rows`]): the margin of the projections of the
+    /// wrenches in the projection of `Z` on those rows, a zonotope of dimension
+    /// `k = rows.len()` whose facets are parallel to `k - 1` columns. The rows left out
+    /// are neither supplied nor required. The normal of the result is in the
+    /// coordinates of `rows`: its entry `a` is along row `rows[a]`.
+    pub fn margin_in_rows(
+        &mut self,
+        w_mat: &DMatrix<f64>,
+        rows: &[usize],
+        limits: &TensionLimits,
+        moment_scale: f64,
+        wrenches: &[Vector6<f64>],
+    ) -> Result<Margin, MarginError> {
+        debug_assert!(rows.len() <= MAX_DIMENSION && rows.windows(2).all(|p| p[0] < p[1]));
         let inv = 1.0 / moment_scale;
-        let scaled = |v: &mut [f64; MAX_DIMENSION]| v[3..].iter_mut().for_each(|x| *x *= inv);
+        // NB: rows 3..6 are moments, divided by the scale.
+        let pick = |v: &mut [f64; MAX_DIMENSION], get: &dyn Fn(usize) -> f64| {
+            for (a, &r) in rows.iter().enumerate() {
+                v[a] = if r >= 3 { get(r) * inv } else { get(r) };
+            }
+        };
         self.columns.clear();
         for col in w_mat.column_iter() {
             let mut v = [0.0; MAX_DIMENSION];
-            v.iter_mut().zip(col.iter()).for_each(|(a, b)| *a = *b);
-            scaled(&mut v);
+            pick(&mut v, &|r| col[r]);
             self.columns.push(v);
         }
         self.wrenches.clear();
         for w in wrenches {
-            let mut v: [f64; MAX_DIMENSION] = (*w).into();
-            scaled(&mut v);
+            let mut v = [0.0; MAX_DIMENSION];
+            pick(&mut v, &|r| w[r]);
             self.wrenches.push(v);
         }
         hyperplane_margin_in(
             &mut self.rows,
-            MAX_DIMENSION,
+            rows.len(),
             &self.columns,
             limits.min,
             limits.max,
@@ -302,8 +334,19 @@ pub fn wrench_closure_margin(
     moment_scale: f64,
     evaluator: &mut MarginEvaluator,
 ) -> Result<Margin, MarginError> {
+    wrench_closure_margin_in_rows(w_mat, &ALL_ROWS, moment_scale, evaluator)
+}
+
+/// [`wrench_closure_margin`] in the wrench rows `rows` only
+/// ([`MarginEvaluator::margin_in_rows`]): closure of the rows a motion pattern keeps.
+pub fn wrench_closure_margin_in_rows(
+    w_mat: &DMatrix<f64>,
+    rows: &[usize],
+    moment_scale: f64,
+    evaluator: &mut MarginEvaluator,
+) -> Result<Margin, MarginError> {
     let unit = TensionLimits { min: 0.0, max: 1.0 };
-    evaluator.margin(w_mat, &unit, moment_scale, &[Vector6::zeros()])
+    evaluator.margin_in_rows(w_mat, rows, &unit, moment_scale, &[Vector6::zeros()])
 }
 
 /// The wrench-closure verdict at a pose, each with its certificate checked.
@@ -314,7 +357,7 @@ pub enum Closure {
     Closed,
     /// A direction `y` with `y.w_i <= 0` for every cable: no cable pulls along `y`.
     Open,
-    /// `W` has rank below 6.
+    /// `W` has rank below 6 (below the number of rows kept, under a motion pattern).
     RankDeficient,
     /// The two tests disagree or the QP gave no verdict (near the boundary).
     Uncertain,
@@ -344,20 +387,36 @@ pub fn wrench_closure(
     settings: &crate::distribution::SolverSettings,
     evaluator: &mut MarginEvaluator,
 ) -> Closure {
+    wrench_closure_in_rows(w_mat, &ALL_ROWS, moment_scale, settings, evaluator)
+}
+
+/// [`wrench_closure`] in the wrench rows `rows` only (a motion pattern's,
+/// [`crate::motion::MotionPattern::rows`]): `W` restricted to those rows of full row
+/// rank `k = rows.len()` with a strictly positive vector in its null space, certified
+/// the same way (the QP balances those rows only; the normal `y` of an open pose lies
+/// in them). `RankDeficient` then means a rank below `k`.
+pub fn wrench_closure_in_rows(
+    w_mat: &DMatrix<f64>,
+    rows: &[usize],
+    moment_scale: f64,
+    settings: &crate::distribution::SolverSettings,
+    evaluator: &mut MarginEvaluator,
+) -> Closure {
     use crate::distribution::{Outcome, TensionDistributor};
-    let m = match wrench_closure_margin(w_mat, moment_scale, evaluator) {
+    let m = match wrench_closure_margin_in_rows(w_mat, rows, moment_scale, evaluator) {
         Ok(m) => m,
         Err(_) => return Closure::RankDeficient,
     };
+    let k = rows.len();
     let cols = &evaluator.columns;
-    let scale: f64 = cols.iter().map(|w| norm(w)).sum();
+    let scale: f64 = cols.iter().map(|w| norm(&w[..k])).sum();
     // NB: 0 = W 0 is a vertex of the zonotope, so the margin is >= 0, and 0 (within
     // rounding) when the origin is on its boundary: then the facet's normal y has
     // sum_i max(0, y.w_i) = 0 up to rounding, the certificate of an open pose.
     if m.value <= 0.0 {
         let worst = cols
             .iter()
-            .map(|w| dot(&m.normal, w))
+            .map(|w| dot(&m.normal[..k], &w[..k]))
             .fold(f64::NEG_INFINITY, f64::max);
         return if worst <= 2.0 * MARGIN_ZERO_TOLERANCE * scale {
             Closure::Open
@@ -368,15 +427,15 @@ pub fn wrench_closure(
     let sum: f64 = {
         let mut s = [0.0; MAX_DIMENSION];
         for w in cols {
-            for a in 0..MAX_DIMENSION {
+            for a in 0..k {
                 s[a] += w[a];
             }
         }
-        norm(&s)
+        norm(&s[..k])
     };
     let eps = 0.5 * m.value / (sum + m.value);
     let limits = TensionLimits { min: eps, max: 1.0 };
-    let mut qp = TensionDistributor::new(w_mat.ncols(), limits, settings.clone());
+    let mut qp = TensionDistributor::new(w_mat.ncols(), limits, settings.clone()).with_rows(rows);
     let mut t = vec![0.0; w_mat.ncols()];
     match qp.solve(w_mat, &Vector6::zeros(), &mut t).outcome {
         Outcome::Feasible if t.iter().all(|&x| x > 0.0) => Closure::Closed,

@@ -2,7 +2,10 @@
 //! must balance. A 6-DOF platform balances all six; a point mass (3T) only the force;
 //! a planar robot in the x-z plane (gravity in that plane) the forces along x and z
 //! (2T) and, for a planar rigid body, the moment about y (1R2T). The rows left out are
-//! neither balanced nor required.
+//! neither balanced nor required, and the platform stiffness is that of the kept
+//! coordinates.
+
+use nalgebra::{Matrix6, Vector6};
 
 /// The motion pattern of the platform.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -56,6 +59,55 @@ impl MotionPattern {
     pub fn is_planar(self) -> bool {
         matches!(self, MotionPattern::TwoT | MotionPattern::OneRTwoT)
     }
+
+    /// Whether row (and pose coordinate) `r` of `(x, y, z, rx, ry, rz)` is kept.
+    fn keeps(self, r: usize) -> bool {
+        self.rows().contains(&r)
+    }
+
+    /// The platform stiffness `k` (6x6) reduced to the pose coordinates the pattern
+    /// keeps (the same indices as [`Self::rows`]: a force row and its translation, a
+    /// moment row and its rotation): the kept block stays, and each coordinate left
+    /// out is decoupled with a diagonal entry above every eigenvalue of the kept
+    /// block (`1 + 2 |K_kept|_F`, the Frobenius norm bounding them). Then the smallest
+    /// eigenvalue of the symmetric part, its eigenvector (0 in the coordinates left
+    /// out) and `K^-1 w` for a `w` that is 0 there ([`Self::restrict_wrench`]) are
+    /// those of the kept block, as the motion allows no other displacement. A no-op
+    /// under [`MotionPattern::SixD`]; non-finite entries stay non-finite.
+    pub fn restrict_stiffness(self, k: &mut Matrix6<f64>) {
+        if self == MotionPattern::SixD {
+            return;
+        }
+        let mut norm2 = 0.0;
+        for &r in self.rows() {
+            for &c in self.rows() {
+                norm2 += k[(r, c)] * k[(r, c)];
+            }
+        }
+        let stiff = 1.0 + 2.0 * norm2.sqrt();
+        for r in 0..6 {
+            if self.keeps(r) {
+                continue;
+            }
+            for c in 0..6 {
+                k[(r, c)] = 0.0;
+                k[(c, r)] = 0.0;
+            }
+            k[(r, r)] = stiff;
+        }
+    }
+
+    /// `w` with the rows the pattern leaves out set to 0: the wrench a reduced
+    /// stiffness ([`Self::restrict_stiffness`]) is loaded with.
+    pub fn restrict_wrench(self, w: &Vector6<f64>) -> Vector6<f64> {
+        let mut out = *w;
+        for r in 0..6 {
+            if !self.keeps(r) {
+                out[r] = 0.0;
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]
@@ -71,6 +123,67 @@ mod tests {
         }
         assert_eq!(MotionPattern::default(), MotionPattern::SixD);
         assert_eq!(MotionPattern::from_name("6d"), None);
+    }
+
+    /// A dense symmetric K reduced to the kept coordinates has the smallest eigenvalue
+    /// of its kept block, computed here by the characteristic polynomial of the block
+    /// (2x2) or by power iteration on `s I - K` (3x3), and `K^-1 w` solves the block.
+    #[test]
+    fn a_reduced_stiffness_is_its_kept_block() {
+        // NB: symmetric positive definite, every entry coupled.
+        let mut k = Matrix6::<f64>::from_fn(|r, c| 1.0 / (1.0 + r as f64 + c as f64));
+        k += Matrix6::identity() * 0.5;
+        let w = Vector6::new(1.0, -2.0, 3.0, -4.0, 5.0, -6.0);
+        for m in [
+            MotionPattern::TwoT,
+            MotionPattern::ThreeT,
+            MotionPattern::OneRTwoT,
+        ] {
+            let rows = m.rows();
+            let mut kr = k;
+            m.restrict_stiffness(&mut kr);
+            let eig = nalgebra::SymmetricEigen::new(kr);
+            let (i, &lmin) = eig
+                .eigenvalues
+                .iter()
+                .enumerate()
+                .min_by(|a, b| a.1.total_cmp(b.1))
+                .unwrap();
+            // The block's smallest eigenvalue by an independent method.
+            let n = rows.len();
+            let block = nalgebra::DMatrix::from_fn(n, n, |a, b| k[(rows[a], rows[b])]);
+            let want = if n == 2 {
+                let (a, b, d) = (block[(0, 0)], block[(0, 1)], block[(1, 1)]);
+                0.5 * (a + d) - (0.25 * (a - d) * (a - d) + b * b).sqrt()
+            } else {
+                let s = 10.0;
+                let shifted = nalgebra::DMatrix::identity(n, n) * s - &block;
+                let mut v = nalgebra::DVector::from_element(n, 1.0);
+                for _ in 0..2000 {
+                    v = &shifted * &v;
+                    v /= v.norm();
+                }
+                s - (v.transpose() * &shifted * &v)[(0, 0)]
+            };
+            assert!((lmin - want).abs() < 1e-9, "{m:?}: {lmin} against {want}");
+            let v = eig.eigenvectors.column(i);
+            for r in 0..6 {
+                if !rows.contains(&r) {
+                    assert!(v[r].abs() < 1e-12, "{m:?}: row {r} of {v}");
+                }
+            }
+            let wr = m.restrict_wrench(&w);
+            let dx = kr.lu().solve(&wr).unwrap();
+            let wb = nalgebra::DVector::from_fn(n, |a, _| w[rows[a]]);
+            let xb = block.lu().solve(&wb).unwrap();
+            for r in 0..6 {
+                let want = rows.iter().position(|&q| q == r).map_or(0.0, |a| xb[a]);
+                assert!((dx[r] - want).abs() < 1e-12, "{m:?}: {dx} against {xb}");
+            }
+        }
+        let mut same = k;
+        MotionPattern::SixD.restrict_stiffness(&mut same);
+        assert_eq!(same, k);
     }
 }
 

@@ -297,6 +297,10 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
         else {
             return Ok(None);
         };
+        let mut resp = resp;
+        // NB: the stiffness of the coordinates the motion keeps.
+        config.motion.restrict_stiffness(&mut resp.stiffness);
+        let w = &config.motion.restrict_wrench(w);
         let eig = smallest_eigen(&resp.stiffness)
             .ok_or_else(|| Error::Internal("platform stiffness is not finite".into()))?;
         let mut dir = [0.0; 6];

@@ -24,4 +24,4 @@ pub use refine::{fine_grid, refine, RefineStats, MAX_REFINE_LEVELS};
 pub use robust::{assess, RobustPoint, Robustness};
 pub use shard::{RowsChecksum, Shard};
 pub use summary::{CableSummary, Extreme, MaxTension, RobustSummary, Summary};
-pub use tilt::{largest_tilt, TiltAxis, CONE_AZIMUTHS, MAX_TILT, TILT_TOLERANCE};
+pub use tilt::{largest_tilt, TiltAxis, CONE_AZIMUTHS, MAX_TILT, TILT_SCAN_STEP, TILT_TOLERANCE};

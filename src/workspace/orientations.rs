@@ -2,6 +2,7 @@
 //! record gathered from one evaluation per orientation.
 
 use super::point::{PointEvaluator, PointRecord, PointStatus};
+use crate::margin::Closure;
 use crate::orientation::{OrientationSet, OrientationTally, Require};
 
 /// Evaluates `position` at every orientation of `set` (under [`Require::All`] up to the
@@ -10,11 +11,23 @@ use crate::orientation::{OrientationSet, OrientationTally, Require};
 /// tension over all; under `Any`, the least loaded feasible orientation's, or, with none
 /// feasible, a solver error if one occurred (nothing is proved then), else the first
 /// infeasible orientation's. Recoveries are summed over the orientations evaluated.
+///
+/// The capacity margin and the wrench-closure verdict, where asked for, are the set's,
+/// not the kept record's ([`SetMeasures`]): under `All` over every orientation of the
+/// set (those after the first failure measured without their load cases).
 pub(super) fn evaluate_set(
     ev: &mut PointEvaluator<'_>,
     position: [f64; 3],
     set: &OrientationSet,
 ) -> PointRecord {
+    let (want_margin, want_closure) = ev.measures();
+    let mut measures = SetMeasures {
+        require: set.require,
+        margin: want_margin,
+        value: None,
+        undefined: None,
+        closure: None,
+    };
     let mut feasible = 0u32;
     let mut recoveries = [0u32; 4];
     let mut min_tension = f64::INFINITY;
@@ -23,6 +36,7 @@ pub(super) fn evaluate_set(
     for (k, rotation) in set.rotations.iter().enumerate() {
         // NB: one evaluation per orientation; a check of the pose belongs here.
         let rec = ev.evaluate_at(position, rotation);
+        measures.add(k, rec.margin, rec.closure);
         for (r, n) in recoveries.iter_mut().zip(rec.recoveries) {
             *r += n;
         }
@@ -39,7 +53,13 @@ pub(super) fn evaluate_set(
             continue;
         }
         if set.require == Require::All {
-            return PointRecord {
+            if want_margin || want_closure {
+                for (j, r) in set.rotations.iter().enumerate().skip(k + 1) {
+                    let (m, c) = ev.measures_at(position, r);
+                    measures.add(j, m, c);
+                }
+            }
+            let mut rec = PointRecord {
                 recoveries,
                 orientations: Some(OrientationTally {
                     feasible,
@@ -47,6 +67,8 @@ pub(super) fn evaluate_set(
                 }),
                 ..rec
             };
+            measures.apply(&mut rec, set);
+            return rec;
         }
         let better = fallback
             .as_ref()
@@ -70,7 +92,90 @@ pub(super) fn evaluate_set(
     };
     rec.recoveries = recoveries;
     rec.orientations = Some(tally);
+    measures.apply(&mut rec, set);
     rec
+}
+
+/// The capacity margin and the wrench-closure verdict of a position over an orientation
+/// set, gathered orientation by orientation. Under [`Require::All`] the margin is the
+/// smallest over the set (undefined where some orientation's is) and the verdict the
+/// worst (a proved `open` or `rank_deficient`, then `uncertain`, then `closed`): both
+/// say whether every orientation holds. Under [`Require::Any`] the margin is the largest
+/// over the orientations where it is defined and the verdict the best: whether some
+/// orientation holds. Ties keep the first orientation's.
+struct SetMeasures {
+    require: Require,
+    /// Whether the margin is asked for.
+    margin: bool,
+    /// The smallest (`All`) or largest (`Any`) margin so far.
+    value: Option<f64>,
+    /// The first orientation without a margin.
+    undefined: Option<usize>,
+    /// The worst (`All`) or best (`Any`) verdict so far.
+    closure: Option<Closure>,
+}
+
+impl SetMeasures {
+    /// Takes in orientation `k`'s margin and verdict.
+    fn add(&mut self, k: usize, margin: Option<f64>, closure: Option<Closure>) {
+        match margin {
+            Some(m) => {
+                self.value = Some(match (self.value, self.require) {
+                    (None, _) => m,
+                    (Some(v), Require::All) => v.min(m),
+                    (Some(v), Require::Any) => v.max(m),
+                });
+            }
+            None => {
+                self.undefined.get_or_insert(k);
+            }
+        }
+        if let Some(c) = closure {
+            let replace = self.closure.is_none_or(|old| match self.require {
+                Require::All => unclosed_rank(c) > unclosed_rank(old),
+                Require::Any => unclosed_rank(c) < unclosed_rank(old),
+            });
+            if replace {
+                self.closure = Some(c);
+            }
+        }
+    }
+
+    /// Writes the set's margin and verdict into `rec`, the record standing for the
+    /// position; a detail about a margin is the set's.
+    fn apply(&self, rec: &mut PointRecord, set: &OrientationSet) {
+        if self.margin {
+            rec.margin = match (self.require, self.undefined) {
+                (Require::All, Some(_)) => None,
+                _ => self.value,
+            };
+            let margin_detail = rec.detail.is_empty() || rec.detail.starts_with("margin: ");
+            if margin_detail {
+                rec.detail = match (rec.margin, self.undefined) {
+                    (None, Some(k)) => {
+                        let [r, p, y] = set.rpy[k];
+                        format!(
+                            "margin: none at orientation {k} of the set (roll {r}, pitch {p}, yaw {y} rad)"
+                        )
+                    }
+                    _ => String::new(),
+                };
+            }
+        }
+        if self.closure.is_some() {
+            rec.closure = self.closure;
+        }
+    }
+}
+
+/// How far a wrench-closure verdict is from `closed`: a proved failure (2), no proof
+/// either way (1), closed (0).
+fn unclosed_rank(c: Closure) -> u8 {
+    match c {
+        Closure::Open | Closure::RankDeficient => 2,
+        Closure::Uncertain => 1,
+        Closure::Closed => 0,
+    }
 }
 
 /// Which record stands for a position none of whose orientations is feasible: a solver

@@ -17,7 +17,7 @@ use crate::interference::Hit;
 use crate::kinematics::{
     structure_matrix, structure_matrix_only, CableGeometry, InvalidPose, Pose,
 };
-use crate::margin::{wrench_closure, Closure, MarginEvaluator};
+use crate::margin::{wrench_closure_in_rows, Closure, MarginEvaluator};
 use crate::orientation::OrientationTally;
 use crate::wrench::{required_wrench, LoadCase};
 use nalgebra::{DMatrix, Matrix6, Rotation3, Vector3, Vector6};
@@ -684,14 +684,40 @@ impl PointEvaluator<'_> {
         self.kinematics_for_evaluation(position).ok()?;
         let config = self.analysis.config;
         self.margin
-            .margin(
+            .margin_in_rows(
                 &self.w_mat,
+                config.motion.rows(),
                 &config.limits,
                 config.metrics.moment_scale,
                 &self.wrenches,
             )
             .ok()
             .map(|m| m.value)
+    }
+
+    /// Whether each pose gets its capacity margin and its wrench-closure verdict.
+    pub(super) fn measures(&self) -> (bool, bool) {
+        (
+            self.analysis.margin,
+            self.analysis.config.condition == Condition::WrenchClosure,
+        )
+    }
+
+    /// The capacity margin and the wrench-closure verdict alone (where asked for) at
+    /// `position` with the platform at `rotation`, as [`Self::evaluate_at`] gives them:
+    /// both `None` at an invalid pose, the margin `None` where it is undefined.
+    pub(super) fn measures_at(
+        &mut self,
+        position: [f64; 3],
+        rotation: &Rotation3<f64>,
+    ) -> (Option<f64>, Option<Closure>) {
+        self.orient(rotation);
+        if self.kinematics_for_evaluation(position).is_err() {
+            return (None, None);
+        }
+        let mut rec = PointRecord::blank(position, PointStatus::Feasible);
+        self.margin_and_closure(&mut rec);
+        (rec.margin, rec.closure)
     }
 
     /// [`Self::evaluate`] at `position` with the platform at `rotation`.
@@ -831,22 +857,28 @@ impl PointEvaluator<'_> {
     }
 
     /// The capacity margin and wrench closure at the pose of the last kinematics call,
-    /// where asked for: measures independent of the tension QP's verdicts.
+    /// where asked for: measures independent of the tension QP's verdicts, both in the
+    /// wrench rows the motion pattern keeps.
     fn margin_and_closure(&mut self, rec: &mut PointRecord) {
         let config = self.analysis.config;
         let scale = config.metrics.moment_scale;
+        let rows = config.motion.rows();
         if self.analysis.margin {
-            match self
-                .margin
-                .margin(&self.w_mat, &config.limits, scale, &self.wrenches)
-            {
+            match self.margin.margin_in_rows(
+                &self.w_mat,
+                rows,
+                &config.limits,
+                scale,
+                &self.wrenches,
+            ) {
                 Ok(m) => rec.margin = Some(m.value),
                 Err(e) => rec.detail = format!("margin: {e}"),
             }
         }
         if config.condition == Condition::WrenchClosure {
-            rec.closure = Some(wrench_closure(
+            rec.closure = Some(wrench_closure_in_rows(
                 &self.w_mat,
+                rows,
                 scale,
                 &config.solver,
                 &mut self.margin,
@@ -917,7 +949,7 @@ impl PointEvaluator<'_> {
                 let ea = law.axial_rigidity().unwrap_or(f64::NAN);
                 let axial: SmallVec<[f64; INLINE_CABLES]> =
                     self.geometry.iter().map(|g| ea / g.length).collect();
-                let k = CableResponse::stiffness_at_frames(
+                let mut k = CableResponse::stiffness_at_frames(
                     &config.routes,
                     frames,
                     &self.geometry,
@@ -925,12 +957,17 @@ impl PointEvaluator<'_> {
                     GeometricStiffness::Exclude,
                     |i| axial[i],
                 )?;
+                config.motion.restrict_stiffness(&mut k);
                 // NB: no earlier K at this point: none for the worst case to keep.
                 tracker.last = Some(StiffnessEntry::new(k, axial));
             }
             tracker.pruned = true;
             tracker.difference_pruned |= pair;
-            track_compliance(tracker, &self.wrenches[c], c);
+            track_compliance(
+                tracker,
+                &config.motion.restrict_wrench(&self.wrenches[c]),
+                c,
+            );
             if worst {
                 // NB: its response is `last`'s stiffness with every state left out,
                 // which under a bound `finish` does not read: not built.
@@ -956,6 +993,9 @@ impl PointEvaluator<'_> {
         else {
             return Ok(());
         };
+        // NB: the stiffness of the coordinates the motion keeps (idempotent, so a K
+        // reused from `last` is unchanged).
+        config.motion.restrict_stiffness(&mut resp.stiffness);
         let mut catenary = None;
         if self.analysis.catenary.is_some() {
             // NB: the commanded lengths are the catenaries'; the stiffness stays the
@@ -1020,7 +1060,7 @@ impl PointEvaluator<'_> {
         // NB: one eigen-decomposition of a symmetric K serves both the compliance and,
         // for the worst case, the smallest eigenvalue (it replaces an SVD per case).
         let k = &resp.stiffness;
-        let w = &self.wrenches[c];
+        let w = &config.motion.restrict_wrench(&self.wrenches[c]);
         // NB: under the log law (k = E A_c / L) K does not depend on the tensions, so
         // every load case has the same K: decompose it once, bit for bit the same.
         // NB: the decomposition stays in `last`, not copied per case: the worst case
