@@ -10,7 +10,9 @@ use crate::orientation::{OrientationSet, OrientationTally, Require};
 /// orientation's record, or the worst orientation's (largest tension) with the smallest
 /// tension over all; under `Any`, the least loaded feasible orientation's, or, with none
 /// feasible, a solver error if one occurred (nothing is proved then), else the first
-/// infeasible orientation's. Recoveries are summed over the orientations evaluated.
+/// infeasible orientation's (with the wrench-closure condition, the first of those with
+/// the best verdict, so that its cause goes with the set's verdict). Recoveries are
+/// summed over the orientations evaluated.
 ///
 /// The capacity margin and the wrench-closure verdict, where asked for, are the set's,
 /// not the kept record's ([`SetMeasures`]): under `All` over every orientation of the
@@ -70,9 +72,12 @@ pub(super) fn evaluate_set(
             measures.apply(&mut rec, set);
             return rec;
         }
-        let better = fallback
-            .as_ref()
-            .is_none_or(|f| rank_unsettled(rec.status) > rank_unsettled(f.status));
+        // NB: among equally settled records, the one with the best closure verdict,
+        // so that the cause written is that of an orientation with the set's verdict.
+        let better = fallback.as_ref().is_none_or(|f| {
+            let (r, rf) = (rank_unsettled(rec.status), rank_unsettled(f.status));
+            r > rf || (r == rf && closure_rank(rec.closure) < closure_rank(f.closure))
+        });
         if better {
             fallback = Some(rec);
         }
@@ -176,6 +181,12 @@ fn unclosed_rank(c: Closure) -> u8 {
         Closure::Uncertain => 1,
         Closure::Closed => 0,
     }
+}
+
+/// [`unclosed_rank`] of a verdict that may be missing (not asked for, or an invalid
+/// pose): missing ranks last.
+fn closure_rank(c: Option<Closure>) -> u8 {
+    c.map_or(3, unclosed_rank)
 }
 
 /// Which record stands for a position none of whose orientations is feasible: a solver
