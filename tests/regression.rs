@@ -3,5 +3,6 @@
 
 mod inputs;
 mod messages;
+mod motion_sets;
 mod numerics;
 mod outputs;
