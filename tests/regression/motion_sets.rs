@@ -477,8 +477,8 @@ fn an_orientation_set_margin_is_the_smallest_over_the_set() {
 /// Under `require = "any"` with `condition = "wrench_closure"` over yaw {-0.6, 0, 0.6},
 /// 5 points of the paper grid were `open` although closed at yaw 0, and their cause
 /// (`tension_min` in `x10`) was that of an open orientation. The set's verdict is the
-/// best over the set, and the cause of a point with no feasible orientation is that of
-/// an orientation with that verdict.
+/// best over the set, its margin the largest, and the cause of a point with no feasible
+/// orientation is that of an orientation with that verdict.
 #[test]
 fn any_orientation_closed_makes_the_set_closed() {
     let dir = tempdir();
@@ -487,11 +487,12 @@ fn any_orientation_closed_makes_the_set_closed() {
         "[analysis]\ncondition = \"wrench_closure\"\n\n\
          [orientation_set]\nyaw = [-0.6, 0.0, 0.6]\nrequire = \"any\"\n",
     );
-    let (set, _) = run(&path, &[], &[]);
+    let margin = ["--columns", "margin"];
+    let (set, _) = run(&path, &[], &margin);
     let closure = [r#"analysis.condition="wrench_closure""#];
     let fixed: Vec<VoxelMap> = [-0.6, 0.0, 0.6]
         .iter()
-        .map(|&yaw| paper_fixed([0.0, 0.0, yaw], &closure, &[]))
+        .map(|&yaw| paper_fixed([0.0, 0.0, yaw], &closure, &margin))
         .collect();
     let rank = |v: &str| match v {
         "closed" => 0,
@@ -513,6 +514,14 @@ fn any_orientation_closed_makes_the_set_closed() {
         assert_eq!(rank(got), rank(best), "{p:?}: {verdicts:?}");
         let any_feasible = fixed.iter().zip(&rows).any(|(f, &q)| f.feasible(q));
         assert_eq!(set.feasible(r), any_feasible, "{p:?}");
+        // NB: some orientation holds: the set's margin is the largest defined one.
+        let largest = fixed
+            .iter()
+            .zip(&rows)
+            .filter_map(|(f, &q)| f.get(q, "margin").parse::<f64>().ok())
+            .reduce(f64::max);
+        let got_margin = set.get(r, "margin").parse::<f64>().ok();
+        assert_eq!(got_margin, largest, "{p:?}: the set's margin");
         if any_feasible {
             continue;
         }
