@@ -5,7 +5,7 @@
 //! brute force, an LP for closure, the stiffness from the cables' axial stiffnesses,
 //! and runs at each orientation of a set on its own.
 
-use crate::cli::common::{analyze_ok, config, fixture, tempdir, VoxelMap};
+use crate::cli::common::{analyze_ok, cdpr, config, fixture, tempdir, VoxelMap};
 use cdpr_wfw::kinematics::{structure_matrix_only, Pose};
 use cdpr_wfw::wrench::required_wrench;
 use cdpr_wfw::Config;
@@ -378,7 +378,7 @@ fn stiffness_agrees(map: &VoxelMap, config: &Config) {
 /// The platform stiffness under `3T` and `2T` was the 6x6 one: with every cable at one
 /// anchor its rotations are free, and `k_min` was 0 (a rotation) or, in the plane,
 /// the y translation no cable resists. The motion's own coordinates have a stiff
-/// smallest eigenvalue.
+/// smallest eigenvalue, in `analyze` and in `pose`.
 #[test]
 fn stiffness_under_a_motion_pattern_is_that_of_its_coordinates() {
     let elastic = [
@@ -398,6 +398,32 @@ fn stiffness_under_a_motion_pattern_is_that_of_its_coordinates() {
     );
     assert_eq!(map.feasible_count(), 343);
     stiffness_agrees(&map, &cfg);
+
+    // `pose` reports the same eigenvalue (7 digits) and a compliance.
+    let at = map.find([-0.3, -0.3, 0.2]).unwrap();
+    let mut args = vec![
+        "pose".to_string(),
+        config("minimal.toml").display().to_string(),
+    ];
+    args.extend(set_args(&point_mass));
+    args.extend(["--at".to_string(), "-0.3,-0.3,0.2".to_string()]);
+    let out = cdpr(&args);
+    out.code(0).stdout_has(&["compliance displacement"]);
+    let line = out
+        .stdout
+        .lines()
+        .find(|l| l.contains("smallest platform stiffness eigenvalue"))
+        .expect("a stiffness line");
+    let value: f64 = line
+        .split_whitespace()
+        .nth(4)
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no eigenvalue in {line:?}"));
+    let want = map.num(at, "k_min");
+    assert!(
+        (value - want).abs() <= 1e-6 * want,
+        "pose: {line}, analyze: {want}"
+    );
 
     let mut planar = vec![r#"platform.motion="2T""#.to_string()];
     planar.extend(elastic.iter().cloned());
