@@ -5,5 +5,6 @@ mod first_hour;
 mod guards;
 mod inputs;
 mod messages;
+mod motion_sets;
 mod numerics;
 mod outputs;
