@@ -257,10 +257,10 @@ pub struct CompareArgs {
     /// The new voxel map (CSV).
     pub new: PathBuf,
     /// Absolute tension tolerance (N).
-    #[arg(long, default_value_t = cdpr_wfw::compare::DEFAULT_TENSION_TOL)]
+    #[arg(long, default_value = "1e-6")]
     pub tension_tol: f64,
     /// Relative tension tolerance.
-    #[arg(long, default_value_t = cdpr_wfw::compare::DEFAULT_REL_TOL)]
+    #[arg(long, default_value = "1e-9")]
     pub rel_tol: f64,
     /// Feasibility flips allowed.
     #[arg(long, default_value_t = cdpr_wfw::compare::DEFAULT_MAX_FLIPS)]
@@ -279,9 +279,6 @@ pub struct ConfigArgs {
     /// (repeatable; arrays of tables by index from 0 or by name: cables.P1.radius=0).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
-    /// Replace the load cases with this one acceleration (m/s^2).
-    #[arg(long, value_name = "AX,AY,AZ", value_parser = parse_triple, allow_hyphen_values = true)]
-    pub accel: Option<[f64; 3]>,
     /// Treat a [[cable.dma]] table that disagrees with itself as an error.
     #[arg(long)]
     pub strict: bool,
@@ -295,6 +292,9 @@ pub struct ConfigArgs {
 pub struct AnalyzeArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
+    /// Replace the load cases with this one acceleration (m/s^2).
+    #[arg(long, value_name = "AX,AY,AZ", value_parser = parse_triple, allow_hyphen_values = true)]
+    pub accel: Option<[f64; 3]>,
     /// Output CSV (`-` for standard output). Without it the CSV goes to standard
     /// output unless that is a terminal, where `-o -` is needed to print it.
     #[arg(short, long)]
@@ -332,8 +332,10 @@ pub struct AnalyzeArgs {
     /// Compute only part K of N of the grid (1 <= K <= N) and write OUT.meta.json for `merge`.
     #[arg(long, value_name = "K/N", value_parser = parse_shard)]
     pub shard: Option<Shard>,
-    /// Also draw the standard pictures (front and back along X and Y, quarter
-    /// sections, slices at z = 0.2 and 0.4 m) into this directory.
+    /// Also draw the standard pictures into this directory: front and back along X and
+    /// Y, quarter sections, and the paper's slices at z = 0.2 and 0.4 m (a slice whose
+    /// plane is not in the grid is skipped with a warning; `plot --slice z=H` draws any
+    /// other).
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
     /// Carry the calibration's uncertainty to every point: the covariance of a
@@ -408,6 +410,9 @@ impl From<TiltArg> for cdpr_wfw::workspace::TiltAxis {
 pub struct PoseArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
+    /// Replace the load cases with this one acceleration (m/s^2).
+    #[arg(long, value_name = "AX,AY,AZ", value_parser = parse_triple, allow_hyphen_values = true)]
+    pub accel: Option<[f64; 3]>,
     /// Platform centre (m).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_triple, allow_hyphen_values = true)]
     pub at: [f64; 3],
@@ -557,6 +562,30 @@ pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::{CommandFactory, Parser};
+
+    /// The help prints the defaults as written ("1e-6", not "0.000001"); they must be the
+    /// library's constants.
+    #[test]
+    fn compare_defaults_are_the_library_constants() {
+        let cli = Cli::try_parse_from(["cdpr-wfw", "compare", "a.csv", "b.csv"]).unwrap();
+        let Command::Compare(c) = cli.command else {
+            panic!("not compare")
+        };
+        assert_eq!(c.tension_tol, cdpr_wfw::compare::DEFAULT_TENSION_TOL);
+        assert_eq!(c.rel_tol, cdpr_wfw::compare::DEFAULT_REL_TOL);
+        assert_eq!(c.max_flips, cdpr_wfw::compare::DEFAULT_MAX_FLIPS);
+    }
+
+    /// `sweep --help` listed `--accel`, which sweep cannot use.
+    #[test]
+    fn sweep_offers_no_accel() {
+        let mut cmd = Cli::command();
+        let sweep = cmd.find_subcommand_mut("sweep").unwrap();
+        assert!(sweep.get_arguments().all(|a| a.get_id() != "accel"));
+        let analyze = cmd.find_subcommand_mut("analyze").unwrap();
+        assert!(analyze.get_arguments().any(|a| a.get_id() == "accel"));
+    }
 
     #[test]
     fn values_parse_or_say_what_is_expected() {

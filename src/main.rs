@@ -158,9 +158,6 @@ fn check_combinations(command: &Command) -> std::result::Result<(), Failure> {
                 return usage("--k is for --uncertainty-method linear; the sampled method is robust at p_feasible >= --confidence");
             }
         }
-        Command::Sweep(s) if s.config.accel.is_some() => {
-            return usage("sweep takes its accelerations from --accel-along and --magnitudes; --accel would be ignored: drop it");
-        }
         Command::Plot(p) => {
             if p.slice.is_some() && p.view.is_some() {
                 return usage("--slice and --view: a picture is a slice or a 3D view, give one");
@@ -298,12 +295,12 @@ fn analyze_output(given: Option<PathBuf>) -> std::result::Result<PathBuf, Failur
     }
 }
 
-fn source(c: ConfigArgs) -> ConfigSource {
+fn source(c: ConfigArgs, accel: Option<[f64; 3]>) -> ConfigSource {
     ConfigSource {
         path: c.config,
         sets: c.sets,
         solver: c.solver,
-        accel: c.accel,
+        accel,
         strict: c.strict,
     }
 }
@@ -318,7 +315,7 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 _ => analyze_output(a.output)?,
             };
             let opts = AnalyzeOptions {
-                source: source(a.config),
+                source: source(a.config, a.accel),
                 output,
                 summary: a.summary,
                 threads: a.threads,
@@ -394,7 +391,7 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
         }
         Command::Pose(p) => {
             let opts = PoseOptions {
-                source: source(p.config),
+                source: source(p.config, p.accel),
                 at: p.at,
                 geometric_stiffness: p.geometric_stiffness,
                 compare_models: p.compare_models,
@@ -452,7 +449,7 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
         }
         Command::Sweep(s) => {
             let rows = commands::sweep(&commands::SweepOptions {
-                source: source(s.config),
+                source: source(s.config, None),
                 direction: s.accel_along,
                 magnitudes: s.magnitudes,
                 output: s.output,
@@ -500,7 +497,12 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 noise_tension: s.noise_tension,
                 tensions: !s.no_tensions,
             };
-            commands::simulate(&s.truth, &opts, &s.output)?;
+            let poses = commands::simulate(&s.truth, &opts, &s.output)?;
+            say(&format!(
+                "{poses} poses simulated from {} written to {}",
+                s.truth.display(),
+                s.output.display()
+            ));
         }
         Command::SimulateDma(s) => {
             commands::simulate_dma(
@@ -510,6 +512,11 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 s.noise_elongation,
                 &s.output,
             )?;
+            say(&format!(
+                "a DMA series simulated from {} written to {}",
+                s.truth.display(),
+                s.output.display()
+            ));
         }
     }
     Ok(0)
