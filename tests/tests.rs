@@ -2,5 +2,6 @@
 //! on the configs in `configs/` and the fixtures in `tests/fixtures/`.
 
 mod cli;
+mod docs;
 mod plot;
 mod regression;

@@ -437,40 +437,59 @@ fn analyze_underactuated(
     statics: &crate::underactuated::Statics<'_>,
     mut warnings: Vec<String>,
 ) -> Result<AnalyzeOutcome> {
-    let refuse = |option: &str| {
+    let refuse = |option: &str, why: &str| {
         Err(Error::Mismatch(format!(
-            "{option} is not available for the under-actuated analysis of a robot of {} cables (the equilibrium map)",
+            "{option} is not available for the under-actuated analysis of a robot of {} cables (the equilibrium map): {why}",
             config.cable_count()
         )))
     };
+    // NB: each refusal says why, so that the user knows whether to wait or to ask otherwise.
+    const NOT_YET: &str = "not implemented for the equilibrium map yet; run the whole grid";
+    const SETTLES: &str =
+        "the platform's orientation is not commanded, it settles where the weight is balanced (columns roll, pitch, yaw)";
     match opts.extent {
         Extent::Grid => {}
-        Extent::Shard(_) => return refuse("--shard"),
-        Extent::Refine(_) => return refuse("--refine"),
+        Extent::Shard(_) => return refuse("--shard", NOT_YET),
+        Extent::Refine(_) => return refuse("--refine", NOT_YET),
     }
     if opts.plot.is_some() {
-        return refuse("--plot");
+        return refuse(
+            "--plot",
+            "draw the map with `plot MAP.csv` instead (any column, e.g. --color pitch)",
+        );
     }
     if opts.margin_columns {
-        return refuse("--columns margin");
+        return refuse(
+            "--columns margin",
+            "fewer cables than the platform has coordinates span no full wrench set, so there is no capacity margin",
+        );
     }
     if opts.cable_columns {
-        return refuse("--columns cable (the map has the commanding lengths l1..lN)");
+        return refuse(
+            "--columns cable",
+            "the map already has the lengths l1..lN that command each equilibrium",
+        );
     }
     if opts.largest_tilt.is_some() {
-        return refuse("--largest-tilt");
+        return refuse("--largest-tilt", SETTLES);
     }
     if opts.interference_columns {
-        return refuse("--columns interference");
+        return refuse(
+            "--columns interference",
+            "interference is checked at the pose reached and written as status `interference`; the distance column is not computed there yet",
+        );
     }
     if opts.uncertainty.is_some() {
-        return refuse("--uncertainty");
+        return refuse("--uncertainty", NOT_YET);
     }
     if config.orientation_set.is_some() {
-        return refuse("an [orientation_set]");
+        return refuse("an [orientation_set]", SETTLES);
     }
     if config.condition == crate::config::Condition::WrenchClosure {
-        return refuse("[analysis] condition = \"wrench_closure\"");
+        return refuse(
+            "[analysis] condition = \"wrench_closure\"",
+            "wrench closure needs more cables than coordinates; an under-actuated robot is never wrench-closed",
+        );
     }
     warnings.extend(underactuated_warnings(config));
     let pool = thread_pool(opts.threads)?;
