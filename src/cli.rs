@@ -41,6 +41,31 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Write a simulated DMA series from a truth TOML.
     SimulateDma(SimulateDmaArgs),
+    /// Write a config from another tool's robot model.
+    #[command(subcommand)]
+    Import(ImportCommand),
+}
+
+/// `import`: the model formats read.
+#[derive(Debug, Subcommand)]
+pub enum ImportCommand {
+    /// A CASPR model: its bodies and cables XML files.
+    Caspr(ImportCasprArgs),
+}
+
+/// `import caspr`.
+#[derive(Debug, Args)]
+pub struct ImportCasprArgs {
+    /// CASPR's bodies file (<bodies_system>: the link's mass, centre of mass, inertia).
+    pub bodies: PathBuf,
+    /// CASPR's cables file (<cables>: the cable sets).
+    pub cables: PathBuf,
+    /// The cable set to import [default: the file's default_cable_set].
+    #[arg(long, value_name = "NAME")]
+    pub cable_set: Option<String>,
+    /// The config written (`-` for standard output).
+    #[arg(short, long, value_name = "ROBOT.toml", default_value = "-")]
+    pub output: PathBuf,
 }
 
 /// `merge`.

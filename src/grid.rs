@@ -86,7 +86,7 @@ impl Grid {
 }
 
 /// Rounds to [`COORDINATE_RESOLUTION`] and removes negative zero.
-fn snap(v: f64) -> f64 {
+pub fn snap(v: f64) -> f64 {
     // NB: dividing the rounded count by the exact power of ten gives the double nearest
     // the decimal, which prints as that decimal.
     let s = (v * 1e9).round() / 1e9;

@@ -24,6 +24,7 @@
 //! - [`plot`]: pictures of a voxel map (3D views, sections, slices);
 //! - [`underactuated`]: the equilibrium of a robot of fewer than 6 cables (11);
 //! - [`fit`], [`simulate`]: the model checked against measurement, and measurements of a known truth;
+//! - [`import`]: robot models of other tools (CASPR) as configs;
 //! - [`config`], [`export`], [`commands`]: input, output and the subcommands.
 
 pub mod cable;
@@ -35,6 +36,7 @@ pub mod error;
 pub mod export;
 pub mod fit;
 pub mod grid;
+pub mod import;
 pub mod interference;
 pub mod kinematics;
 pub mod margin;

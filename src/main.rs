@@ -278,6 +278,7 @@ fn uses_stdout(command: &Command) -> bool {
         Command::SimulateDma(s) => dash(&s.output),
         Command::Plot(p) => dash(&p.output),
         Command::Export(e) => dash(&e.vtk),
+        Command::Import(cli::ImportCommand::Caspr(i)) => dash(&i.output),
     }
 }
 
@@ -516,6 +517,27 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 "a DMA series simulated from {} written to {}",
                 s.truth.display(),
                 s.output.display()
+            ));
+        }
+        Command::Import(cli::ImportCommand::Caspr(i)) => {
+            let out = commands::import_caspr(&commands::ImportCasprOptions {
+                bodies: i.bodies,
+                cables: i.cables,
+                cable_set: i.cable_set,
+                output: i.output.clone(),
+            })?;
+            for n in &out.model.notes {
+                say(&format!("note: not carried over: {n}"));
+            }
+            say(&format!(
+                "imported {} cables of cable set `{}` into {}",
+                out.model.cables.len(),
+                out.model.cable_set,
+                if i.output == Path::new("-") {
+                    "standard output".to_string()
+                } else {
+                    i.output.display().to_string()
+                }
             ));
         }
     }

@@ -3,6 +3,7 @@
 
 mod analyze;
 mod fit;
+mod import;
 mod merge;
 mod plot;
 mod pose;
@@ -10,6 +11,7 @@ mod sweep;
 
 pub use analyze::{analyze, run_hash, AnalyzeOptions, AnalyzeOutcome, Extent, MAX_THREADS};
 pub use fit::{dma, fit, simulate, simulate_dma, DmaOptions, FitOptions};
+pub use import::{import_caspr, ImportCasprOptions, ImportOutcome};
 pub use merge::{merge, MergeOptions};
 pub use plot::{
     export, plot, standard_set, standard_set_paths, ExportOptions, PlotOptions, StandardSet,

@@ -8,6 +8,7 @@ mod determinism;
 mod first_run;
 mod fit_effects;
 mod fit_trust;
+mod import;
 mod interference;
 mod margin;
 mod options;
