@@ -311,9 +311,32 @@ pub fn unit_of(column: &str) -> &'static str {
             .strip_prefix(p)
             .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
     };
-    if column == "max_tension" || column == "min_tension" || column == "margin" || digits("t") {
+    let named = |names: &[&str]| names.contains(&column);
+    if named(&[
+        "max_tension",
+        "min_tension",
+        "margin",
+        "margin_sigma",
+        "worst_margin",
+    ]) || digits("t")
+        || digits("tp")
+    {
         "N"
-    } else if digits("l") || digits("dl") {
+    } else if named(&[
+        "largest_tilt",
+        "roll",
+        "pitch",
+        "yaw",
+        "failed_roll",
+        "failed_pitch",
+        "failed_yaw",
+    ]) {
+        "rad"
+    } else if named(&["x", "y", "z", "min_cable_distance"])
+        || digits("l")
+        || digits("dl")
+        || digits("sag")
+    {
         "m"
     } else if digits("k") {
         // k_min, an eigenvalue of the 6 x 6 platform stiffness, has no single unit.
@@ -912,5 +935,10 @@ mod tests {
         assert_eq!(unit_of("k3"), "N/m");
         assert_eq!(unit_of("k_min"), "");
         assert_eq!(unit_of("tension"), "");
+        assert_eq!(unit_of("largest_tilt"), "rad");
+        assert_eq!(unit_of("pitch"), "rad");
+        assert_eq!(unit_of("tp2"), "N");
+        assert_eq!(unit_of("sag4"), "m");
+        assert_eq!(unit_of("min_cable_distance"), "m");
     }
 }
