@@ -41,6 +41,58 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Write a simulated DMA series from a truth TOML.
     SimulateDma(SimulateDmaArgs),
+    /// Inverse dynamics along a path: tensions, commanded lengths and cable speeds per sample.
+    Trajectory(TrajectoryArgs),
+}
+
+/// `trajectory`.
+#[derive(Debug, Args)]
+pub struct TrajectoryArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// The path: time,x,y,z[,roll,pitch,yaw][,vx,vy,vz][,ax,ay,az][,wx,wy,wz][,alphax,alphay,alphaz].
+    pub path: PathBuf,
+    /// Output CSV (`-` for standard output).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Also write the run's summary as JSON to this file.
+    #[arg(long, value_name = "FILE.json")]
+    pub summary: Option<PathBuf>,
+    /// Tension distribution.
+    #[arg(long, value_parser = distribution_parser(), default_value = "min_norm")]
+    pub distribution: cdpr_wfw::distribution::Distribution,
+    /// Reference tension of the weighted distribution (N; default the mid-range).
+    #[arg(long, value_name = "N")]
+    pub reference_tension: Option<f64>,
+    /// Extra columns: `margin` adds the capacity margin of each sample's wrench.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub columns: Vec<TrajectoryColumns>,
+    /// Also check between the samples: halve each segment until neighbouring tensions
+    /// differ by less than TOL N (or --between-depth halvings).
+    #[arg(long, value_name = "TOL")]
+    pub between: Option<f64>,
+    /// Most halvings of a segment under --between (1 to 20).
+    #[arg(long, value_name = "D", default_value_t = cdpr_wfw::trajectory::DEFAULT_BETWEEN_DEPTH)]
+    pub between_depth: u32,
+    /// No summary on standard error.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Extra column groups of `trajectory`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TrajectoryColumns {
+    /// Capacity margin.
+    Margin,
+}
+
+/// The distribution names come from the library's list.
+fn distribution_parser(
+) -> impl clap::builder::TypedValueParser<Value = cdpr_wfw::distribution::Distribution> {
+    use cdpr_wfw::distribution::Distribution;
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(Distribution::ALL.map(Distribution::name))
+        .try_map(|s| Distribution::from_name(&s).ok_or("unknown distribution"))
 }
 
 /// `merge`.

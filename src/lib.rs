@@ -23,6 +23,7 @@
 //! - [`compare`]: regression checks between two voxel maps;
 //! - [`plot`]: pictures of a voxel map (3D views, sections, slices);
 //! - [`underactuated`]: the equilibrium of a robot of fewer than 6 cables (11);
+//! - [`trajectory`]: inverse dynamics along a path, sample by sample (4, 5, 6);
 //! - [`fit`], [`simulate`]: the model checked against measurement, and measurements of a known truth;
 //! - [`config`], [`export`], [`commands`]: input, output and the subcommands.
 
@@ -43,6 +44,7 @@ pub mod orientation;
 pub mod plot;
 pub mod random;
 pub mod simulate;
+pub mod trajectory;
 pub mod uncertainty;
 pub mod underactuated;
 pub mod voxel_map;

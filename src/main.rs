@@ -281,6 +281,7 @@ fn uses_stdout(command: &Command) -> bool {
         Command::SimulateDma(s) => dash(&s.output),
         Command::Plot(p) => dash(&p.output),
         Command::Export(e) => dash(&e.vtk),
+        Command::Trajectory(t) => dash(&t.output) || t.summary.as_deref().is_some_and(dash),
     }
 }
 
@@ -510,6 +511,33 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 s.noise_elongation,
                 &s.output,
             )?;
+        }
+        Command::Trajectory(t) => {
+            if !(1..=20).contains(&t.between_depth) {
+                return Err(Failure::Usage(format!(
+                    "--between-depth {}: expected 1 to 20 halvings of a segment",
+                    t.between_depth
+                )));
+            }
+            let out = commands::trajectory(&commands::TrajectoryOptions {
+                source: source(t.config),
+                path: t.path,
+                output: t.output,
+                summary: t.summary,
+                settings: cdpr_wfw::trajectory::Settings {
+                    distribution: t.distribution,
+                    reference_tension: t.reference_tension,
+                    margin: t.columns.contains(&cli::TrajectoryColumns::Margin),
+                    between: t.between,
+                    between_depth: t.between_depth,
+                },
+            })?;
+            for w in &out.warnings {
+                say(&format!("warning: {w}"));
+            }
+            if !t.quiet {
+                say(&out.summary.text());
+            }
         }
     }
     Ok(0)

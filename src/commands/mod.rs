@@ -7,6 +7,7 @@ mod merge;
 mod plot;
 mod pose;
 mod sweep;
+mod trajectory;
 
 pub use analyze::{analyze, run_hash, AnalyzeOptions, AnalyzeOutcome, Extent, MAX_THREADS};
 pub use fit::{dma, fit, simulate, simulate_dma, DmaOptions, FitOptions};
@@ -16,6 +17,7 @@ pub use plot::{
 };
 pub use pose::{pose, PoseOptions};
 pub use sweep::{sweep, SweepOptions, SWEEP_HEADER};
+pub use trajectory::{trajectory, TrajectoryOptions, TrajectoryOutcome};
 
 use crate::config::Config;
 use crate::error::{Error, Result};

@@ -8,10 +8,12 @@
 //! through a recovery chain before it may become `solver_error`.
 
 mod clarabel_qp;
+mod methods;
 mod nullspace;
 mod reduced;
 
 pub use clarabel_qp::ClarabelQp;
+pub use methods::{Distribution, Redistributor, DYKSTRA_MAX_ITERATIONS};
 pub use nullspace::{NullspaceOutcome, NullspaceSolver};
 
 use nalgebra::{DMatrix, Vector6};

@@ -34,18 +34,20 @@ pub struct Measurements {
     pub has_tensions: bool,
 }
 
-fn bad(file: &str, line: u64, column: &str, msg: impl std::fmt::Display) -> Error {
+pub(crate) fn bad(file: &str, line: u64, column: &str, msg: impl std::fmt::Display) -> Error {
     let column = (!column.is_empty()).then_some(column);
     Error::data(file, Some(line), column, msg.to_string(), "")
 }
 
-struct Table {
-    file: String,
-    header: Vec<String>,
-    rows: Vec<(u64, csv::StringRecord)>,
+/// A CSV file read whole: its header and its data rows with their lines.
+pub(crate) struct Table {
+    pub(crate) file: String,
+    pub(crate) header: Vec<String>,
+    pub(crate) rows: Vec<(u64, csv::StringRecord)>,
 }
 
-fn read_table(path: &Path) -> Result<Table> {
+/// Reads a CSV with a header (`#` comments, trimmed fields); no data rows is an error.
+pub(crate) fn read_table(path: &Path) -> Result<Table> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| Error::io("cannot read", path, e))?;
     let mut reader = csv::ReaderBuilder::new()
@@ -152,11 +154,11 @@ impl Table {
         self.numbered_columns(prefix, n, why, prefix == "l")
     }
 
-    fn col(&self, name: &str) -> Option<usize> {
+    pub(crate) fn col(&self, name: &str) -> Option<usize> {
         self.header.iter().position(|h| h == name)
     }
 
-    fn need(&self, name: &str, why: &str) -> Result<usize> {
+    pub(crate) fn need(&self, name: &str, why: &str) -> Result<usize> {
         self.col(name).ok_or_else(|| {
             bad(
                 &self.file,
@@ -167,7 +169,7 @@ impl Table {
         })
     }
 
-    fn value(&self, line: u64, rec: &csv::StringRecord, col: usize) -> Result<f64> {
+    pub(crate) fn value(&self, line: u64, rec: &csv::StringRecord, col: usize) -> Result<f64> {
         let name = &self.header[col];
         let s = rec.get(col).unwrap_or("");
         let v: f64 = s

@@ -726,6 +726,23 @@ impl PointEvaluator<'_> {
         self.evaluate_pose(position)
     }
 
+    /// Evaluates `position` with the platform at `rotation` under the one required
+    /// wrench `w` in place of the load cases' (for an analysis of one load case, whose
+    /// name the record's notes use): a trajectory's sample, whose motion gives the
+    /// wrench. The same evaluation as [`Self::evaluate`] of a point, bit for bit.
+    pub fn evaluate_wrench(
+        &mut self,
+        position: [f64; 3],
+        rotation: &Rotation3<f64>,
+        w: Vector6<f64>,
+    ) -> PointRecord {
+        debug_assert_eq!(self.analysis.load_cases.len(), 1);
+        self.pose.rotation = *rotation;
+        self.wrenches.clear();
+        self.wrenches.push(w);
+        self.evaluate_pose(position)
+    }
+
     /// Turns the platform to `rotation`: the pose and the required wrenches.
     fn orient(&mut self, rotation: &Rotation3<f64>) {
         let config = self.analysis.config;
