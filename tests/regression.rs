@@ -8,3 +8,4 @@ mod messages;
 mod motion_sets;
 mod numerics;
 mod outputs;
+mod trajectory;

@@ -29,6 +29,9 @@ use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 use serde::Serialize;
 use spline::{spline_derivatives, Quintic};
 
+/// `|cos(pitch)|` below which a given angular velocity has no angle rates (gimbal lock).
+pub const GIMBAL_LOCK_COS: f64 = 1e-6;
+
 /// Default largest depth of `between`'s halving of a segment (2^10 sub-segments).
 pub const DEFAULT_BETWEEN_DEPTH: u32 = 10;
 
@@ -122,19 +125,24 @@ pub fn complete(raw: &RawPath, default_rpy: [f64; 3]) -> Result<Vec<Sample>> {
         let alpha = given(5, i).unwrap_or(spline_alpha);
         // NB: given angular rates are used as given at the sample; only the path
         // between samples needs them as angle rates.
-        if raw.groups[4].is_some() || raw.groups[5].is_some() {
-            let lu = rate_matrix(&rpy).lu();
-            let singular = || {
-                input::path_error(
+        let singular = || {
+            input::path_error(
                     &raw.file,
                     raw.lines[i],
                     "pitch",
                     format!(
-                        "{} rad: at a pitch of +-pi/2 the angle rates of a given angular velocity are undefined (gimbal lock)",
+                        "{} rad: at a pitch of +-pi/2 (within 1e-6) the angle rates of a given angular velocity are undefined (gimbal lock)",
                         rpy[1]
                     ),
                 )
-            };
+        };
+        if raw.groups[4].is_some() || raw.groups[5].is_some() {
+            // NB: det E = cos(pitch); near zero the angle rates of an angular velocity
+            // are huge and meaningless, and LU would return them without a word.
+            let lu = rate_matrix(&rpy).lu();
+            if rpy[1].cos().abs() < GIMBAL_LOCK_COS {
+                return Err(singular());
+            }
             if raw.groups[4].is_some() {
                 let r = lu.solve(&omega).ok_or_else(singular)?;
                 rpy_rate = [r[0], r[1], r[2]];

@@ -5,7 +5,9 @@
 //! interpolating cubic spline whose third derivative is also continuous at the second
 //! and the last but one sample, so that it reproduces any cubic exactly. Its error on a
 //! smooth path sampled every `h` is O(h^4) in the positions, O(h^3) in the velocities
-//! and O(h^2) in the accelerations (a test measures it on a sine). Three samples get
+//! and O(h^2) in the accelerations, largest at the ends. Measured on a helix of radius
+//! 0.2 m at half a turn per second (0.63 m/s, 2 m/s^2) sampled every 0.02 s: 2.8e-5 m/s
+//! and 5.5e-3 m/s^2 (0.3 %), falling 8 and 4 times per halving of the step (tests). Three samples get
 //! the parabola through them, two the straight line, one stands still.
 //!
 //! Between two samples the path is the quintic Hermite polynomial of the position,
