@@ -285,7 +285,6 @@ impl Redistributor {
         let chol = gram
             .cholesky()
             .ok_or("dykstra: the structure matrix is rank deficient")?;
-        let scale = w.amax().max(l.min.abs()).max(1e-300);
         let stop = 1e-2 * self.verify_tol * w.amax();
         // y: the box iterate, q: the box's correction; the affine set needs none.
         let y = &mut self.work;
@@ -294,16 +293,19 @@ impl Redistributor {
         for _ in 0..DYKSTRA_MAX_ITERATIONS {
             let r = residual(w_mat, w, y);
             let mu = chol.solve(&r);
-            let mut change = 0.0f64;
+            // NB: the box iterate can stand still while the correction still moves
+            // (the iteration is not at its end then); only both standing still is.
+            let mut moved = false;
             for (j, (yj, qj)) in y.iter_mut().zip(self.q.iter_mut()).enumerate() {
                 let a = *yj - w_mat.column(j).dot(&mu);
                 let next = (a + *qj).clamp(l.min, l.max);
-                *qj += a - next;
-                change = change.max((next - *yj).abs());
+                let q_next = *qj + a - next;
+                moved |= next != *yj || q_next != *qj;
+                *qj = q_next;
                 *yj = next;
             }
             let r = residual(w_mat, w, y);
-            if r.amax() <= stop || change <= 1e-15 * scale {
+            if r.amax() <= stop || !moved {
                 break;
             }
         }
