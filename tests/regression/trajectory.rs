@@ -297,3 +297,77 @@ fn broken_path_files_name_line_and_column() {
         assert_eq!(std::fs::read_to_string(&out).unwrap(), "before\n", "{name}");
     }
 }
+
+/// The verdicts do not depend on the distribution: over a static path across the
+/// workspace's boundary every method gives `analyze`'s verdicts; a closed form that
+/// finds no tensions says `distribution_failed` beside the certified `feasible`;
+/// min_max's largest tension and min_sum's sum never exceed min_norm's; every
+/// tension is within the limits.
+#[test]
+fn distributions_keep_the_verdicts_and_order_as_their_objectives_say() {
+    let dir = tempdir();
+    let mut path = String::from(
+        "time,x,y,z,roll,pitch,yaw,vx,vy,vz,ax,ay,az,wx,wy,wz,alphax,alphay,alphaz\n",
+    );
+    let mut k = 0;
+    for x in [-0.3, -0.15, 0.0, 0.15, 0.3] {
+        for z in [0.1, 0.3, 0.5, 0.7] {
+            writeln!(path, "{k},{x},0.1,{z},0,0,0,0,0,0,1,0,0,0,0,0,0,0,0").unwrap();
+            k += 1;
+        }
+    }
+    let file = dir.path().join("rest.csv");
+    std::fs::write(&file, path).unwrap();
+    let limit = ["--set", "cable.tension_max=7.5"];
+    let run = |d: &str| {
+        let mut extra = limit.to_vec();
+        extra.extend(["--distribution", d]);
+        trajectory_ok(dir.path(), &config("paper.toml"), &file, &extra).1
+    };
+    let norm = run("min_norm");
+    let n = 8;
+    let tensions = |m: &VoxelMap, r: usize| -> Vec<f64> {
+        (1..=n).map(|i| m.num(r, &format!("t{i}"))).collect()
+    };
+    let (mut feasible, mut failed) = (0, 0);
+    for d in [
+        "weighted",
+        "min_max",
+        "min_sum",
+        "closed_form",
+        "improved_closed_form",
+        "puncture",
+        "dykstra",
+    ] {
+        let m = run(d);
+        for r in 0..norm.rows.len() {
+            assert_eq!(m.feasible(r), norm.feasible(r), "{d}, row {r}");
+            let status = m.get(r, "status");
+            if !norm.feasible(r) {
+                assert_eq!(status, norm.get(r, "status"), "{d}, row {r}");
+                continue;
+            }
+            feasible += 1;
+            if status == "distribution_failed" {
+                assert!(d.contains("closed_form") || d == "puncture", "{d} failed at row {r}");
+                assert_eq!(m.get(r, "t1"), "");
+                failed += 1;
+                continue;
+            }
+            assert_eq!(status, "feasible");
+            let t = tensions(&m, r);
+            assert!(t.iter().all(|&x| (0.0..=7.5).contains(&x)), "{d}, row {r}: {t:?}");
+            let tn = tensions(&norm, r);
+            let largest = |v: &[f64]| v.iter().copied().fold(f64::MIN, f64::max);
+            if d == "min_max" {
+                assert!(largest(&t) <= largest(&tn) * (1.0 + 1e-9), "row {r}");
+            }
+            if d == "min_sum" {
+                let (s, sn) = (t.iter().sum::<f64>(), tn.iter().sum::<f64>());
+                assert!(s <= sn * (1.0 + 1e-9), "row {r}: {s} > {sn}");
+            }
+        }
+    }
+    assert!(feasible > 0 && failed > 0, "{feasible} feasible, {failed} failed");
+    assert!(norm.feasible_count() < norm.rows.len());
+}
