@@ -67,8 +67,9 @@ pub struct TrajectoryArgs {
     /// Extra columns: `margin` adds the capacity margin of each sample's wrench.
     #[arg(long, value_enum, value_delimiter = ',')]
     pub columns: Vec<TrajectoryColumns>,
-    /// Also check between the samples: halve each segment until neighbouring tensions
-    /// differ by less than TOL N (or --between-depth halvings).
+    /// Also check between the samples: halve each segment (at least twice) until
+    /// neighbouring tensions differ by less than TOL N (or --between-depth halvings);
+    /// a segment is infeasible if any sub-sample is.
     #[arg(long, value_name = "TOL")]
     pub between: Option<f64>,
     /// Most halvings of a segment under --between (1 to 20).

@@ -32,6 +32,10 @@ use spline::{spline_derivatives, Quintic};
 /// `|cos(pitch)|` below which a given angular velocity has no angle rates (gimbal lock).
 pub const GIMBAL_LOCK_COS: f64 = 1e-6;
 
+/// Halvings `between` always makes, whatever the tensions at a segment's ends
+/// (3 sub-samples at a quarter, half and three quarters of the segment).
+pub const MIN_BETWEEN_DEPTH: u32 = 2;
+
 /// Default largest depth of `between`'s halving of a segment (2^10 sub-segments).
 pub const DEFAULT_BETWEEN_DEPTH: u32 = 10;
 
@@ -504,7 +508,8 @@ fn tension_step(a: &[f64], b: &[f64]) -> Option<f64> {
 
 impl TrajectoryEvaluator<'_> {
     /// Halves the segment from `a` to `b` (their records `ra`, `rb`) until neighbouring
-    /// tensions differ by less than `tol` N or `depth` halvings, in time order, and
+    /// tensions differ by less than `tol` N or `depth` halvings (at least
+    /// [`MIN_BETWEEN_DEPTH`] of them, up to `depth`), in time order, and
     /// stops at the first sub-sample that is not feasible. A sub-sample without
     /// tensions of the distribution (distribution_failed) is not halved further.
     pub fn check_segment(
@@ -525,7 +530,10 @@ impl TrajectoryEvaluator<'_> {
         let mut stack = vec![(0.0, 1.0, ra.tensions.clone(), rb.tensions.clone(), 0u32)];
         while let Some((s0, s1, t0, t1, d)) = stack.pop() {
             match tension_step(&t0, &t1) {
-                Some(step) if step < tol => continue,
+                // NB: ends with alike tensions say nothing of the middle (a rest-to-rest
+                // move has its largest accelerations inside), so the first halvings are
+                // always made.
+                Some(step) if step < tol && d >= MIN_BETWEEN_DEPTH.min(depth) => continue,
                 None => continue,
                 _ => {}
             }

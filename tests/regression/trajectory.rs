@@ -306,9 +306,8 @@ fn broken_path_files_name_line_and_column() {
 #[test]
 fn distributions_keep_the_verdicts_and_order_as_their_objectives_say() {
     let dir = tempdir();
-    let mut path = String::from(
-        "time,x,y,z,roll,pitch,yaw,vx,vy,vz,ax,ay,az,wx,wy,wz,alphax,alphay,alphaz\n",
-    );
+    let mut path =
+        String::from("time,x,y,z,roll,pitch,yaw,vx,vy,vz,ax,ay,az,wx,wy,wz,alphax,alphay,alphaz\n");
     let mut k = 0;
     for x in [-0.3, -0.15, 0.0, 0.15, 0.3] {
         for z in [0.1, 0.3, 0.5, 0.7] {
@@ -349,14 +348,20 @@ fn distributions_keep_the_verdicts_and_order_as_their_objectives_say() {
             }
             feasible += 1;
             if status == "distribution_failed" {
-                assert!(d.contains("closed_form") || d == "puncture", "{d} failed at row {r}");
+                assert!(
+                    d.contains("closed_form") || d == "puncture",
+                    "{d} failed at row {r}"
+                );
                 assert_eq!(m.get(r, "t1"), "");
                 failed += 1;
                 continue;
             }
             assert_eq!(status, "feasible");
             let t = tensions(&m, r);
-            assert!(t.iter().all(|&x| (0.0..=7.5).contains(&x)), "{d}, row {r}: {t:?}");
+            assert!(
+                t.iter().all(|&x| (0.0..=7.5).contains(&x)),
+                "{d}, row {r}: {t:?}"
+            );
             let tn = tensions(&norm, r);
             let largest = |v: &[f64]| v.iter().copied().fold(f64::MIN, f64::max);
             if d == "min_max" {
@@ -368,6 +373,61 @@ fn distributions_keep_the_verdicts_and_order_as_their_objectives_say() {
             }
         }
     }
-    assert!(feasible > 0 && failed > 0, "{feasible} feasible, {failed} failed");
+    assert!(
+        feasible > 0 && failed > 0,
+        "{feasible} feasible, {failed} failed"
+    );
     assert!(norm.feasible_count() < norm.rows.len());
+}
+
+/// A rest-to-rest move too fast for its tension limit: both samples are at rest and
+/// feasible, so a sampled check passes; `--between` finds the infeasible stretch
+/// inside, and `pose` at the time it names, with the minimum-jerk motion there (the
+/// quintic through two rests), confirms it.
+#[test]
+fn between_finds_an_infeasible_stretch_the_samples_step_over() {
+    let dir = tempdir();
+    let (x0, d, duration) = (-0.1, 0.2, 0.3);
+    let file = dir.path().join("move.csv");
+    std::fs::write(
+        &file,
+        format!(
+            "time,x,y,z,vx,vy,vz,ax,ay,az\n0,{x0},0,0.4,0,0,0,0,0,0\n{duration},{},0,0.4,0,0,0,0,0,0\n",
+            x0 + d
+        ),
+    )
+    .unwrap();
+    let limit = ["--set", "cable.tension_max=5"];
+    let (_, sampled) = trajectory_ok(dir.path(), &config("paper.toml"), &file, &limit);
+    assert_eq!(sampled.feasible_count(), 2, "both rests are feasible");
+    let mut extra = limit.to_vec();
+    let summary = dir.path().join("summary.json");
+    extra.extend(["--between", "0.5", "--summary", summary.to_str().unwrap()]);
+    let (stderr, checked) = trajectory_ok(dir.path(), &config("paper.toml"), &file, &extra);
+    assert!(stderr.contains("1 segments not feasible"), "{stderr}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let at = s["first_infeasible_between"]
+        .as_f64()
+        .expect("a time inside the segment");
+    assert!(at > 0.0 && at < duration, "{at}");
+    assert_eq!(checked.num(0, "segment_infeasible_at"), at);
+    // Minimum jerk: x = x0 + d (10 s^3 - 15 s^4 + 6 s^5), s = t / T.
+    let u = at / duration;
+    let x = x0 + d * (10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5));
+    let a = d / (duration * duration) * (60.0 * u - 180.0 * u * u + 120.0 * u.powi(3));
+    let out = cdpr([
+        "pose",
+        config("paper.toml").to_str().unwrap(),
+        "--at",
+        &format!("{x:?},0,0.4"),
+        "--accel",
+        &format!("{a:?},0,0"),
+        "--set",
+        "cable.tension_max=5",
+        "--json",
+    ]);
+    out.code(0);
+    let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    assert_eq!(v["load_cases"][0]["status"], "infeasible", "{}", out.stdout);
 }

@@ -358,4 +358,3 @@ fn closed_form_answers_or_fails_by_its_formula_on_the_paper_robot() {
         "{answered} answered, {failed} failed"
     );
 }
-
