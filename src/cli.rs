@@ -474,6 +474,12 @@ pub struct PoseArgs {
     /// Include the geometric term in the platform stiffness.
     #[arg(long)]
     pub geometric_stiffness: bool,
+    /// Tension distribution of every feasible load case (the verdict does not depend on it).
+    #[arg(long, value_parser = distribution_parser(), default_value = "min_norm")]
+    pub distribution: cdpr_wfw::distribution::Distribution,
+    /// Reference tension of the weighted distribution (N; default the mid-range).
+    #[arg(long, value_name = "N")]
+    pub reference_tension: Option<f64>,
 }
 
 /// The solver names come from the library's list, so the help and the check agree.

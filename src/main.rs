@@ -399,6 +399,7 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 at: p.at,
                 geometric_stiffness: p.geometric_stiffness,
                 compare_models: p.compare_models,
+                distribution: (p.distribution, p.reference_tension),
             };
             let report = commands::pose(&opts)?;
             for w in &report.warnings {

@@ -32,6 +32,9 @@ pub struct PoseOptions {
     /// Whether the commanded lengths of the linear and log models are to be compared
     /// (refused for an under-actuated robot).
     pub compare_models: bool,
+    /// The tension distribution of every feasible load case, and `weighted`'s
+    /// reference tension (N; the mid-range when `None`).
+    pub distribution: (crate::distribution::Distribution, Option<f64>),
 }
 
 /// The equilibrium of an under-actuated robot at the commanded position (MODEL.md 11).
@@ -266,6 +269,13 @@ pub struct PoseReport {
 pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
     let config = opts.source.load()?;
     if let Some(statics) = crate::underactuated::Statics::new(&config) {
+        if opts.distribution.0 != crate::distribution::Distribution::MinNorm {
+            return Err(Error::Unmet(format!(
+                "the {} distribution picks among the tensions of a robot of at least 6 cables; this config's {} cables hold an under-actuated platform, whose equilibrium has one set of tensions",
+                opts.distribution.0.name(),
+                config.cable_count()
+            )));
+        }
         return pose_underactuated(opts, &config, &statics);
     }
     let analysis = Analysis::new(&config).with_geometric_stiffness(opts.geometric_stiffness);
@@ -343,13 +353,24 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
             compliance_displacement: compliance,
         }))
     };
+    let (method, reference) = opts.distribution;
+    let mut redistributor =
+        crate::trajectory::redistributor_for(&config, &analysis, method, reference)?;
     let mut load_cases = Vec::with_capacity(results.len());
-    for ((case, w), r) in analysis
+    for ((case, w), mut r) in analysis
         .load_cases()
         .iter()
         .zip(&analysis.wrenches)
         .zip(results)
     {
+        // NB: the verdict stays the certified one; only the tensions reported change.
+        let mut failed = None;
+        if let (Some(t), Some(d)) = (r.tensions.as_mut(), redistributor.as_mut()) {
+            if let Err(why) = d.distribute(ev.structure_matrix(), w, t) {
+                failed = Some(why);
+                r.tensions = None;
+            }
+        }
         let mut cable = match &r.tensions {
             Some(t) => cable_case(t, w)?,
             None => None,
@@ -399,6 +420,10 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
             };
             let mut wr = [0.0; 6];
             wr.copy_from_slice(w.as_slice());
+            let (status, detail) = match failed {
+                Some(why) => ("distribution_failed", Some(why)),
+                None => (status, detail),
+            };
             CaseReport {
                 name: case.name.clone(),
                 required_wrench: wr,
@@ -417,7 +442,9 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
         .map(|set| orientation_set_report(&analysis, opts.at, set));
     let feasible = match &orientation_set {
         Some(o) => o.feasible,
-        None => load_cases.iter().all(|c| c.status == "feasible"),
+        None => load_cases
+            .iter()
+            .all(|c| c.status == "feasible" || c.status == "distribution_failed"),
     };
     Ok(PoseReport {
         position: opts.at,

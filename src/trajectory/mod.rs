@@ -326,6 +326,60 @@ pub struct TrajectoryEvaluator<'a> {
     min_norm: bool,
 }
 
+/// The distributor of `method` for `analysis` of `config`; `None` for `min_norm`
+/// (the verdict's own tensions). Refused where the method cannot apply: a motion
+/// pattern that balances fewer than six wrench rows, the catenary model (whose fixed
+/// point is solved with min_norm).
+pub fn redistributor_for(
+    config: &Config,
+    analysis: &Analysis<'_>,
+    method: Distribution,
+    reference: Option<f64>,
+) -> Result<Option<Redistributor>> {
+    if let Some(r) = reference {
+        if method != Distribution::Weighted {
+            return Err(Error::Combination {
+                option: "reference-tension",
+                other: "distribution",
+                reason: format!(
+                    "the reference tension is the weighted distribution's, and the distribution is {}",
+                    method.name()
+                ),
+            });
+        }
+        if !(r.is_finite() && r.abs() <= crate::config::MAX_MAGNITUDE) {
+            return Err(Error::Option {
+                name: "reference-tension",
+                value: r.to_string(),
+                allowed: "a finite tension in N".into(),
+            });
+        }
+    }
+    if method == Distribution::MinNorm {
+        return Ok(None);
+    }
+    if config.motion.rows().len() != 6 {
+        return Err(Error::Unmet(format!(
+            "the {} distribution balances all six wrench rows, and this robot's motion pattern {} balances fewer: use min_norm",
+            method.name(),
+            config.motion.name()
+        )));
+    }
+    if analysis.catenary.is_some() {
+        return Err(Error::Unmet(format!(
+            "the catenary model's fixed point is solved with the min_norm distribution; the {} distribution is not available under it",
+            method.name()
+        )));
+    }
+    Ok(Some(Redistributor::new(
+        method,
+        config.cable_count(),
+        config.limits,
+        reference,
+        config.solver.verify_tol,
+    )))
+}
+
 /// The analysis a trajectory evaluates its samples with: one load case, whose motion
 /// each sample replaces.
 pub fn analysis_for<'a>(config: &'a Config, settings: &Settings) -> Result<Analysis<'a>> {
@@ -351,21 +405,12 @@ impl<'a> TrajectoryEvaluator<'a> {
             )));
         }
         let min_norm = settings.distribution == Distribution::MinNorm;
-        if !min_norm {
-            if config.motion.rows().len() != 6 {
-                return Err(Error::Unmet(format!(
-                    "the {} distribution balances all six wrench rows, and this robot's motion pattern {} balances fewer: use min_norm",
-                    settings.distribution.name(),
-                    config.motion.name()
-                )));
-            }
-            if analysis.catenary.is_some() {
-                return Err(Error::Unmet(format!(
-                    "the catenary model's fixed point is solved with the min_norm distribution; the {} distribution is not available under it",
-                    settings.distribution.name()
-                )));
-            }
-        }
+        redistributor_for(
+            config,
+            analysis,
+            settings.distribution,
+            settings.reference_tension,
+        )?;
         Ok(TrajectoryEvaluator {
             config,
             analysis,
@@ -705,25 +750,6 @@ pub fn run(config: &Config, samples: &[Sample], settings: &Settings) -> Result<T
                 name: "between",
                 value: tol.to_string(),
                 allowed: "a tension step in N, finite and > 0".into(),
-            });
-        }
-    }
-    if let Some(r) = settings.reference_tension {
-        if settings.distribution != Distribution::Weighted {
-            return Err(Error::Combination {
-                option: "reference-tension",
-                other: "distribution",
-                reason: format!(
-                    "the reference tension is the weighted distribution's, and the distribution is {}",
-                    settings.distribution.name()
-                ),
-            });
-        }
-        if !(r.is_finite() && r.abs() <= crate::config::MAX_MAGNITUDE) {
-            return Err(Error::Option {
-                name: "reference-tension",
-                value: r.to_string(),
-                allowed: "a finite tension in N".into(),
             });
         }
     }

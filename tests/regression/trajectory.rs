@@ -431,3 +431,61 @@ fn between_finds_an_infeasible_stretch_the_samples_step_over() {
     let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
     assert_eq!(v["load_cases"][0]["status"], "infeasible", "{}", out.stdout);
 }
+
+/// `pose --distribution`: the verdict stays the certified one. At a pose whose
+/// min_norm tensions reach 4.641 N, a limit of 4.65 N leaves tensions but not the closed
+/// form's (its cable 4 would need 4.672 N): `distribution_failed`, still feasible;
+/// min_max's largest tension is at most min_norm's; a reference tension without
+/// `weighted` is refused.
+#[test]
+fn pose_distribution_keeps_the_verdict() {
+    let paper = config("paper.toml").display().to_string();
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec![
+            "pose",
+            paper.as_str(),
+            "--at",
+            "0.2,0,0.3",
+            "--accel",
+            "0,0,0",
+            "--json",
+            "--set",
+            "cable.tension_max=4.65",
+        ];
+        args.extend(extra);
+        let out = cdpr(&args);
+        out.code(0);
+        serde_json::from_str(&out.stdout).unwrap()
+    };
+    let largest = |v: &serde_json::Value| {
+        v["load_cases"][0]["tensions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .fold(f64::MIN, f64::max)
+    };
+    let norm = run(&[]);
+    assert_eq!(norm["feasible"], true);
+    let cf = run(&["--distribution", "closed_form"]);
+    assert_eq!(cf["feasible"], true);
+    let case = &cf["load_cases"][0];
+    assert_eq!(case["status"], "distribution_failed");
+    assert!(case["tensions"].is_null());
+    assert!(
+        case["detail"].as_str().unwrap().contains("cable 4"),
+        "{case}"
+    );
+    let mm = run(&["--distribution", "min_max"]);
+    assert_eq!(mm["load_cases"][0]["status"], "feasible");
+    assert!(largest(&mm) <= largest(&norm) * (1.0 + 1e-9));
+    let out = cdpr([
+        "pose",
+        config("paper.toml").to_str().unwrap(),
+        "--at",
+        "0.2,0,0.3",
+        "--reference-tension",
+        "3",
+    ]);
+    out.code(2).stderr_has(&["--reference-tension", "weighted"]);
+}
