@@ -648,6 +648,8 @@ pub struct TrajectorySummary {
     pub distribution_failed: usize,
     /// The first sample that is not feasible.
     pub first_infeasible: Option<FirstFailure>,
+    /// The first feasible sample where the distribution found no tensions, with why.
+    pub first_distribution_failed: Option<FirstFailure>,
     /// The largest tension (N).
     pub max_tension: Option<Largest>,
     /// The largest cable speed |dL/dt| (m/s).
@@ -683,6 +685,9 @@ impl TrajectorySummary {
                 "; the distribution found no tensions at {} feasible samples (distribution_failed)",
                 self.distribution_failed
             );
+            if let Some(f) = &self.first_distribution_failed {
+                let _ = write!(s, ", the first at t = {} s: {}", f.time, f.detail);
+            }
         }
         if let Some(f) = &self.first_infeasible {
             let _ = write!(s, "\nfirst not feasible: t = {} s, {}", f.time, f.status);
@@ -791,6 +796,15 @@ pub fn summarise(
             cause: r.cause.map(InfeasibleCause::name),
             detail: r.detail.clone(),
         }),
+        first_distribution_failed: records
+            .iter()
+            .find(|r| r.status == SampleStatus::DistributionFailed)
+            .map(|r| FirstFailure {
+                time: r.time,
+                status: r.status.name(),
+                cause: None,
+                detail: r.detail.clone(),
+            }),
         max_tension: None,
         max_cable_speed: None,
         max_cable_acceleration: None,

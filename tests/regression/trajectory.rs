@@ -324,6 +324,15 @@ fn distributions_keep_the_verdicts_and_order_as_their_objectives_say() {
         trajectory_ok(dir.path(), &config("paper.toml"), &file, &extra).1
     };
     let norm = run("min_norm");
+    let mut extra = limit.to_vec();
+    extra.extend(["--distribution", "closed_form"]);
+    let (stderr, _) = trajectory_ok(dir.path(), &config("paper.toml"), &file, &extra);
+    // NB: the summary says where and why the closed form failed.
+    assert!(
+        stderr.contains("distribution_failed), the first at t = "),
+        "{stderr}"
+    );
+    assert!(stderr.contains("closed form: cable "), "{stderr}");
     let n = 8;
     let tensions = |m: &VoxelMap, r: usize| -> Vec<f64> {
         (1..=n).map(|i| m.num(r, &format!("t{i}"))).collect()
