@@ -271,6 +271,36 @@ impl Uncertainty {
                 }
             }
         }
+        // NB: a repeated name or an effect `fit` does not have was read (or held) as
+        // it came, silently.
+        for (j, n) in names.iter().enumerate() {
+            if let Some(i) = names[..j].iter().position(|o| o == n) {
+                return Err(bad(format!(
+                    "parameter {n:?} appears twice in `parameters` (entries {} and {})",
+                    i + 1,
+                    j + 1
+                )));
+            }
+            let effect = n.split_once('.').map(|(e, _)| e);
+            let known = effect.is_some_and(|e| {
+                crate::fit::robot::Effect::ALL
+                    .iter()
+                    .chain(std::iter::once(&crate::fit::robot::Effect::ENCODER_ZERO))
+                    .any(|k| k.name() == e)
+            });
+            if !known {
+                let mut list: Vec<&str> = crate::fit::robot::Effect::ALL
+                    .iter()
+                    .map(|e| e.name())
+                    .collect();
+                list.dedup();
+                list.push(crate::fit::robot::Effect::ENCODER_ZERO.name());
+                return Err(bad(format!(
+                    "parameter {n:?} is not EFFECT.PARAMETER of an effect `fit` knows (one of {})",
+                    list.join(", ")
+                )));
+            }
+        }
         let mut keep = Vec::new();
         let mut targets = Vec::new();
         let mut held = Vec::new();

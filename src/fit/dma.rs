@@ -371,6 +371,31 @@ pub fn check_sampling(series: &DmaSeries, frequency: f64) -> Result<()> {
     Ok(())
 }
 
+/// Standard errors by which a loss angle may lie outside [0, 90) deg and still be
+/// reported (noise around a nearly elastic material gives small negative estimates).
+pub const PHASE_SIGMAS: f64 = 3.0;
+
+/// Refuses moduli no cable can have: a loss angle outside [0, 90) deg by more than
+/// [`PHASE_SIGMAS`] standard errors (then E' or E'' < 0: a negated elongation gave
+/// delta = -173 deg, E' < 0 and "unexplained: false").
+fn check_physical(series: &DmaSeries, m: &Moduli) -> Result<()> {
+    let (delta, sd) = m.phase_deg;
+    let slack = PHASE_SIGMAS * sd;
+    if delta.is_finite() && sd.is_finite() && delta >= -slack && delta < 90.0 + slack {
+        return Ok(());
+    }
+    Err(Error::data(
+        &series.file,
+        None,
+        Some("elongation"),
+        format!(
+            "the elongation lags the force by {delta:.3} ± {sd:.3} deg, so E' = {:.4e} Pa and E'' = {:.4e} Pa: a cable's strain lags its stress by 0 to 90 deg (E', E'' >= 0); check the sign and units of the force and elongation columns",
+            m.storage.0, m.loss.0
+        ),
+        "an elongation that follows the force with a lag in [0, 90) deg",
+    ))
+}
+
 /// Fits the series: force sinusoid, naive elongation sinusoid, then the selection.
 pub fn run_dma(series: &DmaSeries, settings: &DmaSettings) -> Result<DmaOutcome> {
     for (name, v) in [
@@ -410,6 +435,7 @@ pub fn run_dma(series: &DmaSeries, settings: &DmaSettings) -> Result<DmaOutcome>
     };
     let naive = moduli(settings, &fc, &coef(&sel.declared), &sel.declared);
     let final_ = moduli(settings, &fc, &coef(&sel.fitted), &sel.fitted);
+    check_physical(series, &final_)?;
     let rel = (naive.complex.0 - final_.complex.0) / final_.complex.0;
     let dphase = naive.phase_deg.0 - final_.phase_deg.0;
     // NB: the times increase strictly (check_sampling), so file order is time order.

@@ -70,6 +70,12 @@ pub trait FitEffect: Sync {
     fn bounds_from(&self, config: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
         vec![(lo, hi); self.layout(config).initial.len()]
     }
+    /// The physical floor of a user's range in reported units: `(floor, inclusive,
+    /// why)`; a range reaching below it (or to it, where not inclusive) is refused.
+    /// `None`: any finite range.
+    fn floor(&self) -> Option<(f64, bool, &'static str)> {
+        None
+    }
     /// The internal 1-sigma of a user's prior `sigma` given in reported units (default:
     /// the same for every parameter); `None` where it does not apply.
     fn prior_sigma(&self, config: &Config, sigma: f64) -> Option<Vec<f64>> {
@@ -244,6 +250,9 @@ impl FitEffect for PulleyRadius {
     fn bounds(&self, _: &Config) -> Vec<(f64, f64)> {
         vec![(0.0, MAX_RADIUS)]
     }
+    fn floor(&self) -> Option<(f64, bool, &'static str)> {
+        Some((0.0, true, "a pulley radius (m) is >= 0"))
+    }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.radius = Some(p[0].max(0.0));
     }
@@ -282,6 +291,9 @@ impl FitEffect for PulleyRadii {
     }
     fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
         vec![(0.0, MAX_RADIUS); config.cable_count()]
+    }
+    fn floor(&self) -> Option<(f64, bool, &'static str)> {
+        Some((0.0, true, "a pulley radius (m) is >= 0"))
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.radii = Some(p);
@@ -328,6 +340,9 @@ impl FitEffect for Elasticity {
     /// The range is of EA (N, > 0).
     fn bounds_from(&self, _: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
         vec![(1.0 / hi, 1.0 / lo.max(1e-300))]
+    }
+    fn floor(&self) -> Option<(f64, bool, &'static str)> {
+        Some((0.0, false, "an axial rigidity EA (N) is > 0"))
     }
     /// The sigma is relative to the declared EA; none for a rigid declared cable.
     fn prior_sigma(&self, config: &Config, sigma: f64) -> Option<Vec<f64>> {
@@ -473,6 +488,9 @@ impl FitEffect for CableSag {
     fn bounds_from(&self, _: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
         vec![(lo.max(0.0).powi(2), hi.max(0.0).powi(2))]
     }
+    fn floor(&self) -> Option<(f64, bool, &'static str)> {
+        Some((0.0, true, "a mass per length rho (kg/m) is >= 0"))
+    }
     /// The sigma is of rho (kg/m) around 0: of rho^2, its square.
     fn prior_sigma(&self, _: &Config, sigma: f64) -> Option<Vec<f64>> {
         Some(vec![sigma * sigma])
@@ -518,6 +536,13 @@ impl FitEffect for LengthScale {
     }
     fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
         sym(MAX_SCALE, config.cable_count())
+    }
+    fn floor(&self) -> Option<(f64, bool, &'static str)> {
+        Some((
+            -1.0,
+            false,
+            "a scale error is > -1 (a scale of -1 reads every length as 0)",
+        ))
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.scale = Some(p);

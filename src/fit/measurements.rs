@@ -2,6 +2,7 @@
 //! optional `time`, `l1..lN`, optional `f1..fN`) and DMA series (`time,force,elongation`).
 //! Every problem names the file, the line and the column.
 
+use crate::config::MAX_MAGNITUDE;
 use crate::error::{Error, Result};
 use nalgebra::Vector3;
 use std::path::Path;
@@ -32,6 +33,8 @@ pub struct Measurements {
     pub has_time: bool,
     /// Whether `f1..fN` were present.
     pub has_tensions: bool,
+    /// What the reader noticed but accepted (a time step far below the others).
+    pub warnings: Vec<String>,
 }
 
 fn bad(file: &str, line: u64, column: &str, msg: impl std::fmt::Display) -> Error {
@@ -176,6 +179,15 @@ impl Table {
         if !v.is_finite() {
             return Err(bad(&self.file, line, name, format!("{s} is not finite")));
         }
+        // NB: capped as configs are (lengths x 1e300 gave RMS "-" and "no structure").
+        if v.abs() > MAX_MAGNITUDE {
+            return Err(bad(
+                &self.file,
+                line,
+                name,
+                format!("{s} is larger than {MAX_MAGNITUDE:e} in magnitude (SI units: m, rad, s, N are expected)"),
+            ));
+        }
         Ok(v)
     }
 }
@@ -184,6 +196,7 @@ impl Table {
 /// negative (relative encoders).
 pub fn read_measurements(path: &Path, n_cables: usize) -> Result<Measurements> {
     let t = read_table(path)?;
+    refuse_own_output(&t)?;
     let cx = [
         t.need("x", "the measured platform centre")?,
         t.need("y", "the measured platform centre")?,
@@ -239,7 +252,18 @@ pub fn read_measurements(path: &Path, n_cables: usize) -> Result<Measurements> {
             .as_ref()
             .map(|fc| {
                 fc.iter()
-                    .map(|&c| t.value(line, rec, c))
+                    .map(|&c| {
+                        let f = t.value(line, rec, c)?;
+                        if f < 0.0 {
+                            return Err(bad(
+                                &t.file,
+                                line,
+                                &t.header[c],
+                                format!("{f} N is negative: a cable only pulls, so a measured tension is >= 0 (a sensor with an offset needs its zero removed first)"),
+                            ));
+                        }
+                        Ok(f)
+                    })
                     .collect::<Result<Vec<_>>>()
             })
             .transpose()?;
@@ -251,12 +275,105 @@ pub fn read_measurements(path: &Path, n_cables: usize) -> Result<Measurements> {
             tensions,
         });
     }
+    let warnings = match time {
+        Some(c) => check_times(&t.file, &t.header[c], &t.rows, &samples)?,
+        None => Vec::new(),
+    };
     Ok(Measurements {
         file: t.file,
         samples,
         has_time: time.is_some(),
         has_tensions: fc.is_some(),
+        warnings,
     })
+}
+
+/// A time step below this fraction of the median step is named in a warning: rates of
+/// change over it are differences of noise (and such samples are skipped as neighbours
+/// of the time differences, see [`MIN_NEIGHBOUR_STEP`]).
+pub const SHORT_STEP: f64 = 1e-3;
+
+/// Neighbours closer in time than this fraction of the median step are not used for the
+/// rates of change of `time_lag`: a sample 1e-9 s after the previous one made the rate a
+/// difference of noise over 1e-9 s (27.6 mm instead of 0.11 mm, silently).
+pub const MIN_NEIGHBOUR_STEP: f64 = 0.01;
+
+/// The median of the positive steps between successive times (`0` when none).
+pub fn median_step(times: &[f64]) -> f64 {
+    let mut steps: Vec<f64> = times
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| *d > 0.0)
+        .collect();
+    if steps.is_empty() {
+        return 0.0;
+    }
+    steps.sort_by(f64::total_cmp);
+    steps[steps.len() / 2]
+}
+
+/// Refuses times that do not increase strictly in file order (as `dma` does) and warns
+/// about steps far below the median.
+fn check_times(
+    file: &str,
+    column: &str,
+    rows: &[(u64, csv::StringRecord)],
+    samples: &[Sample],
+) -> Result<Vec<String>> {
+    let times: Vec<f64> = samples.iter().map(|s| s.time.unwrap_or(0.0)).collect();
+    for (k, w) in times.windows(2).enumerate() {
+        if w[1] <= w[0] {
+            return Err(bad(
+                file,
+                rows[k + 1].0,
+                column,
+                format!(
+                    "t = {} s is not after the previous sample's t = {} s (line {}): the samples must be in time order with times that increase strictly (a repeated row?)",
+                    w[1], w[0], rows[k].0
+                ),
+            ));
+        }
+    }
+    let median = median_step(&times);
+    let short: Vec<usize> = times
+        .windows(2)
+        .enumerate()
+        .filter(|(_, w)| w[1] - w[0] < SHORT_STEP * median)
+        .map(|(k, _)| k + 1)
+        .collect();
+    let mut out = Vec::new();
+    if let Some(&k) = short.first() {
+        out.push(format!(
+            "{file}: {} time step(s) below {SHORT_STEP} of the median step of {median:.3e} s, the first at line {} (t = {} s, {:.3e} s after the previous sample): a repeated row? Such a sample is not used as a neighbour for rates of change",
+            short.len(),
+            rows[k].0,
+            times[k],
+            times[k] - times[k - 1]
+        ));
+    }
+    Ok(out)
+}
+
+/// Refuses a file this tool wrote that is not a measurement: a voxel map of `analyze`
+/// (its lengths are the commanded ones, so a fit to it explains nothing) or a sweep.
+fn refuse_own_output(t: &Table) -> Result<()> {
+    let has = |c: &str| t.header.iter().any(|h| h == c);
+    let what = if has("feasible") && has("status") {
+        Some("a voxel map written by `analyze` (it has the columns feasible and status)")
+    } else if has("feasible_fraction") {
+        Some("a sweep written by `sweep` (it has the column feasible_fraction)")
+    } else {
+        None
+    };
+    match what {
+        Some(what) => Err(bad(
+            &t.file,
+            1,
+            "",
+            format!("this is {what}, not measurements: its cable lengths l1..lN are the ones the model commands, so fitting the model to them can only agree with itself"),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// A DMA series.

@@ -284,6 +284,7 @@ pub fn run_fit(
         "bounds": bounds,
         "refused": sel.refused.iter().map(|(e, w)| json!({"effect": e, "why": w})).collect::<Vec<_>>(),
         "unit": "m",
+        "warnings": meas.warnings,
         "covariance": covariance,
     });
     let mut table = format!(
@@ -293,6 +294,9 @@ pub fn run_fit(
         holdout.describe(),
         model.tension_source.describe()
     );
+    for w in &meas.warnings {
+        table.push_str(&format!("warning: {w}\n"));
+    }
     if let Some((e, _)) = params.first().filter(|_| model.relative) {
         let list: Vec<String> = params[0]
             .1

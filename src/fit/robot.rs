@@ -25,7 +25,7 @@
 //! best balance the weight; otherwise the config's tension distribution).
 
 use super::effects::{self, Contribution, FitEffect};
-use super::measurements::Measurements;
+use super::measurements::{median_step, Measurements, MIN_NEIGHBOUR_STEP};
 use super::selection::{Layout, Model};
 use super::settings::FitSettings;
 use super::structure::{findings, Finding};
@@ -161,6 +161,71 @@ pub struct RobotModel<'a> {
     rotates: bool,
     /// The config's calibration values, as the effects' parameters.
     base: ConfigValues,
+    /// The fewest distinct poses of a training set: no model may have more parameters.
+    capacity: usize,
+}
+
+/// Fewest training samples a hold-out may leave (the least `fit` reads at all).
+pub const MIN_TRAINING_SAMPLES: usize = 10;
+
+/// Poses closer than this in every coordinate (m, rad) count as one pose.
+pub const SAME_POSE: f64 = 1e-6;
+
+/// The number of distinct measured poses among the samples where `mask` is true.
+pub fn distinct_poses(meas: &Measurements, mask: &[bool]) -> usize {
+    let mut keys: Vec<[i64; 6]> = meas
+        .samples
+        .iter()
+        .zip(mask)
+        .filter(|(_, t)| **t)
+        .map(|(s, _)| {
+            let p = s.position;
+            [p.x, p.y, p.z, s.rpy[0], s.rpy[1], s.rpy[2]].map(|v| (v / SAME_POSE).round() as i64)
+        })
+        .collect();
+    keys.sort_unstable();
+    keys.dedup();
+    keys.len()
+}
+
+/// Refuses a hold-out that leaves no sample to judge a fit or too few to make one, and
+/// a design whose training samples hold fewer than two distinct poses; returns the
+/// fewest distinct poses of a training set (the most parameters a model may have).
+fn check_design(
+    meas: &Measurements,
+    holdout: &super::settings::Holdout,
+    masks: &[Vec<bool>],
+) -> crate::Result<usize> {
+    let m = meas.samples.len();
+    let refuse = |what: String| Err(crate::Error::data(&meas.file, None, None, what, ""));
+    let mut capacity = usize::MAX;
+    for (b, mask) in masks.iter().enumerate() {
+        let train = mask.iter().filter(|t| **t).count();
+        let held = m - train;
+        let which = if masks.len() > 1 {
+            format!("block {} of {}", b + 1, masks.len())
+        } else {
+            "it".to_string()
+        };
+        if held == 0 {
+            return refuse(format!(
+                "holdout {holdout}: {which} holds out none of the {m} samples, so no fit could be judged (choose a hold-out with at least one sample in every held-out set, e.g. last:0.2)"
+            ));
+        }
+        if train < MIN_TRAINING_SAMPLES {
+            return refuse(format!(
+                "holdout {holdout}: {which} leaves {train} of the {m} samples for fitting; at least {MIN_TRAINING_SAMPLES} are needed"
+            ));
+        }
+        let poses = distinct_poses(meas, mask);
+        if poses < 2 {
+            return refuse(format!(
+                "the {train} training samples hold {poses} distinct pose (poses within {SAME_POSE} m and rad count as one): nothing that depends on the pose can be fitted, and every model agrees with one pose as well as any other; measure the robot at poses that differ"
+            ));
+        }
+        capacity = capacity.min(poses);
+    }
+    Ok(capacity)
 }
 
 /// The smallest change of the measured orientation (rad) that lets anchor and body
@@ -226,16 +291,25 @@ impl ConfigValues {
 }
 
 /// For each sample, its neighbours in time order (itself at the ends) and their time
-/// difference; `None` without time or with repeated times.
+/// difference. A sample closer in time than [`MIN_NEIGHBOUR_STEP`] of the median step
+/// is passed over as a neighbour (its difference would be one of noise over nothing).
 fn time_neighbours(meas: &Measurements) -> Vec<(usize, usize, f64)> {
     let m = meas.samples.len();
     let time: Vec<f64> = meas.samples.iter().map(|s| s.time.unwrap_or(0.0)).collect();
     let mut order: Vec<usize> = (0..m).collect();
     order.sort_by(|&a, &b| time[a].total_cmp(&time[b]));
+    let sorted: Vec<f64> = order.iter().map(|&k| time[k]).collect();
+    let gap = MIN_NEIGHBOUR_STEP * median_step(&sorted);
     let mut out = vec![(0, 0, 0.0); m];
     for (pos, &k) in order.iter().enumerate() {
-        let prev = order[pos.saturating_sub(1)];
-        let next = order[(pos + 1).min(m - 1)];
+        let t = time[k];
+        let prev = (0..pos)
+            .rev()
+            .find(|&q| t - sorted[q] > gap)
+            .map_or(k, |q| order[q]);
+        let next = (pos + 1..m)
+            .find(|&q| sorted[q] - t > gap)
+            .map_or(k, |q| order[q]);
         out[k] = (prev, next, time[next] - time[prev]);
     }
     out
@@ -329,6 +403,7 @@ impl<'a> RobotModel<'a> {
         let holdout = settings.holdout.unwrap_or_default();
         let per_entry = |mask: &[bool]| (0..m * n).map(|j| mask[j / n]).collect::<Vec<bool>>();
         let masks = holdout.masks(m, time.as_deref());
+        let capacity = check_design(meas, &holdout, &masks)?;
         let (train, folds) = if masks.len() == 1 {
             (per_entry(&masks[0]), Vec::new())
         } else {
@@ -370,6 +445,7 @@ impl<'a> RobotModel<'a> {
             neighbours,
             rotates,
             base: ConfigValues::new(config),
+            capacity,
         };
         let mut declared = vec![0.0; m * n];
         if !model.predict(&[], &mut declared) {
@@ -672,6 +748,10 @@ impl Model for RobotModel<'_> {
 
     fn folds(&self) -> &[Vec<bool>] {
         &self.folds
+    }
+
+    fn max_parameters(&self) -> usize {
+        self.capacity
     }
 
     fn check(&self, effects: &[(Effect, &[f64])]) -> Option<String> {

@@ -59,6 +59,11 @@ pub trait Model: Sync {
     fn folds(&self) -> &[Vec<bool>] {
         &[]
     }
+    /// The most parameters a model may have: the distinct poses the training samples
+    /// hold (default: no limit).
+    fn max_parameters(&self) -> usize {
+        usize::MAX
+    }
     /// Why a fitted model is refused (`None`: acceptable).
     fn check(&self, _effects: &[(Self::Effect, &[f64])]) -> Option<String> {
         None
@@ -326,6 +331,19 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
             .collect();
         for (c, fit) in fits {
             let Some(fit) = fit else { continue };
+            if fit.params.len() > model.max_parameters() {
+                note(
+                    &mut refused,
+                    model,
+                    c,
+                    format!(
+                        "with it the model has {} parameters, more than the {} distinct poses of the training samples",
+                        fit.params.len(),
+                        model.max_parameters()
+                    ),
+                );
+                continue;
+            }
             // The candidate's own parameters, all unseen: it adds nothing the data sees.
             let own = fit.sizes.last().copied().unwrap_or(0);
             if own > 0 && fit.unseen[fit.unseen.len() - own..].iter().all(|u| *u) {

@@ -284,6 +284,33 @@ impl FitSettings {
                     "{what}: bounds of `{f}`: [{lo}, {hi}] must be finite with min < max"
                 )));
             }
+            // NB: a range below the physical floor was accepted (pulley_radius=-1:0.1).
+            let floor = super::robot::Effect::ALL
+                .iter()
+                .filter(|e| e.name() == f)
+                .find_map(|e| e.imp().floor());
+            if let Some((floor, inclusive, why)) = floor {
+                if *lo < floor || (!inclusive && *lo <= floor) {
+                    return Err(Error::Unmet(format!(
+                        "{what}: bounds of `{f}`: [{lo}, {hi}] reaches below what is physical: {why}"
+                    )));
+                }
+            }
+        }
+        // NB: `only X` with `exclude X` or `fix X` tried nothing, silently.
+        for name in self.only.iter().flatten() {
+            for (key, list) in [("exclude", &self.exclude), ("fix", &self.fix)] {
+                if list.iter().any(|n| n == name) {
+                    return Err(Error::Unmet(format!(
+                        "{what}: effect `{name}` is both in only (try it) and in {key} (do not try it): give it in one of them"
+                    )));
+                }
+            }
+        }
+        if self.only.as_ref().is_some_and(|o| o.is_empty()) {
+            return Err(Error::Unmet(format!(
+                "{what}: only is an empty list: no effect would be tried (leave it out to try every effect)"
+            )));
         }
         for (f, s) in &self.priors {
             if !(s.is_finite() && *s > 0.0) {
