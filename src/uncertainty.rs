@@ -21,7 +21,7 @@
 use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::random::SplitMix64;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector3};
 use std::path::Path;
 
 /// Draws per point by default.
@@ -195,6 +195,69 @@ fn target_of(config: &Config, name: &str) -> std::result::Result<Option<Target>,
     }))
 }
 
+/// A report's pulley points and anchors within this fraction of the robot's size of
+/// the analysed config's are of the same robot: a fit moves them by centimetres, another
+/// robot's differ by its size.
+pub const SAME_GEOMETRY: f64 = 0.1;
+
+/// Whether the report's `robot` block (name, cables, pulley points and anchors of the
+/// declared robot of the fit) is the analysed `config`; `Err` says how it differs.
+fn same_robot(robot: &serde_json::Value, config: &Config) -> std::result::Result<(), String> {
+    let name = robot.get("name").and_then(|n| n.as_str());
+    if let (Some(theirs), Some(ours)) = (name, config.name.as_deref()) {
+        if theirs != ours {
+            return Err(format!(
+                "the report is of the robot {theirs:?}, the config of {ours:?}: a fit's covariance holds only for the robot it was fitted on"
+            ));
+        }
+    }
+    let cables: Option<Vec<&str>> = robot
+        .get("cables")
+        .and_then(|c| c.as_array())
+        .map(|c| c.iter().filter_map(|v| v.as_str()).collect());
+    let ours: Vec<&str> = config.routes.iter().map(|r| r.name.as_str()).collect();
+    if let Some(theirs) = cables {
+        if theirs != ours {
+            return Err(format!(
+                "the report's cables are {} and the config's {}: another robot",
+                theirs.join(", "),
+                ours.join(", ")
+            ));
+        }
+    }
+    let tol = SAME_GEOMETRY * crate::fit::effects::robot_extent(config);
+    for (key, what) in [("pulleys", "pulley point"), ("anchors", "anchor")] {
+        let Some(points) = robot.get(key).and_then(|p| p.as_array()) else {
+            continue;
+        };
+        for (r, p) in config.routes.iter().zip(points) {
+            let theirs: Option<Vec<f64>> = p
+                .as_array()
+                .filter(|a| a.len() == 3)
+                .and_then(|a| a.iter().map(|v| v.as_f64()).collect());
+            let Some(t) = theirs else {
+                return Err(format!(
+                    "`robot.{key}` of cable {} is not 3 numbers",
+                    r.name
+                ));
+            };
+            let ours = if key == "pulleys" {
+                r.pulley.point
+            } else {
+                r.anchor
+            };
+            let d = (Vector3::new(t[0], t[1], t[2]) - ours).norm();
+            if d > tol {
+                return Err(format!(
+                    "the {what} of cable {} is ({:.4}, {:.4}, {:.4}) m in the report and ({:.4}, {:.4}, {:.4}) m in the config, {d:.3} m apart (more than {SAME_GEOMETRY} of the robot's size, {tol:.3} m): a report of another robot",
+                    r.name, t[0], t[1], t[2], ours.x, ours.y, ours.z
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 impl Uncertainty {
     /// The uncertainty of `config` from the report at `path` (its `covariance`).
     pub fn read(path: &Path, config: &Config) -> Result<Self> {
@@ -217,6 +280,17 @@ impl Uncertainty {
         };
         let json: serde_json::Value =
             serde_json::from_str(text).map_err(|e| bad(format!("not JSON: {e}")))?;
+        if let Some(robot) = json.get("robot") {
+            same_robot(robot, config).map_err(|why| {
+                Error::data(
+                    file,
+                    None,
+                    Some("robot"),
+                    why,
+                    "a `fit --report` of the robot being analysed (its fitted config, `fit -o`)",
+                )
+            })?;
+        }
         let cov = json.get("covariance").ok_or_else(|| {
             bad("no `covariance` (a report of an older fit? run fit --report again)".into())
         })?;

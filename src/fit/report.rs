@@ -126,6 +126,19 @@ pub fn covariance_json(fit: &Fitted<Effect>, model: &RobotModel) -> serde_json::
     })
 }
 
+/// The declared robot the fit started from: its name, cables, pulley points and
+/// anchors (m), so that a report is not applied to another robot
+/// (`analyze --uncertainty` checks it, [`crate::uncertainty::Uncertainty::from_report`]).
+pub fn robot_json(config: &Config) -> serde_json::Value {
+    let v = |p: &nalgebra::Vector3<f64>| json!([num(p.x), num(p.y), num(p.z)]);
+    json!({
+        "name": config.name,
+        "cables": config.routes.iter().map(|r| r.name.clone()).collect::<Vec<_>>(),
+        "pulleys": config.routes.iter().map(|r| v(&r.pulley.point)).collect::<Vec<_>>(),
+        "anchors": config.routes.iter().map(|r| v(&r.anchor)).collect::<Vec<_>>(),
+    })
+}
+
 /// Runs the loop on `meas` from the declared `config` (whose text is `src`) with the
 /// user's `settings`.
 pub fn run_fit(
@@ -286,6 +299,7 @@ pub fn run_fit(
         "unit": "m",
         "warnings": meas.warnings,
         "covariance": covariance,
+        "robot": robot_json(config),
     });
     let mut table = format!(
         "fit: {} samples x {} cables, held out: {}; tensions: {}\n",

@@ -361,3 +361,47 @@ fn dma(series: &Path) -> Outcome {
         "0.006".as_ref(),
     ])
 }
+
+/// A fit report of another robot given to `analyze --uncertainty` ran: its covariance
+/// was applied to pulleys it was never fitted on.
+#[test]
+fn uncertainty_report_of_another_robot_is_refused() {
+    let dir = tempdir();
+    let meas = simulate(dir.path(), 100);
+    let fit4 = dir.path().join("fit4.json");
+    fit(&meas, &["--report", fit4.to_str().unwrap()]).code(0);
+    let (out, csv) = analyze(
+        &config("paper.toml"),
+        &["--uncertainty", fit4.to_str().unwrap(), "--samples", "2"],
+    );
+    out.code(2)
+        .stderr_has(&["fit4.json", "robot \"fit4\"", "\"paper\""]);
+    assert!(csv.is_none());
+    // Same name and cables, but one pulley 2 m from the paper robot's.
+    let names: Vec<String> = (1..=8).map(|i| format!("P{i}")).collect();
+    let text = std::fs::read_to_string(config("paper.toml")).unwrap();
+    let cfg: toml::Value = toml::from_str(&text).unwrap();
+    let cables = cfg["cables"].as_array().unwrap();
+    let point = |c: &toml::Value, k: &str| -> Vec<f64> {
+        c[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_float().unwrap())
+            .collect()
+    };
+    let mut pulleys: Vec<Vec<f64>> = cables.iter().map(|c| point(c, "pulley")).collect();
+    let anchors: Vec<Vec<f64>> = cables.iter().map(|c| point(c, "anchor")).collect();
+    pulleys[2][0] += 2.0;
+    let report = dir.path().join("moved.json");
+    let json = serde_json::json!({
+        "covariance": {"parameters": ["pulley_position.P1.x"], "matrix": [[1e-6]]},
+        "robot": {"name": "paper", "cables": names, "pulleys": pulleys, "anchors": anchors},
+    });
+    std::fs::write(&report, json.to_string()).unwrap();
+    let (out, _) = analyze(
+        &config("paper.toml"),
+        &["--uncertainty", report.to_str().unwrap(), "--samples", "2"],
+    );
+    out.code(2)
+        .stderr_has(&["moved.json", "pulley point of cable P3", "another robot"]);
+}
