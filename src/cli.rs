@@ -151,6 +151,10 @@ pub struct FitArgs {
     /// A 1-sigma prior on an effect family around the declared values, repeatable.
     #[arg(long = "prior", value_name = "FAMILY=SIGMA", value_parser = parse_prior)]
     pub priors: Vec<(String, f64)>,
+    /// How well a family's quantity was measured (1 sigma, reported units), repeatable:
+    /// its range is +-3 sigma and its prior this sigma (`[fit.calibration]`).
+    #[arg(long = "calibration", value_name = "FAMILY=SIGMA", value_parser = parse_prior)]
+    pub calibration: Vec<(String, f64)>,
     /// Length measurement noise, 1 sigma (m): the final residual is tested against it.
     #[arg(long, value_name = "SIGMA")]
     pub noise_length: Option<f64>,

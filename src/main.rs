@@ -470,6 +470,7 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                     holdout: f.holdout,
                     bounds: f.bounds,
                     priors: f.priors,
+                    calibration: f.calibration,
                     noise_length: f.noise_length,
                     noise_tension: f.noise_tension,
                     only: f.only,

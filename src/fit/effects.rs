@@ -70,11 +70,36 @@ pub trait FitEffect: Sync {
     fn bounds_from(&self, config: &Config, lo: f64, hi: f64) -> Vec<(f64, f64)> {
         vec![(lo, hi); self.layout(config).initial.len()]
     }
+    /// The default of how well a builder knows the quantity (1 sigma, reported units;
+    /// `[fit.calibration]` replaces it): the range is then `±` [`CALIBRATION_SIGMAS`]
+    /// times it. `None`: the family keeps its fixed range ([`FitEffect::bounds`]).
+    fn calibration(&self, _config: &Config) -> Option<f64> {
+        None
+    }
+    /// Whether [`FitEffect::calibration`] is `Some` (a `[fit.calibration]` key).
+    fn calibrated(&self) -> bool {
+        false
+    }
     /// The physical floor of a user's range in reported units: `(floor, inclusive,
     /// why)`; a range reaching below it (or to it, where not inclusive) is refused.
     /// `None`: any finite range.
     fn floor(&self) -> Option<(f64, bool, &'static str)> {
         None
+    }
+    /// The internal ranges with only the physical floor kept (the fit that says what
+    /// the data asks for where a bound stopped a parameter).
+    fn unbounded(&self, config: &Config) -> Vec<(f64, f64)> {
+        match self.floor() {
+            Some((f, inclusive, _)) => {
+                let lo = if inclusive {
+                    f
+                } else {
+                    f + 1e-9 * f.abs().max(1.0)
+                };
+                self.bounds_from(config, lo, f64::INFINITY)
+            }
+            None => vec![(f64::NEG_INFINITY, f64::INFINITY); self.layout(config).initial.len()],
+        }
     }
     /// The internal 1-sigma of a user's prior `sigma` given in reported units (default:
     /// the same for every parameter); `None` where it does not apply.
@@ -120,17 +145,35 @@ pub fn robot_extent(config: &Config) -> f64 {
     d
 }
 
-/// Pulley and anchor offsets: at most 0.5 % of the robot's size, at least 1 cm.
-pub fn offset_bound(config: &Config) -> f64 {
-    (0.005 * robot_extent(config)).max(0.01)
+/// A stated (or default) calibration uncertainty `u` bounds its family at `±` this
+/// many `u`: a quantity three sigmas from what the builder measured is a finding worth
+/// a look, further is a model that lacks something.
+pub const CALIBRATION_SIGMAS: f64 = 3.0;
+
+/// Default pulley point uncertainty: 2 cm or 1 % of the robot's size (a pulley's
+/// exit point is set by its wheel and swivel, located with a tape to centimetres).
+pub fn pulley_uncertainty(config: &Config) -> f64 {
+    (0.01 * robot_extent(config)).max(0.02)
 }
+
+/// Default platform anchor uncertainty: 5 mm or 0.25 % of the size (drawn on a part).
+pub fn anchor_uncertainty(config: &Config) -> f64 {
+    (0.0025 * robot_extent(config)).max(0.005)
+}
+
+/// Default encoder offset uncertainty: 2 cm or 2 % of the size (a homing position).
+pub fn offset_uncertainty(config: &Config) -> f64 {
+    (0.02 * robot_extent(config)).max(0.02)
+}
+
+/// Default encoder scale uncertainty (relative): a winch drum's effective radius with
+/// its cable wound on is known to 5-10 %.
+pub const SCALE_UNCERTAINTY: f64 = 0.05;
 
 /// Largest pulley radius (m).
 pub const MAX_RADIUS: f64 = 0.25;
 /// Axial rigidity range (N): a 0.1 mm fibre to a 10 cm steel rope.
 pub const EA_RANGE: (f64, f64) = (1e2, 1e10);
-/// Largest relative encoder scale error.
-pub const MAX_SCALE: f64 = 0.05;
 /// Largest frame rotation (rad, about 2.9 degrees).
 pub const MAX_FRAME_ROTATION: f64 = 0.05;
 /// Largest cable mass per length (kg/m).
@@ -400,8 +443,18 @@ impl FitEffect for PulleyPosition {
     fn layout(&self, config: &Config) -> Layout {
         xyz_layout(config)
     }
+    /// [`CALIBRATION_SIGMAS`] times [`pulley_uncertainty`].
     fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
-        sym(offset_bound(config), 3 * config.cable_count())
+        sym(
+            CALIBRATION_SIGMAS * pulley_uncertainty(config),
+            3 * config.cable_count(),
+        )
+    }
+    fn calibration(&self, config: &Config) -> Option<f64> {
+        Some(pulley_uncertainty(config))
+    }
+    fn calibrated(&self) -> bool {
+        true
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.pulley_offsets = Some(p);
@@ -442,13 +495,19 @@ impl FitEffect for LengthOffset {
             ..per_cable(config, "", 0.0, 1e-6)
         }
     }
-    /// At most 5 % of the robot's size, at least 5 cm (a relative encoder's unknown
-    /// zero is `encoder_zero`, not this).
+    /// [`CALIBRATION_SIGMAS`] times [`offset_uncertainty`] (a relative encoder's
+    /// unknown zero is `encoder_zero`, not this).
     fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
         sym(
-            (0.05 * robot_extent(config)).max(0.05),
+            CALIBRATION_SIGMAS * offset_uncertainty(config),
             config.cable_count(),
         )
+    }
+    fn calibration(&self, config: &Config) -> Option<f64> {
+        Some(offset_uncertainty(config))
+    }
+    fn calibrated(&self) -> bool {
+        true
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.offset = Some(p);
@@ -535,7 +594,7 @@ impl FitEffect for LengthScale {
         }
     }
     fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
-        sym(MAX_SCALE, config.cable_count())
+        sym(CALIBRATION_SIGMAS * SCALE_UNCERTAINTY, config.cable_count())
     }
     fn floor(&self) -> Option<(f64, bool, &'static str)> {
         Some((
@@ -543,6 +602,12 @@ impl FitEffect for LengthScale {
             false,
             "a scale error is > -1 (a scale of -1 reads every length as 0)",
         ))
+    }
+    fn calibration(&self, _: &Config) -> Option<f64> {
+        Some(SCALE_UNCERTAINTY)
+    }
+    fn calibrated(&self) -> bool {
+        true
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.scale = Some(p);
@@ -676,9 +741,18 @@ impl FitEffect for AnchorPosition {
     fn layout(&self, config: &Config) -> Layout {
         xyz_layout(config)
     }
-    /// As the pulley offsets: small compared with the robot.
+    /// [`CALIBRATION_SIGMAS`] times [`anchor_uncertainty`].
     fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
-        sym(offset_bound(config), 3 * config.cable_count())
+        sym(
+            CALIBRATION_SIGMAS * anchor_uncertainty(config),
+            3 * config.cable_count(),
+        )
+    }
+    fn calibration(&self, config: &Config) -> Option<f64> {
+        Some(anchor_uncertainty(config))
+    }
+    fn calibrated(&self) -> bool {
+        true
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.anchor_offsets = Some(p);
@@ -754,10 +828,19 @@ impl FitEffect for LengthPoly {
             ..per_cable(config, "", 0.0, 1e-7)
         }
     }
-    /// `|q| L <= MAX_SCALE` at the robot's size `L`: the quadratic adds at most the
-    /// largest scale error there.
+    /// `|q| L <= CALIBRATION_SIGMAS * SCALE_UNCERTAINTY` at the robot's size `L`: the
+    /// quadratic adds at most the largest scale error there.
     fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
-        sym(MAX_SCALE / robot_extent(config), config.cable_count())
+        sym(
+            CALIBRATION_SIGMAS * SCALE_UNCERTAINTY / robot_extent(config),
+            config.cable_count(),
+        )
+    }
+    fn calibration(&self, config: &Config) -> Option<f64> {
+        Some(SCALE_UNCERTAINTY / robot_extent(config))
+    }
+    fn calibrated(&self) -> bool {
+        true
     }
     fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
         c.poly = Some(p);

@@ -20,6 +20,8 @@ pub mod settings;
 pub mod structure;
 
 #[cfg(test)]
+mod findings_tests;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod trust_tests;
@@ -48,6 +50,12 @@ pub struct Param {
     pub value: f64,
     /// Standard error (infinite, written as null, where the data cannot see it).
     pub stderr: f64,
+    /// Whether the parameter ended at a bound of its range (then it is a fit, not a
+    /// measurement).
+    pub at_bound: bool,
+    /// Whether the parameter was left out of the fit (the measured poses cannot see
+    /// it; it keeps its declared value).
+    pub left_out: bool,
 }
 
 impl Param {
@@ -57,8 +65,24 @@ impl Param {
             name: name.into(),
             value,
             stderr,
+            at_bound: false,
+            left_out: false,
         }
     }
+}
+
+/// A parameter the fit held at a bound, and what the data asks for without it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Bounded {
+    /// Reported name (`C1`, `radius`, `P1.x`, ...).
+    pub name: String,
+    /// The bound it is held at (reported units).
+    pub bound: f64,
+    /// Its value in the same model fitted without the effect's range (only the
+    /// physical floor kept, see [`effects::FitEffect::floor`]).
+    pub unbounded: f64,
+    /// That value's standard error.
+    pub unbounded_stderr: f64,
 }
 
 /// An alternative form of a chosen effect and how it compares.
@@ -109,6 +133,8 @@ pub struct Step {
     /// Parameters held at a physical bound (`effect.parameter`): the step is then a
     /// fit, not a finding.
     pub at_bound: Vec<String>,
+    /// Those parameters with the values the data asks for without the bound.
+    pub bounded: Vec<Bounded>,
     /// Parameters the data cannot see, left at their declared values.
     pub unseen: Vec<String>,
     /// Parameter combinations the data cannot determine (not adjusted).
@@ -127,7 +153,7 @@ impl Step {
         for p in &self.parameters {
             params.insert(
                 p.name.clone(),
-                serde_json::json!({"value": num(p.value), "stderr": num(p.stderr)}),
+                serde_json::json!({"value": num(p.value), "stderr": num(p.stderr), "at_bound": p.at_bound, "left_out": p.left_out}),
             );
         }
         let mut v = serde_json::json!({
@@ -143,6 +169,16 @@ impl Step {
         v["kept"] = serde_json::json!(self.removed.is_none());
         v["finding"] = serde_json::json!(self.is_finding());
         v["at_bound"] = serde_json::json!(self.at_bound);
+        if !self.bounded.is_empty() {
+            v["bounded"] = serde_json::json!(self
+                .bounded
+                .iter()
+                .map(
+                    |b| serde_json::json!({"parameter": b.name, "bound": num(b.bound),
+                    "unbounded": num(b.unbounded), "unbounded_stderr": num(b.unbounded_stderr)})
+                )
+                .collect::<Vec<_>>());
+        }
         v["unseen"] = serde_json::json!(self.unseen);
         v["undetermined"] = serde_json::json!(self.undetermined);
         if let Some(why) = &self.removed {
@@ -249,6 +285,7 @@ pub fn steps_table(
         let params: Vec<String> = st
             .parameters
             .iter()
+            .filter(|p| !p.left_out)
             .map(|p| {
                 if p.stderr.is_nan() {
                     format!("{} = {:.6e} (unseen)", p.name, p.value)
@@ -297,10 +334,24 @@ pub fn steps_table(
     }
     for st in steps.iter().filter(|st| st.removed.is_none()) {
         if !st.at_bound.is_empty() {
-            s.push_str(&format!(
-                "  {}: at a physical bound: {} (a fit, not a finding)\n",
-                st.effect,
+            let asks: Vec<String> = st
+                .bounded
+                .iter()
+                .map(|b| {
+                    format!(
+                        "{} held at {:.4e} (without the bound {:.4e} ± {:.1e})",
+                        b.name, b.bound, b.unbounded, b.unbounded_stderr
+                    )
+                })
+                .collect();
+            let what = if asks.is_empty() {
                 st.at_bound.join(", ")
+            } else {
+                asks.join(", ")
+            };
+            s.push_str(&format!(
+                "  {}: at a bound, a fit and not a finding: {what}; widen the range (--bound {}=MIN:MAX, [fit.calibration]) if the robot can be so far from its config, else the model lacks something\n",
+                st.effect, st.effect
             ));
         }
         if !st.unseen.is_empty() {

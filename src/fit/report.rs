@@ -122,6 +122,7 @@ pub fn covariance_json(fit: &Fitted<Effect>, model: &RobotModel) -> serde_json::
         "matrix": matrix,
         "at_bound": fit.at_bound,
         "unseen": fit.unseen,
+        "left_out": fit.left_out,
         "description": "covariance s^2 (J^T J)^+ of the final model's internal parameters (units of `values`: m, rad, 1/N, ...), over the directions the data determines; sqrt of the diagonal is `stderr`; unseen parameters have zero rows and columns, parameters at a bound the covariance they would have free",
     })
 }
@@ -137,6 +138,26 @@ pub fn robot_json(config: &Config) -> serde_json::Value {
         "pulleys": config.routes.iter().map(|r| v(&r.pulley.point)).collect::<Vec<_>>(),
         "anchors": config.routes.iter().map(|r| v(&r.anchor)).collect::<Vec<_>>(),
     })
+}
+
+/// The calibration uncertainty of every family that has one: the stated value or the
+/// documented default, whether it was stated, and the range it gives (a stated
+/// `bounds` replaces the range).
+fn calibration_json(config: &Config, settings: &FitSettings) -> serde_json::Value {
+    let mut out = serde_json::Map::new();
+    for e in Effect::ALL.iter().filter(|e| e.imp().calibrated()) {
+        let stated = settings.calibration(e.name());
+        let Some(u) = stated.or_else(|| e.imp().calibration(config)) else {
+            continue;
+        };
+        let range = super::effects::CALIBRATION_SIGMAS * u;
+        out.insert(
+            e.name().to_string(),
+            json!({"sigma": num(u), "stated": stated.is_some(), "range": [num(-range), num(range)],
+                   "prior": stated.is_some()}),
+        );
+    }
+    serde_json::Value::Object(out)
 }
 
 /// Runs the loop on `meas` from the declared `config` (whose text is `src`) with the
@@ -162,7 +183,8 @@ pub fn run_fit(
     }
     let mut model = RobotModel::new(config, meas, settings)?;
     let holdout = settings.holdout.unwrap_or_default();
-    if !settings.priors.is_empty() && settings.noise_length.is_none() {
+    let has_priors = !settings.priors.is_empty() || !settings.calibration.is_empty();
+    if has_priors && settings.noise_length.is_none() {
         // NB: without a stated noise the priors weigh against the declared model's
         // residual: a prior of sigma then counts as much as one such residual entry
         // off by its RMS.
@@ -293,7 +315,8 @@ pub fn run_fit(
         "tried": tried,
         "fixed": settings.fix,
         "priors": settings.priors.iter().map(|(f, s)| (f.clone(), json!(s))).collect::<serde_json::Map<_, _>>(),
-        "prior_scale": if settings.priors.is_empty() { serde_json::Value::Null } else { num(model.prior_scale) },
+        "prior_scale": if has_priors { num(model.prior_scale) } else { serde_json::Value::Null },
+        "calibration": calibration_json(config, settings),
         "bounds": bounds,
         "refused": sel.refused.iter().map(|(e, w)| json!({"effect": e, "why": w})).collect::<Vec<_>>(),
         "unit": "m",
@@ -323,10 +346,16 @@ pub fn run_fit(
             list.join(", ")
         ));
     }
-    if !settings.priors.is_empty() {
+    if has_priors {
         let list: Vec<String> = settings
             .priors
             .iter()
+            .chain(
+                settings
+                    .calibration
+                    .iter()
+                    .filter(|(f, _)| !settings.priors.iter().any(|(g, _)| g == f)),
+            )
             .map(|(f, s)| format!("{f} = {s}"))
             .collect();
         table.push_str(&format!(

@@ -734,10 +734,21 @@ impl Model for RobotModel<'_> {
     }
 
     fn bounds(&self, e: Effect) -> Vec<(f64, f64)> {
-        match self.settings.bound(e.name()) {
-            Some((lo, hi)) => e.imp().bounds_from(self.config, lo, hi),
+        // A stated range, else a stated calibration's, else the family's default.
+        if let Some((lo, hi)) = self.settings.bound(e.name()) {
+            return e.imp().bounds_from(self.config, lo, hi);
+        }
+        match self.settings.calibration(e.name()) {
+            Some(u) => {
+                let b = effects::CALIBRATION_SIGMAS * u;
+                e.imp().bounds_from(self.config, -b, b)
+            }
             None => e.imp().bounds(self.config),
         }
+    }
+
+    fn unbounded(&self, e: Effect) -> Vec<(f64, f64)> {
+        e.imp().unbounded(self.config)
     }
 
     fn prior(&self, e: Effect) -> Option<Vec<f64>> {

@@ -50,6 +50,18 @@ pub trait Model: Sync {
     fn bounds(&self, e: Self::Effect) -> Vec<(f64, f64)> {
         vec![(f64::NEG_INFINITY, f64::INFINITY); self.layout(e).initial.len()]
     }
+    /// The effect's ranges with only what is physical kept (a radius >= 0, EA > 0):
+    /// the fit that says what the data asks for where a bound stopped a parameter
+    /// (default: none).
+    fn unbounded(&self, e: Self::Effect) -> Vec<(f64, f64)> {
+        vec![(f64::NEG_INFINITY, f64::INFINITY); self.layout(e).initial.len()]
+    }
+    /// The effect's parameters left out of every fit (held at their layout's initial
+    /// values): those the measured poses cannot see, such as a planar robot's
+    /// out-of-plane pulley coordinates (default: none).
+    fn left_out(&self, e: Self::Effect) -> Vec<bool> {
+        vec![false; self.layout(e).initial.len()]
+    }
     /// Tikhonov weights of the effect's parameters around their layout's initial values
     /// (the prior's `noise / sigma` per parameter; `None`: no prior).
     fn prior(&self, _e: Self::Effect) -> Option<Vec<f64>> {
@@ -108,6 +120,8 @@ pub struct Fitted<E> {
     pub unseen: Vec<bool>,
     /// Parameters at a bound.
     pub at_bound: Vec<bool>,
+    /// Parameters left out of the fit ([`Model::left_out`]); also `unseen`.
+    pub left_out: Vec<bool>,
     /// The residual over all entries.
     pub residual: Vec<f64>,
 }
@@ -150,7 +164,12 @@ impl<E: Copy> Fitted<E> {
     /// The BIC of this fit.
     pub fn bic(&self) -> f64 {
         let n = self.n.max(1) as f64;
-        n * (self.ssr.max(1e-300) / n).ln() + self.params.len() as f64 * n.ln()
+        n * (self.ssr.max(1e-300) / n).ln() + self.adjusted() as f64 * n.ln()
+    }
+
+    /// The number of parameters the fit adjusts (those not left out).
+    pub fn adjusted(&self) -> usize {
+        self.left_out.iter().filter(|l| !**l).count()
     }
 }
 
@@ -161,6 +180,17 @@ pub fn fit_effects<M: Model>(
     effects: &[M::Effect],
     start: &[Option<Vec<f64>>],
 ) -> Option<Fitted<M::Effect>> {
+    fit_effects_relaxed(model, effects, start, None)
+}
+
+/// [`fit_effects`] with the effect at index `relax` (if any) fitted within its
+/// [`Model::unbounded`] ranges instead of its bounds.
+pub fn fit_effects_relaxed<M: Model>(
+    model: &M,
+    effects: &[M::Effect],
+    start: &[Option<Vec<f64>>],
+    relax: Option<usize>,
+) -> Option<Fitted<M::Effect>> {
     let layouts: Vec<Layout> = effects.iter().map(|e| model.layout(*e)).collect();
     let sizes: Vec<usize> = layouts.iter().map(|l| l.initial.len()).collect();
     let mut p0 = Vec::new();
@@ -168,14 +198,20 @@ pub fn fit_effects<M: Model>(
     let mut bounds = Vec::new();
     // (parameter, centre, weight) of each prior row.
     let mut priors: Vec<(usize, f64, f64)> = Vec::new();
+    let mut fixed: Vec<bool> = Vec::new();
     for (k, l) in layouts.iter().enumerate() {
+        fixed.extend(model.left_out(effects[k]));
         let at = p0.len();
         match start.get(k).and_then(|s| s.as_ref()) {
             Some(s) => p0.extend_from_slice(s),
             None => p0.extend_from_slice(&l.initial),
         }
         steps.extend_from_slice(&l.steps);
-        bounds.extend(model.bounds(effects[k]));
+        if relax == Some(k) {
+            bounds.extend(model.unbounded(effects[k]));
+        } else {
+            bounds.extend(model.bounds(effects[k]));
+        }
         if let Some(w) = model.prior(effects[k]) {
             priors.extend(
                 w.iter()
@@ -213,7 +249,15 @@ pub fn fit_effects<M: Model>(
         unseen,
         at_bound,
         ..
-    } = levenberg_marquardt(&f, &p0, &steps, &bounds, n_all, &with_priors(model.train()))?;
+    } = lm_with_fixed(
+        &f,
+        &p0,
+        &steps,
+        &bounds,
+        &fixed,
+        n_all,
+        &with_priors(model.train()),
+    )?;
     let mut all = vec![0.0; n_all];
     if !f(&params, &mut all) {
         return None;
@@ -230,8 +274,15 @@ pub fn fit_effects<M: Model>(
         let hold: Vec<f64> = folds
             .par_iter()
             .map(|mask| {
-                let fit =
-                    levenberg_marquardt(&f, &params, &steps, &bounds, n_all, &with_priors(mask))?;
+                let fit = lm_with_fixed(
+                    &f,
+                    &params,
+                    &steps,
+                    &bounds,
+                    &fixed,
+                    n_all,
+                    &with_priors(mask),
+                )?;
                 let mut out = vec![0.0; n_all];
                 f(&fit.params, &mut out).then(|| split_rms(&out[..n_res], mask).1)
             })
@@ -252,7 +303,71 @@ pub fn fit_effects<M: Model>(
         undetermined,
         unseen,
         at_bound,
+        left_out: fixed,
         residual,
+    })
+}
+
+/// [`levenberg_marquardt`] over the parameters not `fixed` (those stay at `p0`); the
+/// result over all parameters, a fixed one unseen with a NaN error, zero covariance and
+/// no part in any undetermined direction.
+fn lm_with_fixed(
+    f: &super::lm::ResidualFn,
+    p0: &[f64],
+    steps: &[f64],
+    bounds: &[(f64, f64)],
+    fixed: &[bool],
+    n_res: usize,
+    train: &[bool],
+) -> Option<LmFit> {
+    if !fixed.iter().any(|x| *x) {
+        return levenberg_marquardt(f, p0, steps, bounds, n_res, train);
+    }
+    let free: Vec<usize> = (0..p0.len()).filter(|&j| !fixed[j]).collect();
+    let pick = |v: &[f64]| free.iter().map(|&j| v[j]).collect::<Vec<f64>>();
+    let full = |q: &[f64]| {
+        let mut p = p0.to_vec();
+        for (a, &j) in free.iter().enumerate() {
+            p[j] = q[a];
+        }
+        p
+    };
+    let g = |q: &[f64], out: &mut [f64]| f(&full(q), out);
+    let fb: Vec<(f64, f64)> = free.iter().map(|&j| bounds[j]).collect();
+    let fit = levenberg_marquardt(&g, &pick(p0), &pick(steps), &fb, n_res, train)?;
+    let np = p0.len();
+    let nf = free.len();
+    let mut stderr = vec![f64::NAN; np];
+    let mut covariance = vec![0.0; np * np];
+    let mut unseen = vec![true; np];
+    let mut at_bound = vec![false; np];
+    for (a, &j) in free.iter().enumerate() {
+        stderr[j] = fit.stderr[a];
+        unseen[j] = fit.unseen[a];
+        at_bound[j] = fit.at_bound[a];
+        for (b, &k) in free.iter().enumerate() {
+            covariance[j * np + k] = fit.covariance[a * nf + b];
+        }
+    }
+    let undetermined = fit
+        .undetermined
+        .iter()
+        .map(|d| {
+            let mut v = vec![0.0; np];
+            for (a, &j) in free.iter().enumerate() {
+                v[j] = d[a];
+            }
+            v
+        })
+        .collect();
+    Some(LmFit {
+        params: full(&fit.params),
+        stderr,
+        covariance,
+        undetermined,
+        unseen,
+        at_bound,
+        ..fit
     })
 }
 
@@ -331,14 +446,14 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
             .collect();
         for (c, fit) in fits {
             let Some(fit) = fit else { continue };
-            if fit.params.len() > model.max_parameters() {
+            if fit.adjusted() > model.max_parameters() {
                 note(
                     &mut refused,
                     model,
                     c,
                     format!(
                         "with it the model has {} parameters, more than the {} distinct poses of the training samples",
-                        fit.params.len(),
+                        fit.adjusted(),
                         model.max_parameters()
                     ),
                 );
@@ -414,6 +529,7 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
             removed: None,
             switched: None,
             at_bound: Vec::new(),
+            bounded: Vec::new(),
             unseen: Vec::new(),
             undetermined: Vec::new(),
         };
@@ -548,14 +664,41 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
             .find(|st| st.removed.is_none() && st.effect == model.name(*e))
         {
             step.parameters = model.report_params(*e, p, s);
+            let flags = &current.at_bound[range.clone()];
+            mark_at_bound(&mut step.parameters, flags);
+            mark_left_out(&mut step.parameters, &current.left_out[range.clone()]);
+            if flags.iter().any(|b| *b) {
+                // NB: a bound is not an answer: the same model with this effect's range
+                // opened up says what the data asks for.
+                let start: Vec<Option<Vec<f64>>> =
+                    blocks.iter().map(|(_, p, _)| Some(p.to_vec())).collect();
+                if let Some(free) = fit_effects_relaxed(model, &current.effects, &start, Some(k)) {
+                    let fb = free.blocks();
+                    let (_, fp, fs) = fb[k];
+                    let asked = model.report_params(*e, fp, fs);
+                    step.bounded = step
+                        .parameters
+                        .iter()
+                        .zip(&asked)
+                        .filter(|(p, _)| p.at_bound)
+                        .map(|(p, a)| super::Bounded {
+                            name: p.name.clone(),
+                            bound: p.value,
+                            unbounded: a.value,
+                            unbounded_stderr: a.stderr,
+                        })
+                        .collect();
+                }
+            }
             step.at_bound = range
                 .clone()
                 .filter(|&j| current.at_bound[j])
                 .map(|j| names[j].clone())
                 .collect();
+            // NB: left-out parameters are said once for the whole fit, not per step.
             step.unseen = range
                 .clone()
-                .filter(|&j| current.unseen[j])
+                .filter(|&j| current.unseen[j] && !current.left_out[j])
                 .map(|j| names[j].clone())
                 .collect();
             step.undetermined = current
@@ -573,6 +716,27 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
         fitted: current,
         refused,
     })
+}
+
+/// Sets [`super::Param::at_bound`] of reported parameters from the internal ones'
+/// flags: one to one where the counts agree, else (one internal parameter reported in
+/// several forms, as rho and rho^2) any flag marks them all.
+fn mark_at_bound(params: &mut [super::Param], flags: &[bool]) {
+    let any = flags.iter().any(|b| *b);
+    let same = params.len() == flags.len();
+    for (j, p) in params.iter_mut().enumerate() {
+        p.at_bound = if same { flags[j] } else { any };
+    }
+}
+
+/// Sets [`super::Param::left_out`] of reported parameters (one to one where the counts
+/// agree; else only when every internal parameter is left out).
+fn mark_left_out(params: &mut [super::Param], flags: &[bool]) {
+    let all = flags.iter().all(|b| *b);
+    let same = params.len() == flags.len();
+    for (j, p) in params.iter_mut().enumerate() {
+        p.left_out = if same { flags[j] } else { all };
+    }
 }
 
 /// Components of an undetermined direction smaller than this are not shown.

@@ -15,6 +15,8 @@
 //! pulley_position = [-0.02, 0.02]   # reported units (m); EA in N for elasticity
 //! [fit.priors]
 //! pulley_position = 0.005           # 1 sigma, reported units
+//! [fit.calibration]                 # how well each quantity was measured (1 sigma):
+//! length_scale = 0.1                # range +-3 sigma and a prior of 1 sigma
 //! ```
 
 use crate::error::{Error, Result};
@@ -127,6 +129,10 @@ pub struct FitSettings {
     pub bounds: Vec<(String, (f64, f64))>,
     /// 1-sigma priors per effect family around the declared values, reported units.
     pub priors: Vec<(String, f64)>,
+    /// How well the builder knows each family's quantity (1 sigma, reported units):
+    /// its range is `±` [`super::effects::CALIBRATION_SIGMAS`] times it and its prior
+    /// this sigma, where `bounds` and `priors` do not say otherwise.
+    pub calibration: Vec<(String, f64)>,
     /// Length noise, 1 sigma (m).
     pub noise_length: Option<f64>,
     /// Tension noise, 1 sigma (N).
@@ -206,6 +212,17 @@ impl FitSettings {
                         s.bounds.push((fam.clone(), (lo, hi)));
                     }
                 }
+                "calibration" => {
+                    let t = v.as_table().ok_or_else(|| {
+                        bad(file, k, "expected a table of 1-sigma uncertainties")
+                    })?;
+                    for (fam, u) in t {
+                        s.calibration.push((
+                            fam.clone(),
+                            number(file, &format!("calibration.{fam}"), u)?,
+                        ));
+                    }
+                }
                 "priors" => {
                     let t = v
                         .as_table()
@@ -219,7 +236,7 @@ impl FitSettings {
                     return Err(bad(
                         file,
                         k,
-                        "unknown key (expected holdout, noise_length, noise_tension, only, exclude, fix, relative_encoders, bounds, priors)",
+                        "unknown key (expected holdout, noise_length, noise_tension, only, exclude, fix, relative_encoders, bounds, priors, calibration)",
                     ))
                 }
             }
@@ -241,6 +258,10 @@ impl FitSettings {
         for (f, p) in &over.priors {
             self.priors.retain(|(g, _)| g != f);
             self.priors.push((f.clone(), *p));
+        }
+        for (f, u) in &over.calibration {
+            self.calibration.retain(|(g, _)| g != f);
+            self.calibration.push((f.clone(), *u));
         }
         self.noise_length = over.noise_length.or(self.noise_length);
         self.noise_tension = over.noise_tension.or(self.noise_tension);
@@ -312,6 +333,27 @@ impl FitSettings {
                 "{what}: only is an empty list: no effect would be tried (leave it out to try every effect)"
             )));
         }
+        for (f, u) in &self.calibration {
+            let family = super::robot::Effect::ALL
+                .iter()
+                .any(|e| e.name() == f && e.imp().calibrated());
+            if !family {
+                let with: Vec<&str> = super::robot::Effect::ALL
+                    .iter()
+                    .filter(|e| e.imp().calibrated())
+                    .map(|e| e.name())
+                    .collect();
+                return Err(Error::Unmet(format!(
+                    "{what}: calibration `{f}`: not a quantity with a calibration uncertainty (expected one of {})",
+                    with.join(", ")
+                )));
+            }
+            if !(u.is_finite() && *u > 0.0) {
+                return Err(Error::Unmet(format!(
+                    "{what}: calibration of `{f}`: {u} must be finite and > 0 (1 sigma, reported units)"
+                )));
+            }
+        }
         for (f, s) in &self.priors {
             if !(s.is_finite() && *s > 0.0) {
                 return Err(Error::Unmet(format!(
@@ -353,9 +395,21 @@ impl FitSettings {
         self.bounds.iter().find(|(f, _)| f == name).map(|(_, b)| *b)
     }
 
-    /// The user's prior of a family.
+    /// The user's prior of a family: the stated prior, else the stated calibration.
     pub fn prior(&self, name: &str) -> Option<f64> {
-        self.priors.iter().find(|(f, _)| f == name).map(|(_, s)| *s)
+        self.priors
+            .iter()
+            .find(|(f, _)| f == name)
+            .map(|(_, s)| *s)
+            .or_else(|| self.calibration(name))
+    }
+
+    /// The user's calibration uncertainty of a family.
+    pub fn calibration(&self, name: &str) -> Option<f64> {
+        self.calibration
+            .iter()
+            .find(|(f, _)| f == name)
+            .map(|(_, u)| *u)
     }
 }
 

@@ -14,7 +14,7 @@ const ROBOT: &str = include_str!("test_robot.toml");
 
 /// A planar suspended robot: four pulleys above and the (point-mass) platform in the
 /// plane y = 0.
-const PLANAR: &str = r#"
+pub(super) const PLANAR: &str = r#"
 name = "planar4"
 gravity = [0.0, 0.0, -9.81]
 [platform]
@@ -52,7 +52,7 @@ step = 0.2
 "#;
 
 /// Simulated measurements of `robot` with `effects`, as the CSV text.
-fn measure(robot: &str, effects: &str, seed: u64, poses: usize, noise: f64) -> String {
+pub(super) fn measure(robot: &str, effects: &str, seed: u64, poses: usize, noise: f64) -> String {
     let src = format!("{robot}\n[effects]\n{effects}");
     let (truth, eff) = truth_from_str(&src, "truth.toml").unwrap();
     let opts = SimulateOptions {
@@ -67,7 +67,7 @@ fn measure(robot: &str, effects: &str, seed: u64, poses: usize, noise: f64) -> S
 
 /// Fits `csv` from the plain `robot` with `settings`, and runs the fitted config
 /// through `analyze`.
-fn fit(tag: &str, robot: &str, csv: &str, settings: &FitSettings) -> FitOutcome {
+pub(super) fn fit(tag: &str, robot: &str, csv: &str, settings: &FitSettings) -> FitOutcome {
     let path = temp_file(&format!("trust-{tag}.csv"), csv);
     let declared = Config::from_str_with_sets(robot, "robot.toml", &[]).unwrap();
     let meas = read_measurements(&path, declared.cable_count()).unwrap();
@@ -77,13 +77,13 @@ fn fit(tag: &str, robot: &str, csv: &str, settings: &FitSettings) -> FitOutcome 
     out
 }
 
-fn step<'a>(out: &'a FitOutcome, effect: &str) -> Option<&'a super::Step> {
+pub(super) fn step<'a>(out: &'a FitOutcome, effect: &str) -> Option<&'a super::Step> {
     out.steps
         .iter()
         .find(|s| s.effect == effect && s.removed.is_none())
 }
 
-fn value(out: &FitOutcome, effect: &str, name: &str) -> (f64, f64) {
+pub(super) fn value(out: &FitOutcome, effect: &str, name: &str) -> (f64, f64) {
     let s = step(out, effect).unwrap_or_else(|| panic!("{effect} not kept:\n{}", out.table));
     let p = s
         .parameters
@@ -94,7 +94,7 @@ fn value(out: &FitOutcome, effect: &str, name: &str) -> (f64, f64) {
 }
 
 #[track_caller]
-fn near(out: &FitOutcome, effect: &str, name: &str, truth: f64, sigmas: f64) {
+pub(super) fn near(out: &FitOutcome, effect: &str, name: &str, truth: f64, sigmas: f64) {
     let (v, se) = value(out, effect, name);
     assert!(
         se.is_finite() && (v - truth).abs() <= sigmas * se,

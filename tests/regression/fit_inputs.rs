@@ -405,3 +405,17 @@ fn uncertainty_report_of_another_robot_is_refused() {
     out.code(2)
         .stderr_has(&["moved.json", "pulley point of cable P3", "another robot"]);
 }
+
+/// A calibration uncertainty of a family that has none, or one that is not a positive
+/// number, is refused rather than ignored.
+#[test]
+fn calibration_of_an_unknown_quantity_or_not_positive_is_refused() {
+    let dir = tempdir();
+    let meas = simulate(dir.path(), 100);
+    fit(&meas, &["--calibration", "time_lag=0.1"])
+        .code(2)
+        .stderr_has(&["calibration `time_lag`", "length_scale"]);
+    fit(&meas, &["--calibration", "length_scale=0"])
+        .code(2)
+        .stderr_has(&["calibration of `length_scale`", "> 0"]);
+}

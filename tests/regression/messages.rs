@@ -109,6 +109,7 @@ fn fit_table_stays_aligned_with_long_step_names() {
         removed: removed.then(|| "no longer needed".to_string()),
         switched: None,
         at_bound: vec![],
+        bounded: vec![],
         unseen: vec![],
         undetermined: vec![],
     };
