@@ -321,6 +321,7 @@ pub fn run_fit(
         "refused": sel.refused.iter().map(|(e, w)| json!({"effect": e, "why": w})).collect::<Vec<_>>(),
         "unit": "m",
         "warnings": meas.warnings,
+        "left_out": model.span,
         "covariance": covariance,
         "robot": robot_json(config),
     });
@@ -333,6 +334,9 @@ pub fn run_fit(
     );
     for w in &meas.warnings {
         table.push_str(&format!("warning: {w}\n"));
+    }
+    if let Some(line) = &model.span {
+        table.push_str(&format!("{line}\n"));
     }
     if let Some((e, _)) = params.first().filter(|_| model.relative) {
         let list: Vec<String> = params[0]

@@ -163,6 +163,113 @@ pub struct RobotModel<'a> {
     base: ConfigValues,
     /// The fewest distinct poses of a training set: no model may have more parameters.
     capacity: usize,
+    /// Per effect name, the parameters the measured poses cannot see (left out).
+    left_out: Vec<(&'static str, Vec<bool>)>,
+    /// What was left out and why, in one line (`None`: nothing).
+    pub span: Option<String>,
+}
+
+/// Poses whose spread along an axis is below this (m, standard deviation) lie in a
+/// plane normal to it: a tracker's noise is below a millimetre.
+pub const PLANE_SPREAD: f64 = 1e-3;
+
+/// A plane's normal this close to a coordinate axis (cosine) is that axis: the
+/// offsets are fitted per coordinate.
+pub const PLANE_AXIS_COSINE: f64 = 0.999;
+
+/// A pulley within this fraction of the robot's size of the plane lies in it: its
+/// out-of-plane coordinate changes a length only at second order.
+pub const PLANE_PULLEY_FRACTION: f64 = 0.01;
+
+/// The subspace the measured poses span and the parameters orthogonal to it: with one
+/// orientation and every position in a plane normal to a coordinate axis `a` (spread
+/// below [`PLANE_SPREAD`]), the `a` coordinate of each pulley lying in that plane, and,
+/// when every pulley does, the frame's rotations about the in-plane axes and its
+/// translation along `a`, change the lengths only at second order: left out (as the
+/// anchor and body offsets are without rotation). Returns them per effect and a line.
+fn span(
+    config: &Config,
+    meas: &Measurements,
+    rotates: bool,
+) -> (Vec<(&'static str, Vec<bool>)>, Option<String>) {
+    let m = meas.samples.len() as f64;
+    let mean = meas
+        .samples
+        .iter()
+        .map(|s| s.position)
+        .sum::<Vector3<f64>>()
+        / m;
+    let mut cov = nalgebra::Matrix3::zeros();
+    for s in &meas.samples {
+        let d = s.position - mean;
+        cov += d * d.transpose() / m;
+    }
+    let eig = cov.symmetric_eigen();
+    let (k, low) = eig
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(k, v)| (k, v.max(0.0).sqrt()))
+        .unwrap_or((0, 0.0));
+    if rotates || low >= PLANE_SPREAD {
+        return (Vec::new(), None);
+    }
+    let normal = eig.eigenvectors.column(k).into_owned();
+    let names = ["x", "y", "z"];
+    let Some(a) = (0..3).find(|&a| normal[a].abs() >= PLANE_AXIS_COSINE) else {
+        return (
+            Vec::new(),
+            Some(format!(
+                "planar motion (spread {:.3} mm along ({:.3}, {:.3}, {:.3})) in a plane not normal to a coordinate axis: nothing left out",
+                low * 1e3,
+                normal[0],
+                normal[1],
+                normal[2]
+            )),
+        );
+    };
+    let n = config.cable_count();
+    let tol = PLANE_PULLEY_FRACTION * effects::robot_extent(config);
+    let level = mean[a];
+    let in_plane: Vec<bool> = config
+        .routes
+        .iter()
+        .map(|r| (r.pulley.point[a] - level).abs() <= tol)
+        .collect();
+    let mut xyz = vec![false; 3 * n];
+    for (i, p) in in_plane.iter().enumerate() {
+        xyz[3 * i + a] = *p;
+    }
+    let mut out = vec![("pulley_position", xyz.clone()), ("anchor_position", xyz)];
+    let mut said = vec![format!(
+        "pulley_position.*.{} of {} of {} pulleys (in the plane)",
+        names[a],
+        in_plane.iter().filter(|p| **p).count(),
+        n
+    )];
+    if in_plane.iter().all(|p| *p) {
+        let mut frame = vec![false; 6];
+        let mut which = Vec::new();
+        for b in (0..3).filter(|&b| b != a) {
+            frame[b] = true;
+            which.push(format!("r{}", names[b]));
+        }
+        frame[3 + a] = true;
+        which.push(format!("t{}", names[a]));
+        out.push(("frame_offset", frame));
+        said.push(format!("frame_offset {}", which.join(", ")));
+    }
+    (
+        out,
+        Some(format!(
+            "planar motion: every measured pose lies in the plane {} = {:.4} m (spread {:.3} mm) with one orientation: left out {}, which the poses see only at second order",
+            names[a],
+            level,
+            low * 1e3,
+            said.join(", ")
+        )),
+    )
 }
 
 /// Fewest training samples a hold-out may leave (the least `fit` reads at all).
@@ -421,6 +528,7 @@ impl<'a> RobotModel<'a> {
         let rotates = rotations
             .iter()
             .any(|r| r.rotation_to(&rotations[0]).angle() > MIN_ROTATION);
+        let (left_out, span_line) = span(config, meas, rotates);
         let g = config.gravity.norm();
         let gdir = if g > 0.0 {
             config.gravity / g
@@ -446,6 +554,8 @@ impl<'a> RobotModel<'a> {
             rotates,
             base: ConfigValues::new(config),
             capacity,
+            left_out,
+            span: span_line,
         };
         let mut declared = vec![0.0; m * n];
         if !model.predict(&[], &mut declared) {
@@ -745,6 +855,14 @@ impl Model for RobotModel<'_> {
             }
             None => e.imp().bounds(self.config),
         }
+    }
+
+    fn left_out(&self, e: Effect) -> Vec<bool> {
+        self.left_out
+            .iter()
+            .find(|(name, _)| *name == e.name())
+            .map(|(_, v)| v.clone())
+            .unwrap_or_else(|| vec![false; self.layout(e).initial.len()])
     }
 
     fn unbounded(&self, e: Effect) -> Vec<(f64, f64)> {

@@ -146,19 +146,27 @@ fn out_of_plane_pulley_of_a_planar_robot_is_unseen_and_not_moved() {
         let (y, se) = value(&out, "pulley_position", &format!("{c}.y"));
         assert_eq!(y, 0.0, "{c}.y moved:\n{}", out.table);
         assert!(se.is_nan(), "{c}.y has an error {se}");
-        assert!(
-            s.unseen.contains(&format!("pulley_position.{c}.y")),
-            "{:?}",
-            s.unseen
-        );
+        // Left out before the fit (planar motion), said once, not per step.
+        let p = s.parameters.iter().find(|p| p.name == format!("{c}.y"));
+        assert!(p.is_some_and(|p| p.left_out), "{c}.y not left out");
+        assert!(!s.unseen.contains(&format!("pulley_position.{c}.y")));
     }
+    assert!(
+        out.table
+            .contains("planar motion: every measured pose lies in the plane y = 0.0000 m"),
+        "{}",
+        out.table
+    );
+    assert!(out
+        .table
+        .contains("left out pulley_position.*.y of 4 of 4 pulleys"));
     let (x, se) = value(&out, "pulley_position", "A.x");
     assert!(
         (x - 0.01).abs() < 1e-3 && se.is_finite(),
         "A.x = {x} ± {se}"
     );
-    let json = &out.report["steps"][0]["unseen"];
-    assert!(json.as_array().is_some_and(|a| a.len() == 4), "{json}");
+    let json = &out.report["steps"][0]["parameters"]["A.y"]["left_out"];
+    assert_eq!(json, true, "{}", out.report);
 }
 
 #[test]
