@@ -709,7 +709,26 @@ fn fit_does_not_move_a_planar_robots_pulley_out_of_its_plane() {
         assert_eq!(step["parameters"][format!("{c}.y")]["value"], 0.0, "{step}");
         assert!(step["parameters"][format!("{c}.y")]["stderr"].is_null());
     }
-    assert_eq!(step["unseen"].as_array().unwrap().len(), 4, "{step}");
+    // Each out-of-plane coordinate is either left out before the fit (planar motion,
+    // said once in the report's `left_out`) or found unseen by it.
+    let unseen = step["unseen"].as_array().unwrap();
+    for c in ["A", "B", "C", "D"] {
+        let left_out = step["parameters"][format!("{c}.y")]["left_out"] == true;
+        let named = unseen
+            .iter()
+            .any(|u| u == &format!("pulley_position.{c}.y"));
+        assert!(
+            left_out != named,
+            "{c}.y: left out {left_out}, unseen {named}: {step}"
+        );
+    }
+    assert!(
+        r["left_out"]
+            .as_str()
+            .unwrap()
+            .contains("pulley_position.*.y"),
+        "{r}"
+    );
     let text = std::fs::read_to_string(&fitted).unwrap();
     let back = cdpr_wfw::Config::from_str_with_sets(&text, "f.toml", &[]).unwrap();
     assert!(back.routes.iter().all(|r| r.pulley.point.y == 0.0));
