@@ -141,6 +141,10 @@ pub struct FitArgs {
     /// Write the JSON report here.
     #[arg(long, value_name = "FILE.json")]
     pub report: Option<PathBuf>,
+    /// Print every alternative form, undetermined combination and removal reason
+    /// (default: one page, the rest in --report).
+    #[arg(long)]
+    pub verbose: bool,
     /// Held-out samples: every:K, last:F (fraction, in time) or blocks:K (blocked
     /// cross-validation) [default: last:0.2, or the config's `[fit] holdout`].
     #[arg(long, value_name = "SPEC")]

@@ -479,7 +479,7 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                     relative_encoders: f.relative_encoders.then_some(true),
                 },
             })?;
-            say_raw(&out.table);
+            say_raw(if f.verbose { &out.details } else { &out.table });
         }
         Command::Dma(d) => {
             let out = commands::dma(&commands::DmaOptions {

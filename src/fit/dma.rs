@@ -480,6 +480,7 @@ pub fn run_dma(series: &DmaSeries, settings: &DmaSettings) -> Result<DmaOutcome>
         (sel.fitted.rms, sel.fitted.holdout_rms),
         "um",
         1e6,
+        true,
     ));
     for (label, m) in [("naive", &naive), ("final", &final_)] {
         table.push_str(&format!(

@@ -131,3 +131,50 @@ fn a_scale_held_at_a_stated_range_says_what_the_data_asks_for() {
     let cal = &out.report["calibration"]["length_scale"];
     assert_eq!(cal["stated"], false, "{cal}");
 }
+
+#[test]
+fn the_default_output_is_one_page_and_says_each_combination_once() {
+    // Scales stated to 1 %: pulley shifts and the frame then trade against each other
+    // in combinations the data cannot determine, each touching several steps.
+    let told = FitSettings {
+        calibration: vec![("length_scale".into(), 0.01)],
+        ..Default::default()
+    };
+    let out = fit("findings-page", PLANAR, &planar(true), &told);
+    let kept: Vec<&super::Step> = out.steps.iter().filter(|s| s.removed.is_none()).collect();
+    let mut combos: Vec<&String> = kept.iter().flat_map(|s| &s.undetermined).collect();
+    let touching = combos.len();
+    combos.sort();
+    combos.dedup();
+    assert!(
+        touching > combos.len(),
+        "no combination touches two steps: {touching}\n{}",
+        out.details
+    );
+    // In the details each combination is one line, naming the steps it touches.
+    for c in &combos {
+        assert_eq!(
+            out.details.matches(c.as_str()).count(),
+            1,
+            "{c}\n{}",
+            out.details
+        );
+    }
+    // On the page: one line for all of them, none of the combinations themselves.
+    let lines: Vec<&str> = out.table.lines().collect();
+    let said: Vec<&&str> = lines
+        .iter()
+        .filter(|l| l.contains("the data cannot determine"))
+        .collect();
+    assert_eq!(said.len(), 1, "{}", out.table);
+    assert!(said[0].contains(&format!("{} parameter combination", combos.len())));
+    assert!(combos.iter().all(|c| !out.table.contains(c.as_str())));
+    assert!(!out.table.contains(" vs ("), "{}", out.table);
+    // The table's rows (header, declared, steps, final) and at most a line per group.
+    assert!(
+        lines.len() <= out.steps.len() + 12,
+        "{} lines:\n{}",
+        lines.len(),
+        out.table
+    );
+}

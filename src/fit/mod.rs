@@ -235,6 +235,7 @@ pub fn steps_table(
     fin: (f64, f64),
     unit: &str,
     scale: f64,
+    verbose: bool,
 ) -> String {
     let mut s = String::new();
     let f = |x: f64| {
@@ -310,7 +311,7 @@ pub fn steps_table(
         f(fin.1),
         ""
     ));
-    for st in steps {
+    for st in steps.iter().filter(|_| verbose) {
         for a in &st.alternatives {
             s.push_str(&format!(
                 "  {} ({}) vs ({}): log-likelihood ratio {:.2}, BIC {:+.1}: {}\n",
@@ -327,7 +328,7 @@ pub fn steps_table(
             ));
         }
     }
-    for st in steps {
+    for st in steps.iter().filter(|_| verbose) {
         if let Some(why) = &st.switched {
             s.push_str(&format!("  {}: {why}\n", st.effect));
         }
@@ -361,18 +362,49 @@ pub fn steps_table(
                 st.unseen.join(", ")
             ));
         }
+    }
+    // NB: a combination touches every step whose parameters it holds: said once.
+    let mut undetermined: Vec<(&str, Vec<&str>)> = Vec::new();
+    for st in steps.iter().filter(|st| st.removed.is_none()) {
         for d in &st.undetermined {
-            s.push_str(&format!(
-                "  {}: undetermined, not adjusted: {d}\n",
-                st.effect
-            ));
+            match undetermined.iter_mut().find(|(u, _)| u == d) {
+                Some((_, effects)) => effects.push(&st.effect),
+                None => undetermined.push((d, vec![&st.effect])),
+            }
         }
     }
-    for st in steps.iter().filter(|st| st.removed.is_some()) {
+    if verbose {
+        for (d, effects) in &undetermined {
+            s.push_str(&format!(
+                "  undetermined, not adjusted ({}): {d}\n",
+                effects.join(", ")
+            ));
+        }
+    } else if !undetermined.is_empty() {
+        let mut effects: Vec<&str> = undetermined.iter().flat_map(|(_, e)| e.clone()).collect();
+        effects.dedup();
+        effects.sort_unstable();
+        effects.dedup();
         s.push_str(&format!(
-            "  {}: {}\n",
-            st.effect,
-            st.removed.as_deref().unwrap_or("")
+            "  {} parameter combination(s) of {} the data cannot determine, not adjusted (--verbose and the report's `undetermined` list them)\n",
+            undetermined.len(),
+            effects.join(", ")
+        ));
+    }
+    let removed: Vec<&Step> = steps.iter().filter(|st| st.removed.is_some()).collect();
+    if verbose {
+        for st in &removed {
+            s.push_str(&format!(
+                "  {}: {}\n",
+                st.effect,
+                st.removed.as_deref().unwrap_or("")
+            ));
+        }
+    } else if !removed.is_empty() {
+        let names: Vec<&str> = removed.iter().map(|st| st.effect.as_str()).collect();
+        s.push_str(&format!(
+            "  removed after the later steps (no longer lower BIC and the held-out RMS): {}\n",
+            names.join(", ")
         ));
     }
     s

@@ -16,8 +16,12 @@ use serde_json::json;
 pub struct FitOutcome {
     /// The report (the keys and more).
     pub report: serde_json::Value,
-    /// The human-readable table.
+    /// The human-readable table, one page: the steps, one line per left-out,
+    /// at-bound or unseen parameter group, and the verdict.
     pub table: String,
+    /// The table with every alternative form, undetermined combination and removal
+    /// reason (`fit --verbose`).
+    pub details: String,
     /// The fitted config text.
     pub fitted_toml: String,
     /// The steps, for callers that want them typed.
@@ -368,20 +372,36 @@ pub fn run_fit(
             list.join(", ")
         ));
     }
-    table.push_str(&steps_table(
-        (sel.declared.rms, sel.declared.holdout_rms),
-        &sel.steps,
-        (sel.fitted.rms, sel.fitted.holdout_rms),
-        "mm",
-        1e3,
-    ));
-    for (e, why) in &sel.refused {
-        table.push_str(&format!("  {e}: refused: {why}\n"));
+    // NB: one page by default (the table, a line per left-out, at-bound or unseen
+    // group, the verdict); `details` adds every alternative, combination and reason.
+    let mut refused: Vec<&(String, String)> = Vec::new();
+    for r in &sel.refused {
+        if !refused.contains(&r) {
+            refused.push(r);
+        }
     }
-    table.push_str(&format!("unexplained: {unexplained}: {evidence}\n"));
+    let page = |verbose: bool| {
+        let mut t = table.clone();
+        t.push_str(&steps_table(
+            (sel.declared.rms, sel.declared.holdout_rms),
+            &sel.steps,
+            (sel.fitted.rms, sel.fitted.holdout_rms),
+            "mm",
+            1e3,
+            verbose,
+        ));
+        for (e, why) in &refused {
+            t.push_str(&format!("  {e}: refused: {why}\n"));
+        }
+        t.push_str(&format!("unexplained: {unexplained}: {evidence}\n"));
+        t
+    };
+    let details = page(true);
+    let table = page(false);
     Ok(FitOutcome {
         report,
         table,
+        details,
         fitted_toml,
         steps: sel.steps,
         unexplained,

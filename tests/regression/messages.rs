@@ -117,7 +117,7 @@ fn fit_table_stays_aligned_with_long_step_names() {
         step("time_lag", None, false),
         step("pulley_radius", Some("per_pulley"), true),
     ];
-    let table = steps_table((3e-3, 3e-3), &steps, (1e-3, 1e-3), "mm", 1e3);
+    let table = steps_table((3e-3, 3e-3), &steps, (1e-3, 1e-3), "mm", 1e3, false);
     let lines: Vec<&str> = table.lines().take(5).collect();
     assert!(lines[3].contains("[removed]"), "{table}");
     // Every row's held-out column ends at the same character as the header's.
