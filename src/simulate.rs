@@ -32,6 +32,8 @@
 //! body_offset = [0.0, 0.02, 0.05]           # m: the tracked body's origin, platform frame
 //! length_poly = { P2 = 1e-3 }               # 1/m: q l^2 more on the encoder
 //! tilt = 0.1                                # rad: roll, pitch, yaw vary by up to this
+//! cable_lag = { P1 = 0.02 }                 # s: cable P1 read 20 ms later still (smooth path)
+//! direction_offset = { P2 = 0.002 }         # m: +b paying out, -b reeling in (smooth path)
 //! ```
 
 use crate::cable::TensionModel;
@@ -158,6 +160,13 @@ pub struct TruthEffects {
     /// Quadratic encoder length errors per cable name (1/m).
     #[serde(default)]
     pub length_poly: BTreeMap<String, f64>,
+    /// Per-cable encoder lags (s, on top of `time_lag`; needs `path = "smooth"`).
+    #[serde(default)]
+    pub cable_lag: BTreeMap<String, f64>,
+    /// Direction-dependent offsets per cable (m): `+b` while the cable's length grows,
+    /// `-b` while it shrinks (needs `path = "smooth"`).
+    #[serde(default)]
+    pub direction_offset: BTreeMap<String, f64>,
     /// Roll, pitch and yaw each vary around the config's orientation by up to this
     /// (rad): uniformly for random poses, sinusoidally along a smooth path.
     pub tilt: Option<f64>,
@@ -226,6 +235,11 @@ pub fn effect_issues(config: Option<&Config>, effects: &TruthEffects) -> Vec<Con
             ("drift", effects.drift.keys().collect()),
             ("anchor_position", effects.anchor_position.keys().collect()),
             ("length_poly", effects.length_poly.keys().collect()),
+            ("cable_lag", effects.cable_lag.keys().collect()),
+            (
+                "direction_offset",
+                effects.direction_offset.keys().collect(),
+            ),
         ] {
             for bad in map.iter().filter(|k| !names.contains(&k.as_str())) {
                 issue(
@@ -307,6 +321,20 @@ pub fn effect_issues(config: Option<&Config>, effects: &TruthEffects) -> Vec<Con
             "time_lag",
             "needs a continuous motion: set effects.path = \"smooth\"".into(),
         );
+    }
+    for (key, map) in [
+        ("cable_lag", &effects.cable_lag),
+        ("direction_offset", &effects.direction_offset),
+    ] {
+        if map.values().any(|v| *v != 0.0) && !smooth {
+            issue(
+                key,
+                "needs a continuous motion: set effects.path = \"smooth\"".into(),
+            );
+        }
+        if let Some((c, v)) = map.iter().find(|(_, v)| !v.is_finite()) {
+            issue(key, format!("{c} = {v} is not finite"));
+        }
     }
     issues
 }
@@ -536,6 +564,39 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
     let mut written = 0;
     let mut tries = 0;
     let rpy = config.orientation_rpy;
+    let lerp = |r: [f64; 2], u: f64| r[0] + (r[1] - r[0]) * u;
+    // The smooth path: the platform's position and orientation at time `t`.
+    let path_at = |t: f64| {
+        let c = |r: [f64; 2], period: f64, phase: f64| {
+            lerp(
+                r,
+                0.5 + 0.5 * (2.0 * std::f64::consts::PI * t / period + phase).sin(),
+            )
+        };
+        Vector3::new(
+            c(bx, 167.0 * dt, 0.3),
+            c(by, 229.0 * dt, 1.1),
+            c(bz, 293.0 * dt, 2.0),
+        )
+    };
+    let rot_at = |t: f64| {
+        if tilt == 0.0 {
+            return config.orientation;
+        }
+        let a = |period: f64, phase: f64| {
+            tilt * (2.0 * std::f64::consts::PI * t / period + phase).sin()
+        };
+        Rotation3::from_euler_angles(
+            rpy[0] + a(191.0 * dt, 0.4),
+            rpy[1] + a(241.0 * dt, 1.7),
+            rpy[2] + a(313.0 * dt, 2.9),
+        )
+    };
+    // The straight length of cable `i` (no sag, no stretch) on the smooth path at `t`.
+    let straight_at = |i: usize, t: f64| {
+        let r = &routes[i];
+        cable_geometry(&r.pulley, &(path_at(t) + rot_at(t) * r.anchor)).map(|g| g.length)
+    };
     while written < opts.poses {
         tries += 1;
         if tries > 100 * opts.poses + 1000 {
@@ -544,25 +605,11 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
                 opts.poses
             )));
         }
-        let lerp = |r: [f64; 2], u: f64| r[0] + (r[1] - r[0]) * u;
         // `tracked`: where the platform is at the sample's time; `pos`: where it was
         // when the encoders read their lengths (tau earlier).
         let (tracked, pos) = if smooth {
             let t = (tries - 1) as f64 * dt;
-            let at = |t: f64| {
-                let c = |r: [f64; 2], period: f64, phase: f64| {
-                    lerp(
-                        r,
-                        0.5 + 0.5 * (2.0 * std::f64::consts::PI * t / period + phase).sin(),
-                    )
-                };
-                Vector3::new(
-                    c(bx, 167.0 * dt, 0.3),
-                    c(by, 229.0 * dt, 1.1),
-                    c(bz, 293.0 * dt, 2.0),
-                )
-            };
-            (at(t), at(t - lag))
+            (path_at(t), path_at(t - lag))
         } else {
             let p = Vector3::new(
                 lerp(bx, rng.uniform()),
@@ -576,17 +623,7 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
             (config.orientation, config.orientation)
         } else if smooth {
             let t = (tries - 1) as f64 * dt;
-            let at = |t: f64| {
-                let a = |period: f64, phase: f64| {
-                    tilt * (2.0 * std::f64::consts::PI * t / period + phase).sin()
-                };
-                Rotation3::from_euler_angles(
-                    rpy[0] + a(191.0 * dt, 0.4),
-                    rpy[1] + a(241.0 * dt, 1.7),
-                    rpy[2] + a(313.0 * dt, 2.9),
-                )
-            };
-            (at(t), at(t - lag))
+            (rot_at(t), rot_at(t - lag))
         } else {
             let mut a = || tilt * (2.0 * rng.uniform() - 1.0);
             let r = Rotation3::from_euler_angles(rpy[0] + a(), rpy[1] + a(), rpy[2] + a());
@@ -646,6 +683,25 @@ pub fn simulate(config: &Config, effects: &TruthEffects, opts: &SimulateOptions)
             }
             l += per_cable(&effects.length_offset, i, cal.lengths[i].offset);
             l += per_cable(&effects.drift, i, cal.drift[i]) * time;
+            // NB: a cable's own lag moves its straight length to that of tau_i earlier
+            // (sag and stretch at the sample's tensions); its backlash follows the
+            // direction its length moves at the time it is read.
+            let tau_i = per_cable(&effects.cable_lag, i, 0.0);
+            let b_i = per_cable(&effects.direction_offset, i, 0.0);
+            if smooth && (tau_i != 0.0 || b_i != 0.0) {
+                let at = time - lag - tau_i;
+                let (Ok(now), Ok(then)) = (straight_at(i, time - lag), straight_at(i, at)) else {
+                    ok = false;
+                    break;
+                };
+                l += then - now;
+                let h = 1e-4 * dt;
+                if let (Ok(up), Ok(down)) = (straight_at(i, at + h), straight_at(i, at - h)) {
+                    if up != down {
+                        l += b_i * (up - down).signum();
+                    }
+                }
+            }
             if let Some(p) = &effects.periodic_length {
                 let phase = i as f64 * 0.7;
                 l += p.amplitude * (2.0 * std::f64::consts::PI * time / p.period + phase).sin();

@@ -41,6 +41,11 @@ pub struct Contribution<'p> {
     pub body: Option<&'p [f64]>,
     /// The zero of relative encoders per cable (m, added to the reading's model).
     pub zero: Option<&'p [f64]>,
+    /// Per-cable lags of the encoders (s), on top of `lag`.
+    pub cable_lag: Option<&'p [f64]>,
+    /// Direction-dependent offsets per cable (m): `+b` while the predicted length
+    /// grows, `-b` while it shrinks.
+    pub direction: Option<&'p [f64]>,
 }
 
 /// One effect of the library.
@@ -60,6 +65,11 @@ pub trait FitEffect: Sync {
     /// offset from a frame translation).
     fn needs_rotation(&self) -> bool {
         false
+    }
+    /// The effect this one refines: while that one is a candidate and not yet in the
+    /// model, this one is not tried (per-cable lags would stand in for a common one).
+    fn refines(&self) -> Option<&'static str> {
+        None
     }
     /// Parameter names, initial values and difference steps.
     fn layout(&self, config: &Config) -> Layout;
@@ -693,6 +703,73 @@ impl FitEffect for Drift {
     }
     fn write_back(&self, table: &mut toml::Table, _: &Config, p: &[f64], _: &mut Vec<String>) {
         write_per_cable(table, "drift", p);
+    }
+}
+
+/// Largest direction-dependent offset (m): a winch's backlash or hysteresis.
+pub const MAX_DIRECTION_OFFSET: f64 = 0.02;
+
+/// A lag of each cable's encoder behind the pose (s), on top of `time_lag`: cable
+/// `i` reads its length of `tau_i` earlier (a per-winch filter or bus delay). With
+/// `time_lag` kept, their sum is one undetermined direction.
+pub struct CableLag;
+
+impl FitEffect for CableLag {
+    fn name(&self) -> &'static str {
+        "cable_lag"
+    }
+    fn refines(&self) -> Option<&'static str> {
+        Some("time_lag")
+    }
+    fn needs_time(&self) -> bool {
+        true
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        per_cable(config, "", 0.0, 1e-4)
+    }
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(MAX_LAG, config.cable_count())
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.cable_lag = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        report_per_cable(config, v, se)
+    }
+    fn comment(&self) -> Option<&'static str> {
+        Some(
+            "cable_lag (s per cable, on top of [measurement] time_lag; a config has no key for it)",
+        )
+    }
+}
+
+/// A direction-dependent offset per cable (m): the reading is `+b_i` off while the
+/// measured length grows and `-b_i` while it shrinks (backlash, hysteresis at the
+/// winch); the direction is the sign of the predicted length's central difference in
+/// time.
+pub struct DirectionOffset;
+
+impl FitEffect for DirectionOffset {
+    fn name(&self) -> &'static str {
+        "direction_offset"
+    }
+    fn needs_time(&self) -> bool {
+        true
+    }
+    fn layout(&self, config: &Config) -> Layout {
+        per_cable(config, "", 0.0, 1e-6)
+    }
+    fn bounds(&self, config: &Config) -> Vec<(f64, f64)> {
+        sym(MAX_DIRECTION_OFFSET, config.cable_count())
+    }
+    fn contribute<'p>(&self, p: &'p [f64], c: &mut Contribution<'p>) {
+        c.direction = Some(p);
+    }
+    fn report(&self, config: &Config, _: f64, v: &[f64], se: &[f64]) -> Vec<Param> {
+        report_per_cable(config, v, se)
+    }
+    fn comment(&self) -> Option<&'static str> {
+        Some("direction_offset (m per cable, +b while paying out, -b while reeling in; a config has no key for it)")
     }
 }
 

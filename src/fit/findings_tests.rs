@@ -178,3 +178,80 @@ fn the_default_output_is_one_page_and_says_each_combination_once() {
         out.table
     );
 }
+
+/// The planar robot on a smooth path at 20 Hz, its lengths computed exactly (straight
+/// cables to a point mass): cable `i` read `lags[i]` s late and `backlash[i]` m off in
+/// the direction it moves (the sign of its exact length rate), with 0.1 mm noise.
+fn lagging(lags: [f64; 4], backlash: [f64; 4]) -> String {
+    let pulleys = [[-1.0, 2.0], [1.0, 2.0], [-0.5, 2.2], [0.5, 2.2]];
+    let at = |t: f64| {
+        let w = std::f64::consts::TAU;
+        (
+            0.3 * (w * t / 7.3).sin(),
+            1.0 + 0.3 * (w * t / 4.1 + 0.5).sin(),
+        )
+    };
+    let length = |i: usize, t: f64| {
+        let (x, z) = at(t);
+        ((pulleys[i][0] - x).powi(2) + (pulleys[i][1] - z).powi(2)).sqrt()
+    };
+    let mut rng = crate::random::SplitMix64::new(7);
+    let mut csv = String::from("x,y,z,time,l1,l2,l3,l4\n");
+    for k in 0..600 {
+        let t = 0.05 * k as f64;
+        let (x, z) = at(t);
+        csv.push_str(&format!("{x},0,{z},{t}"));
+        for i in 0..4 {
+            let rate = (length(i, t + 1e-6) - length(i, t - 1e-6)) / 2e-6;
+            let l = length(i, t - lags[i]) + backlash[i] * rate.signum() + 1e-4 * rng.normal();
+            csv.push_str(&format!(",{l}"));
+        }
+        csv.push('\n');
+    }
+    csv
+}
+
+#[test]
+fn a_lagging_cable_and_a_backlash_are_recovered_and_not_found_where_absent() {
+    let only = FitSettings {
+        only: Some(vec!["cable_lag".into(), "direction_offset".into()]),
+        ..Default::default()
+    };
+    let lags = [0.04, 0.0, 0.0, -0.02];
+    let backlash = [0.0, 2e-3, 0.0, 0.0];
+    let out = fit("findings-lag", PLANAR, &lagging(lags, backlash), &only);
+    for (c, (l, b)) in ["A", "B", "C", "D"].iter().zip(lags.iter().zip(backlash)) {
+        near(&out, "cable_lag", c, *l, 3.0);
+        near(&out, "direction_offset", c, b, 3.0);
+    }
+    // Neither is found in data without them (the whole library tried).
+    let out = fit(
+        "findings-nolag",
+        PLANAR,
+        &lagging([0.0; 4], [0.0; 4]),
+        &FitSettings::default(),
+    );
+    for e in ["cable_lag", "direction_offset", "time_lag"] {
+        assert!(step(&out, e).is_none(), "{e}\n{}", out.table);
+    }
+}
+
+#[test]
+fn simulate_makes_a_lagging_cable_and_a_backlash_that_fit_recovers() {
+    let effects = "path = \"smooth\"\ntime_step = 0.05\ncable_lag = { A = 0.04, D = -0.02 }\ndirection_offset = { B = 0.002 }\n";
+    let csv = measure(PLANAR, effects, 9, 600, 1e-4);
+    let only = FitSettings {
+        only: Some(vec!["cable_lag".into(), "direction_offset".into()]),
+        ..Default::default()
+    };
+    let out = fit("findings-simlag", PLANAR, &csv, &only);
+    for (c, l, b) in [
+        ("A", 0.04, 0.0),
+        ("B", 0.0, 0.002),
+        ("C", 0.0, 0.0),
+        ("D", -0.02, 0.0),
+    ] {
+        near(&out, "cable_lag", c, l, 3.0);
+        near(&out, "direction_offset", c, b, 3.0);
+    }
+}

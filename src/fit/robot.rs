@@ -56,7 +56,7 @@ pub struct Effect(&'static dyn FitEffect);
 
 impl Effect {
     /// Every effect of the library, in the order they are tried.
-    pub const ALL: [Effect; 14] = [
+    pub const ALL: [Effect; 16] = [
         Effect(&effects::PulleyRadius),
         Effect(&effects::PulleyRadii),
         Effect(&effects::Elasticity(ELASTICITY_LAWS[0])),
@@ -71,6 +71,8 @@ impl Effect {
         Effect(&effects::AnchorPosition),
         Effect(&effects::BodyOffset),
         Effect(&effects::LengthPoly),
+        Effect(&effects::CableLag),
+        Effect(&effects::DirectionOffset),
     ];
 
     /// The zero of relative encoders (a base effect, not a candidate).
@@ -627,6 +629,8 @@ impl<'a> RobotModel<'a> {
             anchor_offsets,
             body,
             zero,
+            cable_lag,
+            direction,
         } = c;
         let declared = self.config.cable_law;
         let t0 = self.config.cable.reference_tension;
@@ -715,16 +719,35 @@ impl<'a> RobotModel<'a> {
                 out[k * n + i] = l;
             }
         }
-        if let Some(tau) = lag {
+        let base = if lag.is_some() || cable_lag.is_some() || direction.is_some() {
+            out.to_vec()
+        } else {
+            Vec::new()
+        };
+        if let Some(b) = direction {
+            // NB: the direction is that of the predicted length (from the measured
+            // poses), not of the reading: a reading's own backlash jumps and noise
+            // flip its differences at every reversal.
+            for (k, &(prev, next, dt)) in self.neighbours.iter().enumerate() {
+                for i in 0..n {
+                    let d = base[next * n + i] - base[prev * n + i];
+                    if dt > 0.0 && d != 0.0 {
+                        out[k * n + i] += b[i] * d.signum();
+                    }
+                }
+            }
+        }
+        if lag.is_some() || cable_lag.is_some() {
+            let tau_of = |i: usize| lag.unwrap_or(0.0) + cable_lag.map_or(0.0, |c| c[i]);
             // NB: l(t - tau) = l - tau l' + tau^2 l'' / 2 with three-point differences
             // on the (possibly uneven) time grid; the rate's own error is
             // O((w dt)^2 / 6) relative for motion at angular frequency w.
-            let base = out.to_vec();
             for (k, &(prev, next, _)) in self.neighbours.iter().enumerate() {
                 let t = self.meas.samples[k].time.unwrap_or(0.0);
                 let h1 = t - self.meas.samples[prev].time.unwrap_or(0.0);
                 let h2 = self.meas.samples[next].time.unwrap_or(0.0) - t;
                 for i in 0..n {
+                    let tau = tau_of(i);
                     let (lp, l0, ln) = (base[prev * n + i], base[k * n + i], base[next * n + i]);
                     let (rate, curv) = if h1 > 0.0 && h2 > 0.0 {
                         let d1 = (l0 - lp) / h1;
@@ -881,6 +904,16 @@ impl Model for RobotModel<'_> {
 
     fn max_parameters(&self) -> usize {
         self.capacity
+    }
+
+    fn ready(&self, e: Effect, current: &[Effect], remaining: &[Effect]) -> bool {
+        match e.imp().refines() {
+            Some(base) => {
+                current.iter().any(|c| c.name() == base)
+                    || !remaining.iter().any(|c| c.name() == base)
+            }
+            None => true,
+        }
     }
 
     fn check(&self, effects: &[(Effect, &[f64])]) -> Option<String> {

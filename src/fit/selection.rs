@@ -71,6 +71,16 @@ pub trait Model: Sync {
     fn folds(&self) -> &[Vec<bool>] {
         &[]
     }
+    /// Whether candidate `e` may be tried on top of `current` while `remaining` are
+    /// still candidates (default: always); a refinement of another effect waits for it.
+    fn ready(
+        &self,
+        _e: Self::Effect,
+        _current: &[Self::Effect],
+        _remaining: &[Self::Effect],
+    ) -> bool {
+        true
+    }
     /// The most parameters a model may have: the distinct poses the training samples
     /// hold (default: no limit).
     fn max_parameters(&self) -> usize {
@@ -427,10 +437,19 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
     let mut remaining = model.candidates();
     let mut steps = Vec::new();
     let mut refused: Vec<(String, String)> = Vec::new();
+    let mut open = false;
     loop {
         let mut best: Option<Candidate<M::Effect>> = None;
         let mut tried: Vec<(M::Effect, Fitted<M::Effect>)> = Vec::new();
-        let fits: Vec<Tried<M::Effect>> = remaining
+        // NB: a refinement waits for what it refines, unless nothing else passes
+        // (then the round is tried again with it: lags of opposite signs per cable
+        // need no common lag).
+        let ready: Vec<M::Effect> = remaining
+            .iter()
+            .copied()
+            .filter(|&c| open || model.ready(c, &current.effects, &remaining))
+            .collect();
+        let fits: Vec<Tried<M::Effect>> = ready
             .par_iter()
             .map(|&c| {
                 let mut effects = current.effects.clone();
@@ -499,7 +518,14 @@ pub fn select<M: Model>(model: &M) -> Option<Selection<M::Effect>> {
                 best = Some((fit.clone(), Vec::new()));
             }
         }
-        let Some((mut fit, _)) = best else { break };
+        let Some((mut fit, _)) = best else {
+            if !open && ready.len() < remaining.len() {
+                open = true;
+                continue;
+            }
+            break;
+        };
+        open = false;
         // Among the forms of the chosen effect that pass, the one with the lowest BIC
         // (for forms with the same number of parameters: the better fit).
         let name = model.name(*fit.effects.last().expect("a candidate was added"));
