@@ -534,7 +534,19 @@ fn scampi_measurements() {
     // fitted model at most 2.5 mm.
     assert!((0.010..0.016).contains(&declared), "declared {declared}");
     assert!(fin <= 2.5e-3, "final {fin}");
-    assert!(out.steps.iter().any(|s| s.effect == "time_lag"));
+    // The encoders read about 34 ms ahead of the tracker: a common lag, or per-cable
+    // lags that replace it (docs/scampi.md), each between -40 and -30 ms.
+    let lags: Vec<f64> = out
+        .steps
+        .iter()
+        .filter(|s| s.removed.is_none() && (s.effect == "time_lag" || s.effect == "cable_lag"))
+        .flat_map(|s| s.parameters.iter().map(|p| p.value))
+        .collect();
+    assert!(!lags.is_empty(), "no lag kept:\n{}", out.table);
+    assert!(
+        lags.iter().all(|t| (-0.040..-0.030).contains(t)),
+        "{lags:?}"
+    );
     // No pulley offset of 5 cm or more, no parameter at a bound, none undetermined.
     let back = Config::from_str_with_sets(&out.fitted_toml, "fitted.toml", &[]).unwrap();
     for (a, b) in config.routes.iter().zip(&back.routes) {
