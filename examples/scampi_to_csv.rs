@@ -114,13 +114,19 @@ fn main() {
         .unwrap_or_else(|| PathBuf::from(SCAMPI_DIR));
     match convert_dir(&dir) {
         Ok(None) => {
+            // NB: exit 2, not 0: a script that goes on to fit OUT.csv would otherwise
+            // fail later, or fit an old file.
             eprintln!(
-                "{} not found: the SCAMPI data is not here, nothing converted",
+                "{} not found: the SCAMPI data is not here, nothing converted (give the folder as the second argument)",
                 dir.display()
             );
+            std::process::exit(2);
         }
         Ok(Some((csv, pulleys))) => {
-            if let Err(e) = std::fs::write(out, csv) {
+            // Written to a temporary file and renamed: never half a file at OUT.
+            let tmp = format!("{out}.tmp");
+            if let Err(e) = std::fs::write(&tmp, csv).and_then(|()| std::fs::rename(&tmp, out)) {
+                let _ = std::fs::remove_file(&tmp);
                 eprintln!("cannot write {out}: {e}");
                 std::process::exit(2);
             }

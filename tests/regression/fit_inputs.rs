@@ -419,3 +419,30 @@ fn calibration_of_an_unknown_quantity_or_not_positive_is_refused() {
         .code(2)
         .stderr_has(&["calibration of `length_scale`", "> 0"]);
 }
+
+/// `scampi_to_csv` without the data folder printed "not found ... nothing converted"
+/// and exited 0.
+#[test]
+fn scampi_converter_without_data_exits_non_zero() {
+    // NB: the example is built with the tests, next to their binary's folder.
+    let exe = std::env::current_exe().unwrap();
+    let example = exe
+        .parent()
+        .and_then(Path::parent)
+        .map(|d| d.join("examples").join("scampi_to_csv"));
+    let Some(example) = example.filter(|p| p.exists()) else {
+        eprintln!("skipped: the scampi_to_csv example is not built next to the tests");
+        return;
+    };
+    let dir = tempdir();
+    let out = dir.path().join("out.csv");
+    let run = std::process::Command::new(example)
+        .arg(&out)
+        .arg(dir.path().join("no-such-folder"))
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2), "{run:?}");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("not found"), "{stderr}");
+    assert!(!out.exists());
+}
