@@ -374,12 +374,6 @@ pub fn run_fit(
     }
     // NB: one page by default (the table, a line per left-out, at-bound or unseen
     // group, the verdict); `details` adds every alternative, combination and reason.
-    let mut refused: Vec<&(String, String)> = Vec::new();
-    for r in &sel.refused {
-        if !refused.contains(&r) {
-            refused.push(r);
-        }
-    }
     let page = |verbose: bool| {
         let mut t = table.clone();
         t.push_str(&steps_table(
@@ -390,7 +384,7 @@ pub fn run_fit(
             1e3,
             verbose,
         ));
-        for (e, why) in &refused {
+        for (e, why) in &sel.refused {
             t.push_str(&format!("  {e}: refused: {why}\n"));
         }
         t.push_str(&format!("unexplained: {unexplained}: {evidence}\n"));
