@@ -470,6 +470,7 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                     holdout: f.holdout,
                     bounds: f.bounds,
                     priors: f.priors,
+                    calibration: f.calibration,
                     noise_length: f.noise_length,
                     noise_tension: f.noise_tension,
                     only: f.only,
@@ -478,7 +479,7 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                     relative_encoders: f.relative_encoders.then_some(true),
                 },
             })?;
-            say_raw(&out.table);
+            say_raw(if f.verbose { &out.details } else { &out.table });
         }
         Command::Dma(d) => {
             let out = commands::dma(&commands::DmaOptions {

@@ -16,8 +16,12 @@ use serde_json::json;
 pub struct FitOutcome {
     /// The report (the keys and more).
     pub report: serde_json::Value,
-    /// The human-readable table.
+    /// The human-readable table, one page: the steps, one line per left-out,
+    /// at-bound or unseen parameter group, and the verdict.
     pub table: String,
+    /// The table with every alternative form, undetermined combination and removal
+    /// reason (`fit --verbose`).
+    pub details: String,
     /// The fitted config text.
     pub fitted_toml: String,
     /// The steps, for callers that want them typed.
@@ -122,8 +126,42 @@ pub fn covariance_json(fit: &Fitted<Effect>, model: &RobotModel) -> serde_json::
         "matrix": matrix,
         "at_bound": fit.at_bound,
         "unseen": fit.unseen,
+        "left_out": fit.left_out,
         "description": "covariance s^2 (J^T J)^+ of the final model's internal parameters (units of `values`: m, rad, 1/N, ...), over the directions the data determines; sqrt of the diagonal is `stderr`; unseen parameters have zero rows and columns, parameters at a bound the covariance they would have free",
     })
+}
+
+/// The declared robot the fit started from: its name, cables, pulley points and
+/// anchors (m), so that a report is not applied to another robot
+/// (`analyze --uncertainty` checks it, [`crate::uncertainty::Uncertainty::from_report`]).
+pub fn robot_json(config: &Config) -> serde_json::Value {
+    let v = |p: &nalgebra::Vector3<f64>| json!([num(p.x), num(p.y), num(p.z)]);
+    json!({
+        "name": config.name,
+        "cables": config.routes.iter().map(|r| r.name.clone()).collect::<Vec<_>>(),
+        "pulleys": config.routes.iter().map(|r| v(&r.pulley.point)).collect::<Vec<_>>(),
+        "anchors": config.routes.iter().map(|r| v(&r.anchor)).collect::<Vec<_>>(),
+    })
+}
+
+/// The calibration uncertainty of every family that has one: the stated value or the
+/// documented default, whether it was stated, and the range it gives (a stated
+/// `bounds` replaces the range).
+fn calibration_json(config: &Config, settings: &FitSettings) -> serde_json::Value {
+    let mut out = serde_json::Map::new();
+    for e in Effect::ALL.iter().filter(|e| e.imp().calibrated()) {
+        let stated = settings.calibration(e.name());
+        let Some(u) = stated.or_else(|| e.imp().calibration(config)) else {
+            continue;
+        };
+        let range = super::effects::CALIBRATION_SIGMAS * u;
+        out.insert(
+            e.name().to_string(),
+            json!({"sigma": num(u), "stated": stated.is_some(), "range": [num(-range), num(range)],
+                   "prior": stated.is_some()}),
+        );
+    }
+    serde_json::Value::Object(out)
 }
 
 /// Runs the loop on `meas` from the declared `config` (whose text is `src`) with the
@@ -149,7 +187,8 @@ pub fn run_fit(
     }
     let mut model = RobotModel::new(config, meas, settings)?;
     let holdout = settings.holdout.unwrap_or_default();
-    if !settings.priors.is_empty() && settings.noise_length.is_none() {
+    let has_priors = !settings.priors.is_empty() || !settings.calibration.is_empty();
+    if has_priors && settings.noise_length.is_none() {
         // NB: without a stated noise the priors weigh against the declared model's
         // residual: a prior of sigma then counts as much as one such residual entry
         // off by its RMS.
@@ -280,11 +319,15 @@ pub fn run_fit(
         "tried": tried,
         "fixed": settings.fix,
         "priors": settings.priors.iter().map(|(f, s)| (f.clone(), json!(s))).collect::<serde_json::Map<_, _>>(),
-        "prior_scale": if settings.priors.is_empty() { serde_json::Value::Null } else { num(model.prior_scale) },
+        "prior_scale": if has_priors { num(model.prior_scale) } else { serde_json::Value::Null },
+        "calibration": calibration_json(config, settings),
         "bounds": bounds,
         "refused": sel.refused.iter().map(|(e, w)| json!({"effect": e, "why": w})).collect::<Vec<_>>(),
         "unit": "m",
+        "warnings": meas.warnings,
+        "left_out": model.span,
         "covariance": covariance,
+        "robot": robot_json(config),
     });
     let mut table = format!(
         "fit: {} samples x {} cables, held out: {}; tensions: {}\n",
@@ -293,6 +336,12 @@ pub fn run_fit(
         holdout.describe(),
         model.tension_source.describe()
     );
+    for w in &meas.warnings {
+        table.push_str(&format!("warning: {w}\n"));
+    }
+    if let Some(line) = &model.span {
+        table.push_str(&format!("{line}\n"));
+    }
     if let Some((e, _)) = params.first().filter(|_| model.relative) {
         let list: Vec<String> = params[0]
             .1
@@ -305,10 +354,16 @@ pub fn run_fit(
             list.join(", ")
         ));
     }
-    if !settings.priors.is_empty() {
+    if has_priors {
         let list: Vec<String> = settings
             .priors
             .iter()
+            .chain(
+                settings
+                    .calibration
+                    .iter()
+                    .filter(|(f, _)| !settings.priors.iter().any(|(g, _)| g == f)),
+            )
             .map(|(f, s)| format!("{f} = {s}"))
             .collect();
         table.push_str(&format!(
@@ -317,20 +372,30 @@ pub fn run_fit(
             list.join(", ")
         ));
     }
-    table.push_str(&steps_table(
-        (sel.declared.rms, sel.declared.holdout_rms),
-        &sel.steps,
-        (sel.fitted.rms, sel.fitted.holdout_rms),
-        "mm",
-        1e3,
-    ));
-    for (e, why) in &sel.refused {
-        table.push_str(&format!("  {e}: refused: {why}\n"));
-    }
-    table.push_str(&format!("unexplained: {unexplained}: {evidence}\n"));
+    // NB: one page by default (the table, a line per left-out, at-bound or unseen
+    // group, the verdict); `details` adds every alternative, combination and reason.
+    let page = |verbose: bool| {
+        let mut t = table.clone();
+        t.push_str(&steps_table(
+            (sel.declared.rms, sel.declared.holdout_rms),
+            &sel.steps,
+            (sel.fitted.rms, sel.fitted.holdout_rms),
+            "mm",
+            1e3,
+            verbose,
+        ));
+        for (e, why) in &sel.refused {
+            t.push_str(&format!("  {e}: refused: {why}\n"));
+        }
+        t.push_str(&format!("unexplained: {unexplained}: {evidence}\n"));
+        t
+    };
+    let details = page(true);
+    let table = page(false);
     Ok(FitOutcome {
         report,
         table,
+        details,
         fitted_toml,
         steps: sel.steps,
         unexplained,

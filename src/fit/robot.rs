@@ -25,7 +25,7 @@
 //! best balance the weight; otherwise the config's tension distribution).
 
 use super::effects::{self, Contribution, FitEffect};
-use super::measurements::Measurements;
+use super::measurements::{median_step, Measurements, MIN_NEIGHBOUR_STEP};
 use super::selection::{Layout, Model};
 use super::settings::FitSettings;
 use super::structure::{findings, Finding};
@@ -56,7 +56,7 @@ pub struct Effect(&'static dyn FitEffect);
 
 impl Effect {
     /// Every effect of the library, in the order they are tried.
-    pub const ALL: [Effect; 14] = [
+    pub const ALL: [Effect; 16] = [
         Effect(&effects::PulleyRadius),
         Effect(&effects::PulleyRadii),
         Effect(&effects::Elasticity(ELASTICITY_LAWS[0])),
@@ -71,6 +71,8 @@ impl Effect {
         Effect(&effects::AnchorPosition),
         Effect(&effects::BodyOffset),
         Effect(&effects::LengthPoly),
+        Effect(&effects::CableLag),
+        Effect(&effects::DirectionOffset),
     ];
 
     /// The zero of relative encoders (a base effect, not a candidate).
@@ -161,6 +163,178 @@ pub struct RobotModel<'a> {
     rotates: bool,
     /// The config's calibration values, as the effects' parameters.
     base: ConfigValues,
+    /// The fewest distinct poses of a training set: no model may have more parameters.
+    capacity: usize,
+    /// Per effect name, the parameters the measured poses cannot see (left out).
+    left_out: Vec<(&'static str, Vec<bool>)>,
+    /// What was left out and why, in one line (`None`: nothing).
+    pub span: Option<String>,
+}
+
+/// Poses whose spread along an axis is below this (m, standard deviation) lie in a
+/// plane normal to it: a tracker's noise is below a millimetre.
+pub const PLANE_SPREAD: f64 = 1e-3;
+
+/// A plane's normal this close to a coordinate axis (cosine) is that axis: the
+/// offsets are fitted per coordinate.
+pub const PLANE_AXIS_COSINE: f64 = 0.999;
+
+/// A pulley within this fraction of the robot's size of the plane lies in it: its
+/// out-of-plane coordinate changes a length only at second order.
+pub const PLANE_PULLEY_FRACTION: f64 = 0.01;
+
+/// The subspace the measured poses span and the parameters orthogonal to it: with one
+/// orientation and every position in a plane normal to a coordinate axis `a` (spread
+/// below [`PLANE_SPREAD`]), the `a` coordinate of each pulley lying in that plane, and,
+/// when every pulley does, the frame's rotations about the in-plane axes and its
+/// translation along `a`, change the lengths only at second order: left out (as the
+/// anchor and body offsets are without rotation). Returns them per effect and a line.
+fn span(
+    config: &Config,
+    meas: &Measurements,
+    rotates: bool,
+) -> (Vec<(&'static str, Vec<bool>)>, Option<String>) {
+    let m = meas.samples.len() as f64;
+    let mean = meas
+        .samples
+        .iter()
+        .map(|s| s.position)
+        .sum::<Vector3<f64>>()
+        / m;
+    let mut cov = nalgebra::Matrix3::zeros();
+    for s in &meas.samples {
+        let d = s.position - mean;
+        cov += d * d.transpose() / m;
+    }
+    let eig = cov.symmetric_eigen();
+    let (k, low) = eig
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(k, v)| (k, v.max(0.0).sqrt()))
+        .unwrap_or((0, 0.0));
+    if rotates || low >= PLANE_SPREAD {
+        return (Vec::new(), None);
+    }
+    let normal = eig.eigenvectors.column(k).into_owned();
+    let names = ["x", "y", "z"];
+    let Some(a) = (0..3).find(|&a| normal[a].abs() >= PLANE_AXIS_COSINE) else {
+        return (
+            Vec::new(),
+            Some(format!(
+                "planar motion (spread {:.3} mm along ({:.3}, {:.3}, {:.3})) in a plane not normal to a coordinate axis: nothing left out",
+                low * 1e3,
+                normal[0],
+                normal[1],
+                normal[2]
+            )),
+        );
+    };
+    let n = config.cable_count();
+    let tol = PLANE_PULLEY_FRACTION * effects::robot_extent(config);
+    let level = mean[a];
+    let in_plane: Vec<bool> = config
+        .routes
+        .iter()
+        .map(|r| (r.pulley.point[a] - level).abs() <= tol)
+        .collect();
+    let mut xyz = vec![false; 3 * n];
+    for (i, p) in in_plane.iter().enumerate() {
+        xyz[3 * i + a] = *p;
+    }
+    let mut out = vec![("pulley_position", xyz.clone()), ("anchor_position", xyz)];
+    let mut said = vec![format!(
+        "pulley_position.*.{} of {} of {} pulleys (in the plane)",
+        names[a],
+        in_plane.iter().filter(|p| **p).count(),
+        n
+    )];
+    if in_plane.iter().all(|p| *p) {
+        let mut frame = vec![false; 6];
+        let mut which = Vec::new();
+        for b in (0..3).filter(|&b| b != a) {
+            frame[b] = true;
+            which.push(format!("r{}", names[b]));
+        }
+        frame[3 + a] = true;
+        which.push(format!("t{}", names[a]));
+        out.push(("frame_offset", frame));
+        said.push(format!("frame_offset {}", which.join(", ")));
+    }
+    (
+        out,
+        Some(format!(
+            "planar motion: every measured pose lies in the plane {} = {:.4} m (spread {:.3} mm) with one orientation: left out {}, which the poses see only at second order",
+            names[a],
+            level,
+            low * 1e3,
+            said.join(", ")
+        )),
+    )
+}
+
+/// Fewest training samples a hold-out may leave (the least `fit` reads at all).
+pub const MIN_TRAINING_SAMPLES: usize = 10;
+
+/// Poses closer than this in every coordinate (m, rad) count as one pose.
+pub const SAME_POSE: f64 = 1e-6;
+
+/// The number of distinct measured poses among the samples where `mask` is true.
+pub fn distinct_poses(meas: &Measurements, mask: &[bool]) -> usize {
+    let mut keys: Vec<[i64; 6]> = meas
+        .samples
+        .iter()
+        .zip(mask)
+        .filter(|(_, t)| **t)
+        .map(|(s, _)| {
+            let p = s.position;
+            [p.x, p.y, p.z, s.rpy[0], s.rpy[1], s.rpy[2]].map(|v| (v / SAME_POSE).round() as i64)
+        })
+        .collect();
+    keys.sort_unstable();
+    keys.dedup();
+    keys.len()
+}
+
+/// Refuses a hold-out that leaves no sample to judge a fit or too few to make one, and
+/// a design whose training samples hold fewer than two distinct poses; returns the
+/// fewest distinct poses of a training set (the most parameters a model may have).
+fn check_design(
+    meas: &Measurements,
+    holdout: &super::settings::Holdout,
+    masks: &[Vec<bool>],
+) -> crate::Result<usize> {
+    let m = meas.samples.len();
+    let refuse = |what: String| Err(crate::Error::data(&meas.file, None, None, what, ""));
+    let mut capacity = usize::MAX;
+    for (b, mask) in masks.iter().enumerate() {
+        let train = mask.iter().filter(|t| **t).count();
+        let held = m - train;
+        let which = if masks.len() > 1 {
+            format!("block {} of {}", b + 1, masks.len())
+        } else {
+            "it".to_string()
+        };
+        if held == 0 {
+            return refuse(format!(
+                "holdout {holdout}: {which} holds out none of the {m} samples, so no fit could be judged (choose a hold-out with at least one sample in every held-out set, e.g. last:0.2)"
+            ));
+        }
+        if train < MIN_TRAINING_SAMPLES {
+            return refuse(format!(
+                "holdout {holdout}: {which} leaves {train} of the {m} samples for fitting; at least {MIN_TRAINING_SAMPLES} are needed"
+            ));
+        }
+        let poses = distinct_poses(meas, mask);
+        if poses < 2 {
+            return refuse(format!(
+                "the {train} training samples hold {poses} distinct pose (poses within {SAME_POSE} m and rad count as one): nothing that depends on the pose can be fitted, and every model agrees with one pose as well as any other; measure the robot at poses that differ"
+            ));
+        }
+        capacity = capacity.min(poses);
+    }
+    Ok(capacity)
 }
 
 /// The smallest change of the measured orientation (rad) that lets anchor and body
@@ -226,16 +400,25 @@ impl ConfigValues {
 }
 
 /// For each sample, its neighbours in time order (itself at the ends) and their time
-/// difference; `None` without time or with repeated times.
+/// difference. A sample closer in time than [`MIN_NEIGHBOUR_STEP`] of the median step
+/// is passed over as a neighbour (its difference would be one of noise over nothing).
 fn time_neighbours(meas: &Measurements) -> Vec<(usize, usize, f64)> {
     let m = meas.samples.len();
     let time: Vec<f64> = meas.samples.iter().map(|s| s.time.unwrap_or(0.0)).collect();
     let mut order: Vec<usize> = (0..m).collect();
     order.sort_by(|&a, &b| time[a].total_cmp(&time[b]));
+    let sorted: Vec<f64> = order.iter().map(|&k| time[k]).collect();
+    let gap = MIN_NEIGHBOUR_STEP * median_step(&sorted);
     let mut out = vec![(0, 0, 0.0); m];
     for (pos, &k) in order.iter().enumerate() {
-        let prev = order[pos.saturating_sub(1)];
-        let next = order[(pos + 1).min(m - 1)];
+        let t = time[k];
+        let prev = (0..pos)
+            .rev()
+            .find(|&q| t - sorted[q] > gap)
+            .map_or(k, |q| order[q]);
+        let next = (pos + 1..m)
+            .find(|&q| sorted[q] - t > gap)
+            .map_or(k, |q| order[q]);
         out[k] = (prev, next, time[next] - time[prev]);
     }
     out
@@ -329,6 +512,7 @@ impl<'a> RobotModel<'a> {
         let holdout = settings.holdout.unwrap_or_default();
         let per_entry = |mask: &[bool]| (0..m * n).map(|j| mask[j / n]).collect::<Vec<bool>>();
         let masks = holdout.masks(m, time.as_deref());
+        let capacity = check_design(meas, &holdout, &masks)?;
         let (train, folds) = if masks.len() == 1 {
             (per_entry(&masks[0]), Vec::new())
         } else {
@@ -346,6 +530,7 @@ impl<'a> RobotModel<'a> {
         let rotates = rotations
             .iter()
             .any(|r| r.rotation_to(&rotations[0]).angle() > MIN_ROTATION);
+        let (left_out, span_line) = span(config, meas, rotates);
         let g = config.gravity.norm();
         let gdir = if g > 0.0 {
             config.gravity / g
@@ -370,6 +555,9 @@ impl<'a> RobotModel<'a> {
             neighbours,
             rotates,
             base: ConfigValues::new(config),
+            capacity,
+            left_out,
+            span: span_line,
         };
         let mut declared = vec![0.0; m * n];
         if !model.predict(&[], &mut declared) {
@@ -441,6 +629,8 @@ impl<'a> RobotModel<'a> {
             anchor_offsets,
             body,
             zero,
+            cable_lag,
+            direction,
         } = c;
         let declared = self.config.cable_law;
         let t0 = self.config.cable.reference_tension;
@@ -529,16 +719,35 @@ impl<'a> RobotModel<'a> {
                 out[k * n + i] = l;
             }
         }
-        if let Some(tau) = lag {
+        let base = if lag.is_some() || cable_lag.is_some() || direction.is_some() {
+            out.to_vec()
+        } else {
+            Vec::new()
+        };
+        if let Some(b) = direction {
+            // NB: the direction is that of the predicted length (from the measured
+            // poses), not of the reading: a reading's own backlash jumps and noise
+            // flip its differences at every reversal.
+            for (k, &(prev, next, dt)) in self.neighbours.iter().enumerate() {
+                for i in 0..n {
+                    let d = base[next * n + i] - base[prev * n + i];
+                    if dt > 0.0 && d != 0.0 {
+                        out[k * n + i] += b[i] * d.signum();
+                    }
+                }
+            }
+        }
+        if lag.is_some() || cable_lag.is_some() {
+            let tau_of = |i: usize| lag.unwrap_or(0.0) + cable_lag.map_or(0.0, |c| c[i]);
             // NB: l(t - tau) = l - tau l' + tau^2 l'' / 2 with three-point differences
             // on the (possibly uneven) time grid; the rate's own error is
             // O((w dt)^2 / 6) relative for motion at angular frequency w.
-            let base = out.to_vec();
             for (k, &(prev, next, _)) in self.neighbours.iter().enumerate() {
                 let t = self.meas.samples[k].time.unwrap_or(0.0);
                 let h1 = t - self.meas.samples[prev].time.unwrap_or(0.0);
                 let h2 = self.meas.samples[next].time.unwrap_or(0.0) - t;
                 for i in 0..n {
+                    let tau = tau_of(i);
                     let (lp, l0, ln) = (base[prev * n + i], base[k * n + i], base[next * n + i]);
                     let (rate, curv) = if h1 > 0.0 && h2 > 0.0 {
                         let d1 = (l0 - lp) / h1;
@@ -658,10 +867,29 @@ impl Model for RobotModel<'_> {
     }
 
     fn bounds(&self, e: Effect) -> Vec<(f64, f64)> {
-        match self.settings.bound(e.name()) {
-            Some((lo, hi)) => e.imp().bounds_from(self.config, lo, hi),
+        // A stated range, else a stated calibration's, else the family's default.
+        if let Some((lo, hi)) = self.settings.bound(e.name()) {
+            return e.imp().bounds_from(self.config, lo, hi);
+        }
+        match self.settings.calibration(e.name()) {
+            Some(u) => {
+                let b = effects::CALIBRATION_SIGMAS * u;
+                e.imp().bounds_from(self.config, -b, b)
+            }
             None => e.imp().bounds(self.config),
         }
+    }
+
+    fn left_out(&self, e: Effect) -> Vec<bool> {
+        self.left_out
+            .iter()
+            .find(|(name, _)| *name == e.name())
+            .map(|(_, v)| v.clone())
+            .unwrap_or_else(|| vec![false; self.layout(e).initial.len()])
+    }
+
+    fn unbounded(&self, e: Effect) -> Vec<(f64, f64)> {
+        e.imp().unbounded(self.config)
     }
 
     fn prior(&self, e: Effect) -> Option<Vec<f64>> {
@@ -672,6 +900,20 @@ impl Model for RobotModel<'_> {
 
     fn folds(&self) -> &[Vec<bool>] {
         &self.folds
+    }
+
+    fn max_parameters(&self) -> usize {
+        self.capacity
+    }
+
+    fn ready(&self, e: Effect, current: &[Effect], remaining: &[Effect]) -> bool {
+        match e.imp().refines() {
+            Some(base) => {
+                current.iter().any(|c| c.name() == base)
+                    || !remaining.iter().any(|c| c.name() == base)
+            }
+            None => true,
+        }
     }
 
     fn check(&self, effects: &[(Effect, &[f64])]) -> Option<String> {

@@ -14,7 +14,7 @@ const ROBOT: &str = include_str!("test_robot.toml");
 
 /// A planar suspended robot: four pulleys above and the (point-mass) platform in the
 /// plane y = 0.
-const PLANAR: &str = r#"
+pub(super) const PLANAR: &str = r#"
 name = "planar4"
 gravity = [0.0, 0.0, -9.81]
 [platform]
@@ -52,7 +52,7 @@ step = 0.2
 "#;
 
 /// Simulated measurements of `robot` with `effects`, as the CSV text.
-fn measure(robot: &str, effects: &str, seed: u64, poses: usize, noise: f64) -> String {
+pub(super) fn measure(robot: &str, effects: &str, seed: u64, poses: usize, noise: f64) -> String {
     let src = format!("{robot}\n[effects]\n{effects}");
     let (truth, eff) = truth_from_str(&src, "truth.toml").unwrap();
     let opts = SimulateOptions {
@@ -67,7 +67,7 @@ fn measure(robot: &str, effects: &str, seed: u64, poses: usize, noise: f64) -> S
 
 /// Fits `csv` from the plain `robot` with `settings`, and runs the fitted config
 /// through `analyze`.
-fn fit(tag: &str, robot: &str, csv: &str, settings: &FitSettings) -> FitOutcome {
+pub(super) fn fit(tag: &str, robot: &str, csv: &str, settings: &FitSettings) -> FitOutcome {
     let path = temp_file(&format!("trust-{tag}.csv"), csv);
     let declared = Config::from_str_with_sets(robot, "robot.toml", &[]).unwrap();
     let meas = read_measurements(&path, declared.cable_count()).unwrap();
@@ -77,13 +77,13 @@ fn fit(tag: &str, robot: &str, csv: &str, settings: &FitSettings) -> FitOutcome 
     out
 }
 
-fn step<'a>(out: &'a FitOutcome, effect: &str) -> Option<&'a super::Step> {
+pub(super) fn step<'a>(out: &'a FitOutcome, effect: &str) -> Option<&'a super::Step> {
     out.steps
         .iter()
         .find(|s| s.effect == effect && s.removed.is_none())
 }
 
-fn value(out: &FitOutcome, effect: &str, name: &str) -> (f64, f64) {
+pub(super) fn value(out: &FitOutcome, effect: &str, name: &str) -> (f64, f64) {
     let s = step(out, effect).unwrap_or_else(|| panic!("{effect} not kept:\n{}", out.table));
     let p = s
         .parameters
@@ -94,7 +94,7 @@ fn value(out: &FitOutcome, effect: &str, name: &str) -> (f64, f64) {
 }
 
 #[track_caller]
-fn near(out: &FitOutcome, effect: &str, name: &str, truth: f64, sigmas: f64) {
+pub(super) fn near(out: &FitOutcome, effect: &str, name: &str, truth: f64, sigmas: f64) {
     let (v, se) = value(out, effect, name);
     assert!(
         se.is_finite() && (v - truth).abs() <= sigmas * se,
@@ -146,19 +146,27 @@ fn out_of_plane_pulley_of_a_planar_robot_is_unseen_and_not_moved() {
         let (y, se) = value(&out, "pulley_position", &format!("{c}.y"));
         assert_eq!(y, 0.0, "{c}.y moved:\n{}", out.table);
         assert!(se.is_nan(), "{c}.y has an error {se}");
-        assert!(
-            s.unseen.contains(&format!("pulley_position.{c}.y")),
-            "{:?}",
-            s.unseen
-        );
+        // Left out before the fit (planar motion), said once, not per step.
+        let p = s.parameters.iter().find(|p| p.name == format!("{c}.y"));
+        assert!(p.is_some_and(|p| p.left_out), "{c}.y not left out");
+        assert!(!s.unseen.contains(&format!("pulley_position.{c}.y")));
     }
+    assert!(
+        out.table
+            .contains("planar motion: every measured pose lies in the plane y = 0.0000 m"),
+        "{}",
+        out.table
+    );
+    assert!(out
+        .table
+        .contains("left out pulley_position.*.y of 4 of 4 pulleys"));
     let (x, se) = value(&out, "pulley_position", "A.x");
     assert!(
         (x - 0.01).abs() < 1e-3 && se.is_finite(),
         "A.x = {x} ± {se}"
     );
-    let json = &out.report["steps"][0]["unseen"];
-    assert!(json.as_array().is_some_and(|a| a.len() == 4), "{json}");
+    let json = &out.report["steps"][0]["parameters"]["A.y"]["left_out"];
+    assert_eq!(json, true, "{}", out.report);
 }
 
 #[test]
