@@ -38,6 +38,15 @@ pub enum CatenaryError {
         /// Iterations made.
         iterations: usize,
     },
+    /// No catenary between the two ends pulls the anchor with so little tension: every
+    /// cable of this weight hanging between them needs at least `minimum`.
+    #[error("no catenary at {tension} N at the anchor: hanging between its ends the cable needs at least {minimum} N there")]
+    Slack {
+        /// The anchor tension asked for (N).
+        tension: f64,
+        /// The smallest anchor tension of any catenary between the ends (N), as found.
+        minimum: f64,
+    },
 }
 
 /// A cable's catenary at one tension: the end forces, its unstretched length and sag.
@@ -55,6 +64,9 @@ pub struct CatenaryState {
     pub pulley_tension: f64,
     /// Largest vertical distance of the cable below its chord (m).
     pub sag: f64,
+    /// How fast the pull turns with the anchor tension at fixed ends: `d alpha / d T`
+    /// (rad/N), `alpha = atan2(V, H)` the pull's angle above the horizontal.
+    pub angle_rate: f64,
 }
 
 /// The elastic catenary of one cable: its weight per unstretched length, axial rigidity
@@ -193,11 +205,30 @@ impl ElasticCatenary {
     /// above it, pulling the platform with tension `anchor_tension > 0`. Starts from the
     /// straight linear cable; a vertical span (`span` below `1e-12` of the chord) is the
     /// straight hanging cable (the pulley above the anchor only).
+    ///
+    /// Of the two catenaries that hang between the ends at one anchor tension (the
+    /// taut one and a deeper one), the taut one: the branch on which the tension grows
+    /// with the horizontal force, continuous with the straight cable as `w -> 0`. Below
+    /// the smallest anchor tension of any catenary between the ends the error is
+    /// [`CatenaryError::Slack`], naming that tension.
     pub fn solve(
         &self,
         span: f64,
         rise: f64,
         anchor_tension: f64,
+    ) -> Result<CatenaryState, CatenaryError> {
+        self.solve_near(span, rise, anchor_tension, None)
+    }
+
+    /// [`Self::solve`], with Newton's method started from `near` (a catenary of the
+    /// same cable at nearby ends or tension) instead of the straight cable: the same
+    /// answer, in fewer iterations where `near` is close.
+    pub fn solve_near(
+        &self,
+        span: f64,
+        rise: f64,
+        anchor_tension: f64,
+        near: Option<&CatenaryState>,
     ) -> Result<CatenaryState, CatenaryError> {
         let (w, ea, k) = (self.weight, self.axial_rigidity, self.k());
         let chord = span.hypot(rise);
@@ -234,16 +265,93 @@ impl ElasticCatenary {
                 anchor_tension: t,
                 pulley_tension: t + w * l0,
                 sag: 0.0,
+                angle_rate: 0.0,
             });
         }
-        let mut alpha = rise.atan2(span);
-        let mut l0 = chord / (1.0 + (t - self.reference_tension) / ea);
-        let scale = chord.max(1e-3);
+        let start = match near {
+            Some(s) if s.horizontal_force > 0.0 && s.unstretched_length > 0.0 => (
+                s.vertical_force.atan2(s.horizontal_force),
+                s.unstretched_length,
+            ),
+            _ => (
+                rise.atan2(span),
+                chord / (1.0 + (t - self.reference_tension) / ea),
+            ),
+        };
+        if let Some(s) = self.newton_at_tension(span, rise, t, start) {
+            return Ok(s);
+        }
+        // NB: Newton from the straight cable fails near the smallest tension (where
+        // the taut and the deep catenary meet) and below it: there the family of
+        // catenaries by their horizontal force, whose tension is monotone on the
+        // taut branch, settles it.
+        let (h_star, t_min) =
+            self.minimum_tension(span, rise)
+                .ok_or(CatenaryError::NotConverged {
+                    iterations: MAX_ITERATIONS,
+                })?;
+        if t < t_min {
+            return Err(CatenaryError::Slack {
+                tension: t,
+                minimum: t_min,
+            });
+        }
+        let tension_at = |hf: f64| {
+            self.at_horizontal(span, rise, hf)
+                .map(|(v, l)| (hf.hypot(v), v, l))
+        };
+        let (mut lo, mut hi) = (h_star, t.max(h_star));
+        let (_, mut v, mut l0) = tension_at(h_star).ok_or(CatenaryError::NotConverged {
+            iterations: MAX_ITERATIONS,
+        })?;
+        let mut hf = h_star;
+        for _ in 0..200 {
+            if hi - lo <= 1e-15 * hi {
+                break;
+            }
+            let mid = 0.5 * (lo + hi);
+            let Some((tm, vm, lm)) = tension_at(mid) else {
+                return Err(CatenaryError::NotConverged {
+                    iterations: MAX_ITERATIONS,
+                });
+            };
+            if tm <= t {
+                lo = mid;
+                (hf, v, l0) = (mid, vm, lm);
+            } else {
+                hi = mid;
+            }
+        }
+        // NB: polish at the exact tension from there where Newton can; near the fold
+        // it cannot, and the bisection's catenary (its tension within rounding) stands.
+        let alpha = v.atan2(hf);
+        if let Some(s) = self.newton_at_tension(span, rise, t, (alpha, l0)) {
+            return Ok(s);
+        }
+        let (rate, _) = self.rates(hf, v, l0, span, rise);
+        Ok(self.state(t, alpha, l0, span, rise, rate))
+    }
+
+    /// Newton's method on the angle of the pull and `L0` at anchor tension `t` from
+    /// `start`; `None` where it does not meet the end conditions or lands on the deep
+    /// branch.
+    fn newton_at_tension(
+        &self,
+        span: f64,
+        rise: f64,
+        t: f64,
+        start: (f64, f64),
+    ) -> Option<CatenaryState> {
+        let (mut alpha, mut l0) = start;
+        let scale = span.hypot(rise).max(1e-3);
+        let tol = 1e-13 * scale;
         let norm = |r: [f64; 2]| r[0].hypot(r[1]);
         let (mut r, mut jac) = self.residual(t * alpha.cos(), t * alpha.sin(), l0, span, rise);
+        let mut converged = false;
         for _ in 0..MAX_ITERATIONS {
-            if norm(r) <= 1e-13 * scale {
-                return Ok(self.state(t, alpha, l0, span, rise));
+            if norm(r) <= tol {
+                converged = true;
+                break;
             }
             let (hf, vf) = (t * alpha.cos(), t * alpha.sin());
             // d/dalpha = -V d/dH + H d/dV.
@@ -264,7 +372,7 @@ impl ElasticCatenary {
                 let (na, nl) = (alpha + step * da, l0 + step * dl);
                 if na.abs() < std::f64::consts::FRAC_PI_2 && nl > 0.0 {
                     let (nr, nj) = self.residual(t * na.cos(), t * na.sin(), nl, span, rise);
-                    if norm(nr) < norm(r) || norm(nr) <= 1e-13 * scale {
+                    if norm(nr) < norm(r) || norm(nr) <= tol {
                         (alpha, l0, r, jac) = (na, nl, nr, nj);
                         accepted = true;
                         break;
@@ -276,15 +384,142 @@ impl ElasticCatenary {
                 break;
             }
         }
-        if norm(r) <= 1e-13 * scale {
-            return Ok(self.state(t, alpha, l0, span, rise));
+        if !(converged || norm(r) <= tol) {
+            return None;
         }
-        Err(CatenaryError::NotConverged {
-            iterations: MAX_ITERATIONS,
-        })
+        let (rate, dt_dh) = self.rates_from(t * alpha.cos(), t * alpha.sin(), &jac);
+        // NB: the deep catenary (the tension falls as H grows) is not the taut cable.
+        if dt_dh.is_nan() || dt_dh <= 0.0 {
+            return None;
+        }
+        Some(self.state(t, alpha, l0, span, rise, rate))
     }
 
-    fn state(&self, t: f64, alpha: f64, l0: f64, span: f64, rise: f64) -> CatenaryState {
+    /// `(d alpha / d T, d T / d H)` of the catenary with end forces `hf`, `vf` and
+    /// length `l0` between fixed ends: the first along the catenaries of one pair of
+    /// ends by their anchor tension, the second along them by their horizontal force.
+    fn rates(&self, hf: f64, vf: f64, l0: f64, span: f64, rise: f64) -> (f64, f64) {
+        let (_, jac) = self.residual(hf, vf, l0, span, rise);
+        self.rates_from(hf, vf, &jac)
+    }
+
+    fn rates_from(&self, hf: f64, vf: f64, jac: &[[f64; 3]; 2]) -> (f64, f64) {
+        let t = hf.hypot(vf);
+        let (c, s) = (hf / t, vf / t);
+        // At fixed T: the residual's d/dalpha and d/dL0, and its d/dT at fixed alpha.
+        let a = [
+            [-vf * jac[0][0] + hf * jac[0][1], jac[0][2]],
+            [-vf * jac[1][0] + hf * jac[1][1], jac[1][2]],
+        ];
+        let g = [c * jac[0][0] + s * jac[0][1], c * jac[1][0] + s * jac[1][1]];
+        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        let rate = -(a[1][1] * g[0] - a[0][1] * g[1]) / det;
+        // At fixed H: d/dV and d/dL0; dV/dH from the residual's d/dH.
+        let b_det = jac[0][1] * jac[1][2] - jac[0][2] * jac[1][1];
+        let dv_dh = -(jac[1][2] * jac[0][0] - jac[0][2] * jac[1][0]) / b_det;
+        (rate, (hf + vf * dv_dh) / t)
+    }
+
+    /// The catenary of horizontal force `hf > 0` between the ends: `(V, L0)`, from
+    /// the inextensible catenary's closed form by Newton's method on the elastic one;
+    /// `None` where it does not converge (or the cable would hang absurdly deep).
+    fn at_horizontal(&self, span: f64, rise: f64, hf: f64) -> Option<(f64, f64)> {
+        let w = self.weight;
+        let d = w * span / hf;
+        if !(d.is_finite() && d > 0.0 && d < 600.0) {
+            return None;
+        }
+        // Inextensible: asinh((V + w L0) / H) - asinh(V / H) = d and
+        // cosh(..) - cosh(..) = w rise / H, so their mean is asinh(w rise / (2 H sinh(d/2))).
+        let sh = (0.5 * d).sinh();
+        let m = (w * rise / (2.0 * hf * sh)).asinh();
+        let mut vf = hf * (m - 0.5 * d).sinh();
+        let mut l0 = 2.0 * hf / w * m.cosh() * sh;
+        let tol = 1e-13 * span.hypot(rise).max(1e-3);
+        let norm = |r: [f64; 2]| r[0].hypot(r[1]);
+        let (mut r, mut jac) = self.residual(hf, vf, l0, span, rise);
+        for _ in 0..MAX_ITERATIONS {
+            if norm(r) <= tol {
+                return Some((vf, l0));
+            }
+            let det = jac[0][1] * jac[1][2] - jac[0][2] * jac[1][1];
+            if !(det.is_finite() && det != 0.0) {
+                return None;
+            }
+            let dv = -(jac[1][2] * r[0] - jac[0][2] * r[1]) / det;
+            let dl = -(-jac[1][1] * r[0] + jac[0][1] * r[1]) / det;
+            let mut step = 1.0;
+            let mut accepted = false;
+            for _ in 0..30 {
+                let (nv, nl) = (vf + step * dv, l0 + step * dl);
+                if nl > 0.0 {
+                    let (nr, nj) = self.residual(hf, nv, nl, span, rise);
+                    if norm(nr) < norm(r) || norm(nr) <= tol {
+                        (vf, l0, r, jac) = (nv, nl, nr, nj);
+                        accepted = true;
+                        break;
+                    }
+                }
+                step *= 0.5;
+            }
+            if !accepted {
+                break;
+            }
+        }
+        (norm(r) <= tol).then_some((vf, l0))
+    }
+
+    /// The smallest anchor tension of any catenary between the ends `span > 0` apart
+    /// horizontally and `rise` vertically, with its horizontal force: `(H, T)`.
+    ///
+    /// `H` minimises the inextensible catenary's anchor tension `H cosh(asinh(V / H))`
+    /// (closed form in `H`, golden section in `ln H`); `T` is the elastic catenary's
+    /// tension at that `H`, so a catenary at `T` exists (the true elastic minimum lies
+    /// below it by the second order of the elastic shift of `H`, about `(T / E A_c)^2`
+    /// relative). `None` where the elastic catenary at that `H` is not found.
+    pub fn minimum_tension(&self, span: f64, rise: f64) -> Option<(f64, f64)> {
+        let w = self.weight;
+        if !(span > 0.0 && span.is_finite() && rise.is_finite()) {
+            return None;
+        }
+        let chord = span.hypot(rise);
+        let inextensible = |u: f64| {
+            let hf = u.exp();
+            let d = w * span / hf;
+            let m = (w * rise / (2.0 * hf * (0.5 * d).sinh())).asinh();
+            hf * (m - 0.5 * d).cosh()
+        };
+        // NB: below H = w span / 500 the cable hangs 250 chords deep (T ~ e^250 H);
+        // above 10 w chord it is nearly straight, past the minimum.
+        let (mut a, mut b) = ((w * span / 500.0).ln(), (10.0 * w * chord).ln());
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+        let (mut f1, mut f2) = (inextensible(x1), inextensible(x2));
+        while b - a > 1e-8 {
+            if f1 <= f2 {
+                (b, x2, f2) = (x2, x1, f1);
+                x1 = b - g * (b - a);
+                f1 = inextensible(x1);
+            } else {
+                (a, x1, f1) = (x1, x2, f2);
+                x2 = a + g * (b - a);
+                f2 = inextensible(x2);
+            }
+        }
+        let hf = (if f1 <= f2 { x1 } else { x2 }).exp();
+        let (v, _) = self.at_horizontal(span, rise, hf)?;
+        Some((hf, hf.hypot(v)))
+    }
+
+    fn state(
+        &self,
+        t: f64,
+        alpha: f64,
+        l0: f64,
+        span: f64,
+        rise: f64,
+        angle_rate: f64,
+    ) -> CatenaryState {
         let w = self.weight;
         let (hf, vf) = (t * alpha.cos(), t * alpha.sin());
         // The cable is parallel to the chord where (V + w s) / H = rise / span.
@@ -297,6 +532,7 @@ impl ElasticCatenary {
             anchor_tension: t,
             pulley_tension: hf.hypot(vf + w * l0),
             sag: (rise / span * x - z).max(0.0),
+            angle_rate,
         }
     }
 }

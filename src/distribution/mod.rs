@@ -9,10 +9,12 @@
 
 mod clarabel_qp;
 mod nullspace;
+mod per_cable;
 mod reduced;
 
 pub use clarabel_qp::ClarabelQp;
 pub use nullspace::{NullspaceOutcome, NullspaceSolver};
+pub use per_cable::{problem_scale_within, verify_feasible_within, verify_infeasible_within};
 
 use nalgebra::{DMatrix, Vector6};
 

@@ -87,4 +87,34 @@ impl Reduced {
         t.copy_from_slice(&self.t[..self.n]);
         s
     }
+
+    /// [`TensionDistributor::solve_within`] of the balanced rows: each virtual cable
+    /// within the common limits (the wrench fixes it at `t_min`).
+    pub(super) fn solve_within(
+        &mut self,
+        w_mat: &DMatrix<f64>,
+        w: &Vector6<f64>,
+        lo: &[f64],
+        hi: &[f64],
+        t: &mut [f64],
+    ) -> Solve {
+        let limits = *self.inner.limits();
+        let wr = self.pad(w_mat, w, &limits);
+        let extra = self.dropped.len();
+        let lo_p: Vec<f64> = lo
+            .iter()
+            .copied()
+            .chain(std::iter::repeat_n(limits.min, extra))
+            .collect();
+        let hi_p: Vec<f64> = hi
+            .iter()
+            .copied()
+            .chain(std::iter::repeat_n(limits.max, extra))
+            .collect();
+        let s = self
+            .inner
+            .solve_within(&self.w_mat, &wr, &lo_p, &hi_p, &mut self.t);
+        t.copy_from_slice(&self.t[..self.n]);
+        s
+    }
 }

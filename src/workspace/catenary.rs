@@ -1,21 +1,40 @@
 //! The per-point problem under the elastic catenary (MODEL.md 10): the cable's pull on
 //! the platform turns with its tension, so the structure matrix depends on the
-//! tensions. A fixed point from the straight cable: distribute the tensions with the
-//! columns of the last tensions' catenaries, until the tensions stop changing; the
-//! answer is then checked against the columns of its own tensions.
+//! tensions. The tensions sought are the least-norm distribution's fixed point: `t`
+//! solves the tension QP of MODEL.md 5 with the columns of `t`'s own catenaries.
+//!
+//! From the straight cable's distribution, Newton's method on the fixed point's
+//! conditions with the QP's active bounds held (`t_j = c_j(t_j) . mu` for a free cable,
+//! `sum_j t_j c_j(t_j) = w`), whose derivatives come from the catenary's
+//! `d alpha / d T`; where the active bounds change (a free tension leaves its bounds, a
+//! held one's multiplier has the wrong sign) the QP is solved again with the columns of
+//! the last tensions, and Newton goes on from its answer. The answer is then checked
+//! against the columns of its own tensions.
+//!
+//! Each cable's bounds are its own: its anchor tension within the limits, its pulley-end
+//! tension (which carries the cable's weight, or less of it for a pulley below the
+//! anchor) within the limits, and at least the smallest tension of any catenary between
+//! its ends (below it the cable cannot hang there at all).
 
-use crate::cable::catenary::{CatenaryState, ElasticCatenary};
+use crate::cable::catenary::{CatenaryError, CatenaryState, ElasticCatenary};
 use crate::config::Config;
-use crate::distribution::{verify_feasible, Outcome, Solve, TensionDistributor};
+use crate::distribution::{
+    problem_scale_within, verify_feasible_within, Outcome, Solve, TensionDistributor,
+};
 use crate::kinematics::{CableGeometry, Pose};
-use nalgebra::{DMatrix, Vector3, Vector6};
+use nalgebra::{DMatrix, Matrix6, Vector3, Vector6};
+use smallvec::SmallVec;
 
-/// Fixed-point iterations before a point is reported as not converged.
-pub const MAX_ITERATIONS: usize = 50;
+/// Newton steps and QP solves, together, before a point is reported as not converged.
+pub const MAX_ITERATIONS: usize = 400;
 
-/// Relative change of the tensions (to the problem's scale) at which the fixed point
-/// counts as reached.
-pub const CONVERGENCE: f64 = 1e-10;
+/// Times Newton's method may stumble (a step out of the bounds, a residual that grows,
+/// a singular system, a wrong-signed multiplier) before the plain fixed point takes over.
+pub const NEWTON_TROUBLES: usize = 4;
+
+/// The fixed point's residual, relative to the problem's scale, at which it counts as
+/// reached.
+pub const CONVERGENCE: f64 = 1e-11;
 
 /// The equality tolerance of the final check (MODEL.md 5: within 1e-6 relative).
 pub const BALANCE_TOLERANCE: f64 = 1e-6;
@@ -35,6 +54,20 @@ pub fn catenary_of(config: &Config) -> Option<ElasticCatenary> {
     ElasticCatenary::new(c.weight_per_length, ea, c.reference_tension).ok()
 }
 
+/// Why `config` cannot be analysed under its catenary, if it cannot: the catenary with a
+/// weight balances all six rows of the wrench, so a motion pattern that keeps fewer is
+/// refused rather than answered in six rows.
+pub fn unsupported(config: &Config) -> Option<String> {
+    catenary_of(config)?;
+    let motion = config.motion;
+    (motion != crate::motion::MotionPattern::SixD).then(|| {
+        format!(
+            "the catenary with a weight (cable.weight_per_length > 0) is solved in all six rows of the wrench; platform.motion = \"{}\" balances fewer and cannot be combined with it (use motion = \"6D\" or a straight cable model)",
+            motion.name()
+        )
+    })
+}
+
 /// One cable's catenary at its tension, with what the voxel map and `pose` report.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CatenaryCable {
@@ -43,67 +76,11 @@ pub struct CatenaryCable {
     /// Unstretched length of the whole cable (m): the free span's plus the wrap's at
     /// the pulley-end tension.
     pub unstretched_length: f64,
-}
-
-/// Fills column `i` of `w_mat` with the catenary's unit pull at anchor tension
-/// `tensions[i]` (MODEL.md 10) and returns the catenaries. An error names the cable.
-/// A cable at zero tension pulls nothing: its column keeps the straight direction, and
-/// it has no catenary (an error, for the cable columns only).
-pub fn catenary_columns(
-    cable: &ElasticCatenary,
-    config: &Config,
-    pose: &Pose,
-    geometry: &[CableGeometry],
-    tensions: &[f64],
-    w_mat: &mut DMatrix<f64>,
-    out: &mut Vec<CatenaryCable>,
-) -> Result<(), String> {
-    out.clear();
-    let mut first_error = None;
-    for (i, (route, g)) in config.routes.iter().zip(geometry).enumerate() {
-        let arm = pose.rotation * route.anchor;
-        let anchor = pose.position + arm;
-        let d = g.tangent_point - anchor;
-        let horizontal = Vector3::new(d.x, d.y, 0.0);
-        let span = horizontal.norm();
-        let t = tensions[i];
-        let solved = if t > 0.0 {
-            cable.solve(span, d.z, t).map_err(|e| e.to_string())
-        } else {
-            Err(format!("slack (tension {t} N at the anchor): no catenary"))
-        };
-        let unit = match &solved {
-            Ok(s) if span > 0.0 => {
-                let e_h = horizontal / span;
-                (e_h * s.horizontal_force + Vector3::z() * s.vertical_force) / s.anchor_tension
-            }
-            _ => g.unit,
-        };
-        let m = arm.cross(&unit);
-        let col = [unit.x, unit.y, unit.z, m.x, m.y, m.z];
-        w_mat.column_mut(i).copy_from_slice(&col);
-        match solved {
-            Ok(state) => {
-                let wrap = route.pulley.radius * g.wrap_angle;
-                // NB: the wrapped cable at the pulley-end tension, linear law.
-                let strain = (state.pulley_tension - config.cable.reference_tension)
-                    / config.cable_law.axial_rigidity().unwrap_or(f64::INFINITY);
-                out.push(CatenaryCable {
-                    state,
-                    unstretched_length: state.unstretched_length + wrap / (1.0 + strain),
-                });
-            }
-            Err(why) => {
-                if first_error.is_none() {
-                    first_error = Some(format!("cable {}: {why}", route.name));
-                }
-            }
-        }
-    }
-    match first_error {
-        None => Ok(()),
-        Some(e) => Err(e),
-    }
+    /// Angle between the catenary's tangent where it leaves the pulley and the straight
+    /// cable's direction there, which the wrap on the pulley follows (rad): the size of
+    /// the approximation that the cable leaves the pulley at the straight cable's
+    /// tangent point.
+    pub departure_angle: f64,
 }
 
 /// What [`solve_catenary`] settled.
@@ -113,16 +90,53 @@ pub struct CatenaryOutcome {
     /// The catenaries at the final tensions, when feasible; `Err` says why a cable has
     /// none (the verdict stands).
     pub cables: Result<Vec<CatenaryCable>, String>,
+    /// Whether some cable's tension had to be raised to the smallest of any catenary
+    /// between its ends: an infeasible verdict is then `catenary_slack`.
+    pub slack: bool,
+}
+
+type Cables = SmallVec<[f64; 12]>;
+
+/// The geometry of one cable's free span at the pose.
+#[derive(Clone, Copy)]
+struct Span {
+    arm: Vector3<f64>,
+    e_h: Vector3<f64>,
+    span: f64,
+    rise: f64,
+}
+
+impl Span {
+    /// The unit pull and its derivative in the tension, as structure-matrix columns.
+    fn columns(&self, s: &CatenaryState, straight: &Vector3<f64>) -> ([f64; 6], [f64; 6]) {
+        let (unit, turn) = if self.span > 0.0 {
+            let t = s.anchor_tension;
+            let (c, sn) = (s.horizontal_force / t, s.vertical_force / t);
+            (
+                self.e_h * c + Vector3::z() * sn,
+                (Vector3::z() * c - self.e_h * sn) * s.angle_rate,
+            )
+        } else {
+            (*straight, Vector3::zeros())
+        };
+        let (m, dm) = (self.arm.cross(&unit), self.arm.cross(&turn));
+        (
+            [unit.x, unit.y, unit.z, m.x, m.y, m.z],
+            [turn.x, turn.y, turn.z, dm.x, dm.y, dm.z],
+        )
+    }
 }
 
 /// Solves one load case under the catenary: `w_mat` holds the straight structure
-/// matrix on entry and the last iterate's on return, `t` the tensions.
+/// matrix on entry and the columns of the last tensions' catenaries on return, `t` the
+/// tensions.
 ///
-/// `feasible` only when the tensions balance `w` through the catenary end forces of
-/// those same tensions within [`BALANCE_TOLERANCE`] and the limits hold; `infeasible`
-/// when the distribution is proved infeasible with the directions of the last
-/// iterate's tensions (the straight ones at the first); `solver_error` with
-/// [`NOT_CONVERGED`] when the fixed point is not reached in [`MAX_ITERATIONS`].
+/// `feasible` only when every cable's catenary exists at its tension, the tensions
+/// balance `w` through the end forces of those catenaries within
+/// [`BALANCE_TOLERANCE`] and both ends of every cable hold the limits; `infeasible`
+/// when the distribution is proved infeasible with the columns of the last tensions
+/// (the straight ones at the first) and the bounds of those catenaries; `solver_error`
+/// with [`NOT_CONVERGED`] when the fixed point is not reached in [`MAX_ITERATIONS`].
 #[allow(clippy::too_many_arguments)]
 pub fn solve_catenary(
     cable: &ElasticCatenary,
@@ -134,52 +148,490 @@ pub fn solve_catenary(
     w: &Vector6<f64>,
     t: &mut [f64],
 ) -> CatenaryOutcome {
-    let mut solve = distributor.solve(w_mat, w, t);
-    let mut cables = Vec::with_capacity(t.len());
-    let mut previous = vec![0.0; t.len()];
-    for _ in 0..MAX_ITERATIONS {
-        if solve.outcome != Outcome::Feasible {
-            return CatenaryOutcome {
-                solve,
-                cables: Ok(Vec::new()),
-            };
-        }
-        previous.copy_from_slice(t);
-        let columns = catenary_columns(cable, config, pose, geometry, t, w_mat, &mut cables);
-        let recovered = solve.recovered_by;
-        solve = distributor.solve(w_mat, w, t);
-        solve.recovered_by = solve.recovered_by.or(recovered);
-        if solve.outcome != Outcome::Feasible {
-            continue; // returned above
-        }
-        let scale = crate::distribution::problem_scale(w, distributor.limits(), t);
-        let change = t
-            .iter()
-            .zip(&previous)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-        if change <= CONVERGENCE * scale {
-            // The final check: the columns of these very tensions.
-            let columns = columns.and_then(|()| {
-                catenary_columns(cable, config, pose, geometry, t, w_mat, &mut cables)
-            });
-            let limits = *distributor.limits();
-            if !verify_feasible(w_mat, w, &limits, t, BALANCE_TOLERANCE) {
-                solve.outcome = Outcome::SolverError(
-                    "catenary: the converged tensions do not balance the wrench".into(),
-                );
-            }
-            return CatenaryOutcome {
-                solve,
-                cables: columns.map(|()| cables),
-            };
-        }
-    }
-    if solve.outcome == Outcome::Feasible {
-        solve.outcome = Outcome::SolverError(NOT_CONVERGED.into());
-    }
-    CatenaryOutcome {
+    let n = t.len();
+    let limits = *distributor.limits();
+    let fail = |solve: Solve, slack: bool| CatenaryOutcome {
         solve,
         cables: Ok(Vec::new()),
+        slack,
+    };
+    let error = |msg: String, slack: bool| {
+        fail(
+            Solve {
+                outcome: Outcome::SolverError(msg),
+                recovered_by: None,
+            },
+            slack,
+        )
+    };
+    let mut solve = distributor.solve(w_mat, w, t);
+    if solve.outcome != Outcome::Feasible {
+        return fail(solve, false);
+    }
+    let recovered = solve.recovered_by;
+    let spans: SmallVec<[Span; 12]> = config
+        .routes
+        .iter()
+        .zip(geometry)
+        .map(|(route, g)| {
+            let arm = pose.rotation * route.anchor;
+            let d = g.tangent_point - (pose.position + arm);
+            let horizontal = Vector3::new(d.x, d.y, 0.0);
+            let span = horizontal.norm();
+            let e_h = if span > 0.0 {
+                horizontal / span
+            } else {
+                Vector3::zeros()
+            };
+            Span {
+                arm,
+                e_h,
+                span,
+                rise: d.z,
+            }
+        })
+        .collect();
+    let straight: SmallVec<[Vector3<f64>; 12]> = geometry.iter().map(|g| g.unit).collect();
+    // Rows no cable and no wrench touch (the moments of a point mass) are balanced
+    // whatever the tensions: Newton leaves them out (an identity row, `mu_r = 0`).
+    let dead: SmallVec<[usize; 6]> = (0..6)
+        .filter(|&r| w[r] == 0.0 && w_mat.row(r).iter().all(|&x| x == 0.0))
+        .collect();
+    let mut states: SmallVec<[Option<CatenaryState>; 12]> = SmallVec::from_elem(None, n);
+    // The smallest tension of a catenary, per cable, once a tension below it was met.
+    let mut slack_min: Cables = SmallVec::from_elem(f64::NEG_INFINITY, n);
+    let (mut lo, mut hi): (Cables, Cables) = (
+        SmallVec::from_elem(limits.min, n),
+        SmallVec::from_elem(limits.max, n),
+    );
+    // held[j]: -1 at lo, +1 at hi, 0 free.
+    let mut held: SmallVec<[i8; 12]> = SmallVec::from_elem(0, n);
+    let mut derivative: SmallVec<[[f64; 6]; 12]> = SmallVec::from_elem([0.0; 6], n);
+    let mut mu = Vector6::zeros();
+    let mut need_qp = false;
+    let mut fresh_qp = true;
+    let mut kkt_retries = 0;
+    let mut last_norm = f64::INFINITY;
+    let mut growing = 0;
+    // Newton until it stumbles `NEWTON_TROUBLES` times, then the plain fixed point.
+    let mut newton = true;
+    let mut troubles = 0;
+    let mut last_qp: Cables = t.iter().copied().collect();
+    let mut qp_change = f64::INFINITY;
+    for _ in 0..MAX_ITERATIONS {
+        if need_qp {
+            solve = distributor.solve_within(w_mat, w, &lo, &hi, t);
+            if solve.outcome != Outcome::Feasible {
+                let slack = slack_min.iter().any(|m| m.is_finite());
+                return fail(solve, slack);
+            }
+            // NB: the QP's answer within its tolerance of a bound is on it.
+            for j in 0..n {
+                t[j] = t[j].clamp(lo[j], hi[j].max(lo[j]));
+            }
+            qp_change = t
+                .iter()
+                .zip(&last_qp)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            last_qp.copy_from_slice(t);
+            need_qp = false;
+            fresh_qp = true;
+        } else if (0..n).any(|j| t[j] < slack_min[j]) {
+            // A Newton step took a tension below its catenary's smallest.
+            troubles += 1;
+            newton &= troubles < NEWTON_TROUBLES;
+            need_qp = true;
+            continue;
+        }
+        // The catenaries at t, with each cable's bounds.
+        let mut raised = false;
+        for j in 0..n {
+            let s = &spans[j];
+            let state = loop {
+                match cable.solve_near(s.span, s.rise, t[j].max(0.0), states[j].as_ref()) {
+                    Ok(state) => break state,
+                    Err(CatenaryError::Slack { minimum, .. }) if slack_min[j] < minimum => {
+                        slack_min[j] = minimum;
+                        t[j] = minimum;
+                        held[j] = -1;
+                        raised = true;
+                    }
+                    Err(CatenaryError::InvalidInput { name, .. }) if t[j] <= 0.0 => {
+                        // A tension of zero: raise it to the smallest catenary's.
+                        let Some((_, minimum)) = cable.minimum_tension(s.span, s.rise) else {
+                            return error(
+                                format!(
+                                    "catenary: cable {}: no catenary found between its ends ({name})",
+                                    config.routes[j].name
+                                ),
+                                false,
+                            );
+                        };
+                        if slack_min[j] >= minimum {
+                            return error(
+                                format!(
+                                    "catenary: cable {}: no catenary at {minimum} N, the smallest tension found",
+                                    config.routes[j].name
+                                ),
+                                true,
+                            );
+                        }
+                        slack_min[j] = minimum;
+                        t[j] = minimum;
+                        held[j] = -1;
+                        raised = true;
+                    }
+                    Err(e) => {
+                        return error(
+                            format!("catenary: cable {}: {e}", config.routes[j].name),
+                            slack_min.iter().any(|m| m.is_finite()),
+                        )
+                    }
+                }
+            };
+            states[j] = Some(state);
+            // The pulley end carries `delta` more than the anchor (less where the pulley
+            // is below it): both ends within the limits, and a catenary at all.
+            let delta = state.pulley_tension - state.anchor_tension;
+            lo[j] = limits.min.max(limits.min - delta).max(slack_min[j]);
+            hi[j] = limits.max.min(limits.max - delta);
+            if lo[j] > hi[j] {
+                let slack = slack_min[j].is_finite();
+                return fail(
+                    Solve {
+                        outcome: Outcome::Infeasible,
+                        recovered_by: recovered,
+                    },
+                    slack,
+                );
+            }
+            let (col, dcol) = s.columns(&state, &straight[j]);
+            w_mat.column_mut(j).copy_from_slice(&col);
+            derivative[j] = dcol;
+        }
+        if raised {
+            // NB: a tension raised to its catenary's smallest carries next to nothing,
+            // and its pull turns far from the straight one there: the QP with that pull
+            // can swing between sets of columns. Tensions that already balance through
+            // their own catenaries settle the verdict.
+            let scale = problem_scale_within(w, &lo, &hi, t);
+            let within = (0..n).all(|j| t[j] >= lo[j] && t[j] <= hi[j]);
+            if within && balanced(w_mat, w, t, CONVERGENCE * scale) {
+                return certify(
+                    cable,
+                    config,
+                    &spans,
+                    geometry,
+                    &states,
+                    w_mat,
+                    w,
+                    t,
+                    (&lo, &hi),
+                    &limits,
+                    recovered,
+                );
+            }
+            need_qp = true;
+            continue;
+        }
+        if !newton {
+            // The plain fixed point: done when the QP's answer stops changing.
+            let scale = problem_scale_within(w, &lo, &hi, t);
+            // NB: a cable held at its catenary's smallest tension carries next to
+            // nothing, but its pull turns far from the straight one there, so the QP's
+            // answer can swing between two sets of columns; tensions that balance
+            // through their own catenaries settle the verdict all the same.
+            if fresh_qp
+                && (qp_change <= CONVERGENCE * scale || balanced(w_mat, w, t, CONVERGENCE * scale))
+            {
+                return certify(
+                    cable,
+                    config,
+                    &spans,
+                    geometry,
+                    &states,
+                    w_mat,
+                    w,
+                    t,
+                    (&lo, &hi),
+                    &limits,
+                    recovered,
+                );
+            }
+            need_qp = true;
+            continue;
+        }
+        let scale = problem_scale_within(w, &lo, &hi, t);
+        // The active bounds of a fresh QP answer, and the bounds each holds.
+        let snap = 1e-9 * scale;
+        if fresh_qp {
+            for j in 0..n {
+                held[j] = if t[j] - lo[j] <= snap {
+                    -1
+                } else if hi[j] - t[j] <= snap {
+                    1
+                } else {
+                    0
+                };
+            }
+        }
+        let mut moved = false;
+        for j in 0..n {
+            let b = match held[j] {
+                -1 => lo[j],
+                1 => hi[j],
+                _ => continue,
+            };
+            moved |= (t[j] - b).abs() > 1e-13 * scale;
+            t[j] = b;
+        }
+        if moved {
+            // A held bound moved with its pulley end's weight: its catenary again.
+            continue;
+        }
+        if fresh_qp {
+            // mu of the least-norm tensions with these bounds held: W_F W_F^T mu = w - W_A t_A.
+            let mut gram = Matrix6::zeros();
+            let mut rhs = *w;
+            for j in 0..n {
+                let c = w_mat.fixed_view::<6, 1>(0, j);
+                if held[j] == 0 {
+                    gram += c * c.transpose();
+                } else {
+                    rhs -= c * t[j];
+                }
+            }
+            for &r in &dead {
+                gram[(r, r)] = 1.0;
+                rhs[r] = 0.0;
+            }
+            match gram.cholesky() {
+                Some(ch) => mu = ch.solve(&rhs),
+                None => {
+                    // Fewer than six free cables: the fixed point by the QP alone.
+                    if balanced(w_mat, w, t, CONVERGENCE * scale) {
+                        return certify(
+                            cable,
+                            config,
+                            &spans,
+                            geometry,
+                            &states,
+                            w_mat,
+                            w,
+                            t,
+                            (&lo, &hi),
+                            &limits,
+                            recovered,
+                        );
+                    }
+                    newton = false;
+                    need_qp = true;
+                    continue;
+                }
+            }
+            fresh_qp = false;
+        }
+        // The fixed point's residual: stationarity of the free cables and the balance.
+        let mut e = -*w;
+        let mut r: Cables = SmallVec::from_elem(0.0, n);
+        let mut r_inf = 0.0f64;
+        for j in 0..n {
+            let c = w_mat.fixed_view::<6, 1>(0, j);
+            e += c * t[j];
+            if held[j] == 0 {
+                r[j] = t[j] - c.dot(&mu);
+                r_inf = r_inf.max(r[j].abs());
+            }
+        }
+        let norm = r_inf.max(e.amax());
+        if norm <= CONVERGENCE * scale {
+            // KKT: free tensions within their bounds, held ones' multipliers of the
+            // right sign (t_j = c_j . mu + lambda_lo - lambda_up, lambda >= 0).
+            let eps = 1e-9 * scale;
+            let kkt = (0..n).all(|j| {
+                let v = w_mat.fixed_view::<6, 1>(0, j).dot(&mu);
+                match held[j] {
+                    0 => t[j] >= lo[j] - eps && t[j] <= hi[j] + eps,
+                    -1 => v <= lo[j] + eps,
+                    _ => v >= hi[j] - eps,
+                }
+            });
+            if kkt || kkt_retries >= 10 {
+                return certify(
+                    cable,
+                    config,
+                    &spans,
+                    geometry,
+                    &states,
+                    w_mat,
+                    w,
+                    t,
+                    (&lo, &hi),
+                    &limits,
+                    recovered,
+                );
+            }
+            kkt_retries += 1;
+            troubles += 1;
+            newton &= troubles < NEWTON_TROUBLES;
+            need_qp = true;
+            continue;
+        }
+        if norm >= last_norm {
+            growing += 1;
+        } else {
+            growing = 0;
+        }
+        last_norm = norm;
+        // A free tension out of its bounds, or Newton not converging: the QP again.
+        let out = (0..n).any(|j| held[j] == 0 && (t[j] < lo[j] || t[j] > hi[j]));
+        if out || growing >= 3 {
+            growing = 0;
+            last_norm = f64::INFINITY;
+            troubles += 1;
+            newton &= troubles < NEWTON_TROUBLES;
+            need_qp = true;
+            continue;
+        }
+        // Newton on (t_F, mu), by the Schur complement on mu:
+        // d_j dt_j - c_j . dmu = -r_j, sum_j f'_j dt_j = -e, d_j = 1 - c'_j . mu,
+        // f'_j = c_j + t_j c'_j.
+        let mut m = Matrix6::zeros();
+        let mut rhs = -e;
+        let mut ok = true;
+        let mut d: Cables = SmallVec::from_elem(0.0, n);
+        for j in 0..n {
+            if held[j] != 0 {
+                continue;
+            }
+            let c = w_mat.fixed_view::<6, 1>(0, j).into_owned();
+            let dc = Vector6::from_column_slice(&derivative[j]);
+            d[j] = 1.0 - dc.dot(&mu);
+            if d[j].is_nan() || d[j].abs() <= 1e-12 {
+                ok = false;
+                break;
+            }
+            let fp = c + dc * t[j];
+            m += fp * c.transpose() / d[j];
+            rhs += fp * (r[j] / d[j]);
+        }
+        for &r in &dead {
+            m[(r, r)] = 1.0;
+            rhs[r] = 0.0;
+        }
+        let dmu = if ok { m.lu().solve(&rhs) } else { None };
+        let Some(dmu) = dmu.filter(|x| x.iter().all(|v| v.is_finite())) else {
+            troubles += 1;
+            newton &= troubles < NEWTON_TROUBLES;
+            need_qp = true;
+            continue;
+        };
+        for j in 0..n {
+            if held[j] == 0 {
+                let c = w_mat.fixed_view::<6, 1>(0, j);
+                t[j] += (c.dot(&dmu) - r[j]) / d[j];
+            }
+        }
+        mu += dmu;
+    }
+    error(
+        NOT_CONVERGED.into(),
+        slack_min.iter().any(|m| m.is_finite()),
+    )
+}
+
+/// Whether `|W t - w|_inf <= tol`.
+fn balanced(w_mat: &DMatrix<f64>, w: &Vector6<f64>, t: &[f64], tol: f64) -> bool {
+    let mut e = -*w;
+    for (j, &tj) in t.iter().enumerate() {
+        e += w_mat.fixed_view::<6, 1>(0, j) * tj;
+    }
+    e.amax() <= tol
+}
+
+/// The final check of converged tensions `t`, whose catenaries are `states` and columns
+/// `w_mat`: the balance and the anchor limits ([`verify_feasible`], which may snap a
+/// tension onto a bound: its catenary is then solved again), and the pulley ends within
+/// the limits.
+#[allow(clippy::too_many_arguments)]
+fn certify(
+    cable: &ElasticCatenary,
+    config: &Config,
+    spans: &[Span],
+    geometry: &[CableGeometry],
+    states: &[Option<CatenaryState>],
+    w_mat: &mut DMatrix<f64>,
+    w: &Vector6<f64>,
+    t: &mut [f64],
+    (lo, hi): (&[f64], &[f64]),
+    limits: &crate::distribution::TensionLimits,
+    recovered: Option<crate::distribution::Recovery>,
+) -> CatenaryOutcome {
+    let mut out = Vec::with_capacity(t.len());
+    let before: Cables = t.iter().copied().collect();
+    let mut ok = verify_feasible_within(w_mat, w, lo, hi, t, BALANCE_TOLERANCE);
+    let mut states: SmallVec<[Option<CatenaryState>; 12]> = states.iter().copied().collect();
+    for j in 0..t.len() {
+        if ok && t[j] != before[j] {
+            let s = &spans[j];
+            match cable.solve_near(s.span, s.rise, t[j], states[j].as_ref()) {
+                Ok(state) => {
+                    let (col, _) = s.columns(&state, &geometry[j].unit);
+                    w_mat.column_mut(j).copy_from_slice(&col);
+                    states[j] = Some(state);
+                }
+                Err(_) => ok = false,
+            }
+        }
+    }
+    if ok && t != before.as_slice() {
+        ok = verify_feasible_within(w_mat, w, lo, hi, t, BALANCE_TOLERANCE);
+    }
+    let scale = crate::distribution::problem_scale(w, limits, t);
+    let bound_tol = BALANCE_TOLERANCE * scale;
+    for (j, state) in states.iter().enumerate() {
+        let Some(state) = state else {
+            ok = false;
+            continue;
+        };
+        let tp = state.pulley_tension;
+        ok &= (state.anchor_tension - t[j]).abs() <= 1e-12 * scale
+            && tp >= limits.min - bound_tol
+            && tp <= limits.max + bound_tol;
+        let (route, g) = (&config.routes[j], &geometry[j]);
+        // NB: the wrapped cable at the pulley-end tension, linear law.
+        let wrap = route.pulley.radius * g.wrap_angle;
+        let strain = (tp - config.cable.reference_tension)
+            / config.cable_law.axial_rigidity().unwrap_or(f64::INFINITY);
+        let s = &spans[j];
+        let end = s.e_h * state.horizontal_force
+            + Vector3::z()
+                * (state.vertical_force + cable.weight_per_length() * state.unstretched_length);
+        let departure_angle = if s.span > 0.0 {
+            end.angle(&g.unit)
+        } else {
+            0.0
+        };
+        out.push(CatenaryCable {
+            state: *state,
+            unstretched_length: state.unstretched_length + wrap / (1.0 + strain),
+            departure_angle,
+        });
+    }
+    let solve = Solve {
+        outcome: if ok {
+            Outcome::Feasible
+        } else {
+            Outcome::SolverError(
+                "catenary: the converged tensions do not balance the wrench".into(),
+            )
+        },
+        recovered_by: recovered,
+    };
+    CatenaryOutcome {
+        solve,
+        cables: Ok(out),
+        slack: false,
     }
 }
 

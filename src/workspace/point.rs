@@ -68,6 +68,10 @@ pub enum InfeasibleCause {
     CablePlatform,
     /// A cable passes through an obstacle, or the platform overlaps one.
     Obstacle,
+    /// Under the catenary: a cable's tension had to be raised to the smallest at which
+    /// its catenary can hang between its ends, and then no tensions balance the wrench
+    /// within the limits.
+    CatenarySlack,
 }
 
 impl InfeasibleCause {
@@ -79,6 +83,7 @@ impl InfeasibleCause {
             InfeasibleCause::CableCable => "cable_cable",
             InfeasibleCause::CablePlatform => "cable_platform",
             InfeasibleCause::Obstacle => "obstacle",
+            InfeasibleCause::CatenarySlack => "catenary_slack",
         }
     }
 }
@@ -365,6 +370,7 @@ impl<'a> Analysis<'a> {
             spare: vec![0.0; n],
             w_straight: DMatrix::zeros(6, n),
             catenary: Ok(Vec::new()),
+            catenary_slack: false,
             wrenches: self.wrenches.clone(),
             margin: MarginEvaluator::default(),
             draws: self
@@ -530,6 +536,8 @@ pub struct PointEvaluator<'a> {
     w_straight: DMatrix<f64>,
     /// The last catenary solve's cables.
     catenary: Result<Vec<CatenaryCable>, String>,
+    /// Whether the last catenary solve raised a tension to its catenary's smallest.
+    catenary_slack: bool,
     /// `w_req` per load case at the orientation `pose.rotation`.
     wrenches: Vec<Vector6<f64>>,
     margin: MarginEvaluator,
@@ -568,6 +576,7 @@ impl PointEvaluator<'_> {
             &mut self.t,
         );
         self.catenary = out.cables;
+        self.catenary_slack = out.slack;
         out.solve
     }
 
@@ -618,6 +627,9 @@ impl PointEvaluator<'_> {
     }
 
     fn cause(&mut self, case: usize) -> Option<InfeasibleCause> {
+        if self.analysis.catenary.is_some() && self.catenary_slack {
+            return Some(InfeasibleCause::CatenarySlack);
+        }
         let w = &self.wrenches[case];
         match self
             .distributor
