@@ -146,6 +146,11 @@ impl ElasticCatenary {
         self.weight
     }
 
+    /// The same cable with the weight per length `weight` (finite, positive).
+    pub fn with_weight(&self, weight: f64) -> Result<Self, CatenaryError> {
+        Self::new(weight, self.axial_rigidity, self.reference_tension)
+    }
+
     fn k(&self) -> f64 {
         1.0 - self.reference_tension / self.axial_rigidity
     }

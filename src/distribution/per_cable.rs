@@ -117,6 +117,24 @@ impl TensionDistributor {
         }
     }
 
+    /// A direction `y` (the Farkas certificate's multipliers of the equalities) along
+    /// which the exact null-space method finds `w` out of reach of the box `lo <= t <=
+    /// hi`; `None` where it finds the problem feasible or cannot settle it. Unchecked:
+    /// a caller proves infeasibility with it on the forces it really has.
+    pub fn farkas_direction(
+        &mut self,
+        w_mat: &DMatrix<f64>,
+        w: &Vector6<f64>,
+        lo: &[f64],
+        hi: &[f64],
+    ) -> Option<[f64; 6]> {
+        let w6: [f64; 6] = [w[0], w[1], w[2], w[3], w[4], w[5]];
+        match self.exact.solve(w_mat.as_slice(), &w6, lo, hi) {
+            NullspaceOutcome::Infeasible => Some(*self.exact.farkas_certificate().0),
+            _ => None,
+        }
+    }
+
     /// Where the exact method cannot certify: the same feasibility problem in the
     /// common limits, each cable's interval mapped onto them (`t_j = a_j + b_j s_j`,
     /// `b_j = (hi_j - lo_j) / (t_max - t_min)`), solved by the configured chain. Its

@@ -42,6 +42,23 @@ pub const BALANCE_TOLERANCE: f64 = 1e-6;
 /// The `solver_error` detail of a point whose fixed point was not reached.
 pub const NOT_CONVERGED: &str = "catenary: the tensions did not converge";
 
+/// The `solver_error` detail of a point where no tensions were found that balance the
+/// wrench through their catenaries, and none were proved impossible.
+pub const NO_ANSWER: &str = "catenary: no tensions found that balance the wrench through their catenaries, and infeasibility not proved";
+
+/// Steps in which the weight is put on where the solve from the straight cable's
+/// tensions fails.
+pub const CONTINUATION_STEPS: usize = 6;
+
+/// Where no balance is found from the straight cable's tensions, the solve is tried
+/// again with every cable's tension kept at least these multiples of the smallest of
+/// any catenary between its ends.
+pub const FLOOR_FACTORS: [f64; 2] = [1.5, 4.0];
+
+/// Tensions per cable at which a certificate of infeasibility is checked on the
+/// catenary's own end force (then refined around the worst).
+pub const PROOF_SAMPLES: usize = 40;
+
 /// The catenary of `config`'s cables, when its model is the catenary with a weight:
 /// `None` for every other config (a weightless catenary is the linear cable, solved as
 /// such, bit for bit).
@@ -148,27 +165,8 @@ pub fn solve_catenary(
     w: &Vector6<f64>,
     t: &mut [f64],
 ) -> CatenaryOutcome {
-    let n = t.len();
-    let limits = *distributor.limits();
-    let fail = |solve: Solve, slack: bool| CatenaryOutcome {
-        solve,
-        cables: Ok(Vec::new()),
-        slack,
-    };
-    let error = |msg: String, slack: bool| {
-        fail(
-            Solve {
-                outcome: Outcome::SolverError(msg),
-                recovered_by: None,
-            },
-            slack,
-        )
-    };
-    let mut solve = distributor.solve(w_mat, w, t);
-    if solve.outcome != Outcome::Feasible {
-        return fail(solve, false);
-    }
-    let recovered = solve.recovered_by;
+    let straight_w = w_mat.clone();
+    let first = distributor.solve(w_mat, w, t);
     let spans: SmallVec<[Span; 12]> = config
         .routes
         .iter()
@@ -191,6 +189,147 @@ pub fn solve_catenary(
             }
         })
         .collect();
+    let straight_t: Cables = t.iter().copied().collect();
+    let straight_feasible = first.outcome == Outcome::Feasible;
+    let no_floor: Cables = SmallVec::from_elem(f64::NEG_INFINITY, spans.len());
+    let recovered = first.recovered_by;
+    let mut out = if straight_feasible {
+        iterate(
+            cable,
+            config,
+            distributor,
+            &spans,
+            geometry,
+            w_mat,
+            w,
+            t,
+            &no_floor,
+            recovered,
+        )
+    } else {
+        CatenaryOutcome {
+            solve: first.clone(),
+            cables: Ok(Vec::new()),
+            slack: false,
+        }
+    };
+    if out.solve.outcome == Outcome::Feasible {
+        return out;
+    }
+    if straight_feasible {
+        // NB: from the straight cable's tensions, a heavy cable's catenary can be far
+        // from any balance (raised to its smallest tension, its pull points down): the
+        // weight is then put on in steps, each solve starting from the last.
+        w_mat.copy_from(&straight_w);
+        t.copy_from_slice(&straight_t);
+        let weight = cable.weight_per_length();
+        for k in 1..=CONTINUATION_STEPS {
+            let Ok(step) = cable.with_weight(weight * k as f64 / CONTINUATION_STEPS as f64) else {
+                break;
+            };
+            let o = iterate(
+                &step,
+                config,
+                distributor,
+                &spans,
+                geometry,
+                w_mat,
+                w,
+                t,
+                &no_floor,
+                recovered,
+            );
+            if o.solve.outcome != Outcome::Feasible {
+                break;
+            }
+            if k == CONTINUATION_STEPS {
+                return o;
+            }
+        }
+        // NB: at its smallest tension a catenary's pull turns infinitely fast with
+        // the tension (the taut and the deep catenary meet), and the QP with the
+        // columns there can be infeasible although a little more tension balances:
+        // tensions kept above a floor are a balance all the same where found.
+        let smallest: Cables = spans
+            .iter()
+            .map(|s| {
+                if s.span > 0.0 {
+                    cable
+                        .minimum_tension(s.span, s.rise)
+                        .map_or(f64::NEG_INFINITY, |(_, m)| m)
+                } else {
+                    f64::NEG_INFINITY
+                }
+            })
+            .collect();
+        for factor in FLOOR_FACTORS {
+            let floor: Cables = smallest.iter().map(|m| factor * m).collect();
+            w_mat.copy_from(&straight_w);
+            t.copy_from_slice(&straight_t);
+            let o = iterate(
+                cable,
+                config,
+                distributor,
+                &spans,
+                geometry,
+                w_mat,
+                w,
+                t,
+                &floor,
+                recovered,
+            );
+            if o.solve.outcome == Outcome::Feasible {
+                return o;
+            }
+        }
+    }
+    // Not feasible: `infeasible` only where proved on the catenaries' own forces.
+    let proved = (out.solve.outcome == Outcome::Infeasible
+        || matches!(&out.solve.outcome, Outcome::SolverError(_)))
+        && proved_infeasible(cable, distributor, &spans, geometry, &straight_w, w_mat, w);
+    if proved {
+        out.solve.outcome = Outcome::Infeasible;
+    } else if out.solve.outcome == Outcome::Infeasible || straight_feasible {
+        out.solve.outcome = Outcome::SolverError(match &out.solve.outcome {
+            Outcome::SolverError(m) if m != NOT_CONVERGED => m.clone(),
+            _ => NO_ANSWER.into(),
+        });
+        out.slack = false;
+    }
+    out
+}
+
+/// The iteration of [`solve_catenary`] from tensions `t` that the distributor found for
+/// the columns `w_mat`.
+#[allow(clippy::too_many_arguments)]
+fn iterate(
+    cable: &ElasticCatenary,
+    config: &Config,
+    distributor: &mut TensionDistributor,
+    spans: &[Span],
+    geometry: &[CableGeometry],
+    w_mat: &mut DMatrix<f64>,
+    w: &Vector6<f64>,
+    t: &mut [f64],
+    floor: &[f64],
+    recovered: Option<crate::distribution::Recovery>,
+) -> CatenaryOutcome {
+    let n = t.len();
+    let limits = *distributor.limits();
+    let fail = |solve: Solve, slack: bool| CatenaryOutcome {
+        solve,
+        cables: Ok(Vec::new()),
+        slack,
+    };
+    let error = |msg: String, slack: bool| {
+        fail(
+            Solve {
+                outcome: Outcome::SolverError(msg),
+                recovered_by: None,
+            },
+            slack,
+        )
+    };
     let straight: SmallVec<[Vector3<f64>; 12]> = geometry.iter().map(|g| g.unit).collect();
     // Rows no cable and no wrench touch (the moments of a point mass) are balanced
     // whatever the tensions: Newton leaves them out (an identity row, `mu_r = 0`).
@@ -201,14 +340,14 @@ pub fn solve_catenary(
     // The smallest tension of a catenary, per cable, once a tension below it was met.
     let mut slack_min: Cables = SmallVec::from_elem(f64::NEG_INFINITY, n);
     let (mut lo, mut hi): (Cables, Cables) = (
-        SmallVec::from_elem(limits.min, n),
+        floor.iter().map(|f| f.max(limits.min)).collect(),
         SmallVec::from_elem(limits.max, n),
     );
     // held[j]: -1 at lo, +1 at hi, 0 free.
     let mut held: SmallVec<[i8; 12]> = SmallVec::from_elem(0, n);
     let mut derivative: SmallVec<[[f64; 6]; 12]> = SmallVec::from_elem([0.0; 6], n);
     let mut mu = Vector6::zeros();
-    let mut need_qp = false;
+    let mut need_qp = floor.iter().any(|&f| f > limits.min);
     let mut fresh_qp = true;
     let mut kkt_retries = 0;
     let mut last_norm = f64::INFINITY;
@@ -220,7 +359,7 @@ pub fn solve_catenary(
     let mut qp_change = f64::INFINITY;
     for _ in 0..MAX_ITERATIONS {
         if need_qp {
-            solve = distributor.solve_within(w_mat, w, &lo, &hi, t);
+            let solve = distributor.solve_within(w_mat, w, &lo, &hi, t);
             if solve.outcome != Outcome::Feasible {
                 let slack = slack_min.iter().any(|m| m.is_finite());
                 return fail(solve, slack);
@@ -293,7 +432,11 @@ pub fn solve_catenary(
             // The pulley end carries `delta` more than the anchor (less where the pulley
             // is below it): both ends within the limits, and a catenary at all.
             let delta = state.pulley_tension - state.anchor_tension;
-            lo[j] = limits.min.max(limits.min - delta).max(slack_min[j]);
+            lo[j] = limits
+                .min
+                .max(limits.min - delta)
+                .max(slack_min[j])
+                .max(floor[j]);
             hi[j] = limits.max.min(limits.max - delta);
             if lo[j] > hi[j] {
                 let slack = slack_min[j].is_finite();
@@ -320,7 +463,7 @@ pub fn solve_catenary(
                 return certify(
                     cable,
                     config,
-                    &spans,
+                    spans,
                     geometry,
                     &states,
                     w_mat,
@@ -347,7 +490,7 @@ pub fn solve_catenary(
                 return certify(
                     cable,
                     config,
-                    &spans,
+                    spans,
                     geometry,
                     &states,
                     w_mat,
@@ -413,7 +556,7 @@ pub fn solve_catenary(
                         return certify(
                             cable,
                             config,
-                            &spans,
+                            spans,
                             geometry,
                             &states,
                             w_mat,
@@ -460,7 +603,7 @@ pub fn solve_catenary(
                 return certify(
                     cable,
                     config,
-                    &spans,
+                    spans,
                     geometry,
                     &states,
                     w_mat,
@@ -538,6 +681,156 @@ pub fn solve_catenary(
         NOT_CONVERGED.into(),
         slack_min.iter().any(|m| m.is_finite()),
     )
+}
+
+/// Whether no tensions balance `w` through their catenaries within the limits, proved
+/// by a direction `y`: `y.w` above the largest (or below the smallest) `y.(W(t) t)` over
+/// every cable's admissible tensions, each cable's end force `t c_j(t)` being sampled
+/// on its taut catenaries from the smallest tension of any catenary between its ends to
+/// `t_max` ([`PROOF_SAMPLES`] tensions, geometric and linear, then refined by golden
+/// section around the extreme), its pulley end within the limits. The candidates for
+/// `y` are the distributor's certificates for the straight columns `straight_w` and for
+/// the last columns `w_mat`.
+fn proved_infeasible(
+    cable: &ElasticCatenary,
+    distributor: &mut TensionDistributor,
+    spans: &[Span],
+    geometry: &[CableGeometry],
+    straight_w: &DMatrix<f64>,
+    w_mat: &DMatrix<f64>,
+    w: &Vector6<f64>,
+) -> bool {
+    let n = spans.len();
+    let limits = *distributor.limits();
+    let lo: Cables = spans
+        .iter()
+        .map(|s| {
+            let floor = if s.span > 0.0 {
+                cable
+                    .minimum_tension(s.span, s.rise)
+                    .map_or(limits.min, |(_, m)| m)
+            } else {
+                0.0
+            };
+            floor.max(limits.min).min(limits.max)
+        })
+        .collect();
+    let hi: Cables = SmallVec::from_elem(limits.max, n);
+    let common_lo: Cables = SmallVec::from_elem(limits.min, n);
+    let mut candidates: SmallVec<[[f64; 6]; 2]> = SmallVec::new();
+    if let Some(y) = distributor.farkas_direction(straight_w, w, &common_lo, &hi) {
+        candidates.push(y);
+    }
+    if let Some(y) = distributor.farkas_direction(w_mat, w, &lo, &hi) {
+        candidates.push(y);
+    }
+    candidates.iter().any(|y| {
+        let y = Vector6::from_column_slice(y);
+        let yw = y.dot(w);
+        let (mut low, mut high, mut mag) = (0.0, 0.0, yw.abs());
+        for j in 0..n {
+            let Some((a, b)) = force_range(cable, &spans[j], &geometry[j].unit, &y, lo[j], &limits)
+            else {
+                return false;
+            };
+            low += a;
+            high += b;
+            mag += a.abs().max(b.abs());
+        }
+        let margin = 1e-6 * mag;
+        margin > 0.0 && (yw > high + margin || yw < low - margin)
+    })
+}
+
+/// The smallest and largest `y . (t c(t))` of one cable over its taut catenaries at
+/// anchor tensions from `lo` to `t_max` with the pulley end within the limits, sampled
+/// and refined; `None` where a catenary is not found or no tension is admissible.
+fn force_range(
+    cable: &ElasticCatenary,
+    s: &Span,
+    straight: &Vector3<f64>,
+    y: &Vector6<f64>,
+    lo: f64,
+    limits: &crate::distribution::TensionLimits,
+) -> Option<(f64, f64)> {
+    let hi = limits.max;
+    let tol = BALANCE_TOLERANCE * hi.abs().max(1.0);
+    let mut near: Option<CatenaryState> = None;
+    let value = |t: f64, near: &mut Option<CatenaryState>| -> Option<Option<f64>> {
+        if t <= 0.0 {
+            // No tension: no force.
+            return Some(Some(0.0));
+        }
+        if s.span <= 0.0 {
+            let (col, _) = s.columns(
+                &CatenaryState {
+                    horizontal_force: 0.0,
+                    vertical_force: t,
+                    unstretched_length: 0.0,
+                    anchor_tension: t,
+                    pulley_tension: t,
+                    sag: 0.0,
+                    angle_rate: 0.0,
+                },
+                straight,
+            );
+            return Some(Some(t * Vector6::from_column_slice(&col).dot(y)));
+        }
+        let state = cable.solve_near(s.span, s.rise, t, near.as_ref()).ok()?;
+        *near = Some(state);
+        let tp = state.pulley_tension;
+        if tp < limits.min - tol || tp > limits.max + tol {
+            return Some(None);
+        }
+        let (col, _) = s.columns(&state, straight);
+        Some(Some(t * Vector6::from_column_slice(&col).dot(y)))
+    };
+    let mut samples: SmallVec<[(f64, f64); 96]> = SmallVec::new();
+    let base = lo.max(1e-9 * hi.max(1.0));
+    for i in 0..PROOF_SAMPLES {
+        let f = i as f64 / (PROOF_SAMPLES - 1) as f64;
+        for t in [base * (hi / base).powf(f), lo + (hi - lo) * f] {
+            if let Some(v) = value(t, &mut near)? {
+                samples.push((t, v));
+            }
+        }
+    }
+    if lo <= 0.0 {
+        samples.push((0.0, 0.0));
+    }
+    if samples.is_empty() {
+        return None;
+    }
+    samples.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let extreme = |sign: f64| -> Option<f64> {
+        let k = (0..samples.len())
+            .max_by(|&a, &b| (sign * samples[a].1).total_cmp(&(sign * samples[b].1)))?;
+        let mut best = sign * samples[k].1;
+        let (mut a, mut b) = (
+            samples[k.saturating_sub(1)].0,
+            samples[(k + 1).min(samples.len() - 1)].0,
+        );
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let mut near = None;
+        for _ in 0..40 {
+            if b - a <= 1e-12 * b.abs().max(1.0) {
+                break;
+            }
+            let (x1, x2) = (b - g * (b - a), a + g * (b - a));
+            let f1 = value(x1, &mut near)?.map_or(f64::NEG_INFINITY, |v| sign * v);
+            let f2 = value(x2, &mut near)?.map_or(f64::NEG_INFINITY, |v| sign * v);
+            best = best.max(f1).max(f2);
+            if f1 >= f2 {
+                b = x2;
+            } else {
+                a = x1;
+            }
+        }
+        Some(sign * best)
+    };
+    let high = extreme(1.0)?;
+    let low = extreme(-1.0)?;
+    Some((low, high))
 }
 
 /// Whether `|W t - w|_inf <= tol`.
