@@ -158,6 +158,9 @@ pub(crate) fn required_grid(
     })
 }
 
+/// Why `--columns margin` is refused under the catenary with a weight.
+pub const MARGIN_UNDER_CATENARY: &str = "--columns margin is not available under the catenary with a weight (cable.weight_per_length > 0): the capacity margin is a property of one structure matrix, while a sagging cable's pull turns with its tension, so the straight cables' margin would not be this robot's (use a straight cable model, or weight_per_length = 0)";
+
 /// Runs the analysis: every output is opened before the work and all are committed
 /// together at its end, or none. `progress` is called with the number of points
 /// written so far and the number to write, from the thread that writes them.
@@ -177,6 +180,12 @@ pub fn analyze(
         }
     }
     let config = opts.source.load()?;
+    if let Some(why) = crate::workspace::catenary::unsupported(&config) {
+        return Err(Error::Mismatch(why));
+    }
+    if opts.margin_columns && crate::workspace::catenary::catenary_of(&config).is_some() {
+        return Err(Error::Mismatch(MARGIN_UNDER_CATENARY.into()));
+    }
     let mut warnings = config.warnings.clone();
     let grid = required_grid(&config, &opts.source.path, "analyze")?;
     let n = config.cable_count();

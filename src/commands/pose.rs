@@ -204,6 +204,11 @@ pub struct CatenaryReport {
     pub sag: f64,
     /// Unstretched length of the whole cable (m): the commanded length.
     pub unstretched_length: f64,
+    /// Angle between the catenary's tangent at the pulley and the straight cable's
+    /// direction, which the wrap on the pulley follows (deg): the size of the
+    /// approximation that the catenary leaves the pulley at the straight cable's
+    /// tangent point.
+    pub departure_angle_deg: f64,
 }
 
 /// The closest distance of one cable pair's free segments.
@@ -372,6 +377,7 @@ pub fn pose(opts: &PoseOptions) -> Result<PoseReport> {
                             anchor_force: [c.state.horizontal_force, c.state.vertical_force],
                             sag: c.state.sag,
                             unstretched_length: c.unstretched_length,
+                            departure_angle_deg: c.departure_angle.to_degrees(),
                         })
                         .collect(),
                 )
@@ -785,20 +791,30 @@ impl PoseReport {
             if let Some(cats) = &case.catenary {
                 let _ = writeln!(
                     s,
-                    "  {:<8} {:>14} {:>14} {:>12} {:>14}",
-                    "cable", "anchor t [N]", "pulley t [N]", "sag [mm]", "unstretched [m]"
+                    "  {:<8} {:>14} {:>14} {:>12} {:>14} {:>14}",
+                    "cable",
+                    "anchor t [N]",
+                    "pulley t [N]",
+                    "sag [mm]",
+                    "unstretched [m]",
+                    "departure [deg]"
                 );
                 for c in cats {
                     let _ = writeln!(
                         s,
-                        "  {:<8} {:>14.6} {:>14.6} {:>12.4} {:>14.9}",
+                        "  {:<8} {:>14.6} {:>14.6} {:>12.4} {:>14.9} {:>14.3}",
                         c.name,
                         c.anchor_tension,
                         c.pulley_tension,
                         1e3 * c.sag,
-                        c.unstretched_length
+                        c.unstretched_length,
+                        c.departure_angle_deg
                     );
                 }
+                let _ = writeln!(
+                    s,
+                    "  (the catenary leaves each pulley at the straight cable's tangent point; departure: its end slope's angle to the straight cable there)"
+                );
             }
             if let Some(d) = &case.detail {
                 let _ = writeln!(s, "  {d}");
