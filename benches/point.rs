@@ -3,7 +3,8 @@
 //! cable's grid needs it), each tension-distribution method, and the whole per-point
 //! work of the grid evaluation; the interference checks of one pose (8 cables, 28
 //! pairs, a box platform) alone and as part of the per-point work; and the capacity
-//! margin (8 and 12 cables, and what it adds to a point).
+//! margin (8 and 12 cables, and what it adds to a point); every point of the paper grid
+//! under the rigid cable and under the catenary.
 
 use cdpr_wfw::distribution::{SolverMethod, SolverSettings, TensionDistributor};
 use cdpr_wfw::kinematics::{structure_matrix, structure_matrix_only, Pose};
@@ -360,9 +361,41 @@ fn uncertainty(c: &mut Criterion) {
     }
 }
 
+/// Every point of the paper grid in turn, with all its load cases: the rigid cable
+/// against the catenary at 0.2 N/m (`grid_point/*`; their ratio is the catenary's cost).
+fn catenary_vs_rigid(c: &mut Criterion) {
+    for (name, sets) in [
+        (
+            "grid_point/rigid",
+            vec!["cable.model=\"rigid\"".to_string()],
+        ),
+        (
+            "grid_point/catenary_0.2",
+            vec![
+                "cable.model=\"catenary\"".to_string(),
+                "cable.weight_per_length=0.2".to_string(),
+            ],
+        ),
+    ] {
+        let config = Config::load("configs/paper.toml".as_ref(), &sets).expect("paper.toml");
+        let grid = config.grid.clone().expect("the paper grid");
+        let points: Vec<[f64; 3]> = (0..grid.len()).map(|i| grid.point(i)).collect();
+        let analysis = Analysis::new(&config);
+        let mut ev = analysis.evaluator();
+        let mut k = 0;
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                k = (k + 1) % points.len();
+                black_box(ev.evaluate(points[k]));
+            })
+        });
+    }
+}
+
 criterion_group!(
     benches,
     bench,
+    catenary_vs_rigid,
     orientation_set,
     largest_tilt,
     bench_interference,

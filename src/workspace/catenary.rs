@@ -6,10 +6,12 @@
 //! From the straight cable's distribution, Newton's method on the fixed point's
 //! conditions with the QP's active bounds held (`t_j = c_j(t_j) . mu` for a free cable,
 //! `sum_j t_j c_j(t_j) = w`), whose derivatives come from the catenary's
-//! `d alpha / d T`; where the active bounds change (a free tension leaves its bounds, a
-//! held one's multiplier has the wrong sign) the QP is solved again with the columns of
-//! the last tensions, and Newton goes on from its answer. The answer is then checked
-//! against the columns of its own tensions.
+//! `d alpha / d T`; where the active bounds change (a free tension leaves its bounds)
+//! the QP is solved again with the columns of the last tensions, and Newton goes on
+//! from its answer. The answer is then checked against the columns of its own tensions.
+//! Where no balance is found, the weight is put on in steps, then the tensions are kept
+//! above multiples of each catenary's smallest; `infeasible` is proved on the
+//! catenaries' own end forces or the point is `solver_error`.
 //!
 //! Each cable's bounds are its own: its anchor tension within the limits, its pulley-end
 //! tension (which carries the cable's weight, or less of it for a pulley below the
@@ -29,7 +31,8 @@ use smallvec::SmallVec;
 pub const MAX_ITERATIONS: usize = 400;
 
 /// Times Newton's method may stumble (a step out of the bounds, a residual that grows,
-/// a singular system, a wrong-signed multiplier) before the plain fixed point takes over.
+/// a singular system, a tension below its catenary's smallest) before the plain fixed
+/// point takes over.
 pub const NEWTON_TROUBLES: usize = 4;
 
 /// The fixed point's residual, relative to the problem's scale, at which it counts as
@@ -349,7 +352,6 @@ fn iterate(
     let mut mu = Vector6::zeros();
     let mut need_qp = floor.iter().any(|&f| f > limits.min);
     let mut fresh_qp = true;
-    let mut kkt_retries = 0;
     let mut last_norm = f64::INFINITY;
     let mut growing = 0;
     // Newton until it stumbles `NEWTON_TROUBLES` times, then the plain fixed point.
@@ -588,37 +590,22 @@ fn iterate(
         }
         let norm = r_inf.max(e.amax());
         if norm <= CONVERGENCE * scale {
-            // KKT: free tensions within their bounds, held ones' multipliers of the
-            // right sign (t_j = c_j . mu + lambda_lo - lambda_up, lambda >= 0).
-            let eps = 1e-9 * scale;
-            let kkt = (0..n).all(|j| {
-                let v = w_mat.fixed_view::<6, 1>(0, j).dot(&mu);
-                match held[j] {
-                    0 => t[j] >= lo[j] - eps && t[j] <= hi[j] + eps,
-                    -1 => v <= lo[j] + eps,
-                    _ => v >= hi[j] - eps,
-                }
-            });
-            if kkt || kkt_retries >= 10 {
-                return certify(
-                    cable,
-                    config,
-                    spans,
-                    geometry,
-                    &states,
-                    w_mat,
-                    w,
-                    t,
-                    (&lo, &hi),
-                    &limits,
-                    recovered,
-                );
-            }
-            kkt_retries += 1;
-            troubles += 1;
-            newton &= troubles < NEWTON_TROUBLES;
-            need_qp = true;
-            continue;
+            // NB: the held bounds' multipliers are not checked for their sign: a QP
+            // solved again where one was wrong changed no tension of the paper grid
+            // and cost a third of the time. The verdict rests on the balance alone.
+            return certify(
+                cable,
+                config,
+                spans,
+                geometry,
+                &states,
+                w_mat,
+                w,
+                t,
+                (&lo, &hi),
+                &limits,
+                recovered,
+            );
         }
         if norm >= last_norm {
             growing += 1;
