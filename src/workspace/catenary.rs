@@ -56,7 +56,7 @@ pub const CONTINUATION_STEPS: usize = 6;
 /// Where no balance is found from the straight cable's tensions, the solve is tried
 /// again with every cable's tension kept at least these multiples of the smallest of
 /// any catenary between its ends.
-pub const FLOOR_FACTORS: [f64; 2] = [1.5, 4.0];
+pub const FLOOR_FACTORS: [f64; 3] = [1.5, 4.0, 16.0];
 
 /// Tensions per cable at which a certificate of infeasibility is checked on the
 /// catenary's own end force (then refined around the worst).
