@@ -18,6 +18,7 @@
 //! - [`distribution`]: the tension QP and the checks of its verdicts (5);
 //! - [`cable`]: tension models (6);
 //! - [`grid`]: the analysis grid from integer counts (8);
+//! - [`certify`], [`interval`]: boxes of positions proven feasible or infeasible by interval analysis;
 //! - [`workspace`]: per-point evaluation, the parallel, ordered driver and the summary (8);
 //! - [`voxel_map`]: the voxel-map CSV: its columns, writer, checked reader and lattice;
 //! - [`compare`]: regression checks between two voxel maps;
@@ -27,6 +28,7 @@
 //! - [`config`], [`export`], [`commands`]: input, output and the subcommands.
 
 pub mod cable;
+pub mod certify;
 pub mod commands;
 pub mod compare;
 pub mod config;
@@ -36,6 +38,7 @@ pub mod export;
 pub mod fit;
 pub mod grid;
 pub mod interference;
+pub mod interval;
 pub mod kinematics;
 pub mod margin;
 pub mod motion;

@@ -1,0 +1,681 @@
+//! The certified workspace: boxes of positions proven wrench-feasible at every point
+//! (`in`), proven infeasible at every point (`out`), or `undecided`, by interval
+//! analysis (Gouttefarde, Merlet and Daney, ICRA 2007; Gouttefarde, Daney and Merlet,
+//! IEEE T-RO 27(1), 2011). docs/certify.md describes the method.
+//!
+//! Over a box `X` of platform centres (the orientation fixed), [`Certifier::enclose`]
+//! evaluates the pulley kinematics and the structure matrix (MODEL.md 2, 3) in
+//! outward-rounded interval arithmetic ([`crate::interval`]): every column `w_i(x)`,
+//! `x` in `X`, lies in the interval column `[w_i]`. The required wrench of each load
+//! case does not depend on the position.
+//!
+//! The test is the capacity margin by hyperplane shifting ([`crate::margin`]) in
+//! interval arithmetic. For each set `S` of five cables the facet normal
+//! `c_S(x) = w_s1(x) ^ ... ^ w_s5(x)` (the generalized cross product: `c_S . v =
+//! det[W_S(x), v]`) is a polynomial in the columns, so its interval evaluation over the
+//! `[w_i]` encloses `c_S(x)` for every `x` of the box at once: the normal moves with
+//! the position, and the enclosure follows it. `c_S(x) . w_i(x) = 0` for `i` in `S`
+//! holds exactly at every `x`, so the facet's signed distances
+//! `d_+(x) = sum_{i not in S} max(t_min c.w_i, t_max c.w_i) - c.w_k` and
+//! `d_-(x) = sum_{i not in S} max(-t_min c.w_i, -t_max c.w_i) + c.w_k` need only the
+//! other cables. Then, with margins `m` scaled by an upper bound of `|c_S(x)|`:
+//!
+//! - `in` when every `d_+` and `d_-` of every set and load case has a lower bound
+//!   `> m`: at every `x` every `c_S(x)` is then non-zero (a zero normal gives 0), `W(x)`
+//!   has rank 6 (at rank 5 the normal of the range gives `d_+ + d_- = 0`), so the
+//!   sets' hyperplanes include every facet of the available wrench set and the wrench
+//!   is inside it, farther than `m / |c|` from its boundary;
+//! - `out` when one `d_+` or `d_-` of one load case has an upper bound `< -m`: at every
+//!   `x` that direction separates the wrench from the available set (no rank needed),
+//!   and the set of cables, the sign and the load case are the certificate.
+//!
+//! A box passing neither test is bisected (largest side first) down to the depth asked
+//! for. A box whose enclosure reaches an invalid pose (the anchor at the pulley, a
+//! swivel undefined) is `undecided`.
+
+use crate::config::Config;
+use crate::distribution::TensionLimits;
+use crate::error::{Error, Result};
+use crate::interval::{cross_real, dot_real, IVec3, Interval};
+use crate::kinematics::GEOMETRY_EPS;
+use nalgebra::Vector6;
+use rayon::prelude::*;
+
+pub mod run;
+
+/// The deepest bisection accepted: `2^30` leaves of a fully undecided box.
+pub const MAX_DEPTH: u32 = 30;
+
+/// The most boxes one level may hold before the run is refused (memory).
+pub const MAX_LEVEL_BOXES: usize = 1 << 24;
+
+/// The safety margin of `out`, relative to the wrench scale
+/// `|w_k| + max(|t_min|, |t_max|) sum_i |w_i|`: the required wrench must lie beyond a
+/// facet by more than this, so that the point analysis (whose tension QP accepts
+/// residuals of 1e-6 of `|w|_inf`, MODEL.md 5, and rounding of 1e-12 of the products)
+/// finds every point of an `out` box infeasible too.
+pub const OUT_MARGIN: f64 = 1e-5;
+
+/// The safety margin of `in`, relative to the wrench scale
+/// `sum_i |w_i| (t_max - t_min) / 2`: the required wrench is at least this far inside
+/// every facet, so that the point analysis's QP, which works to about 1e-9 of it,
+/// finds tensions there.
+pub const IN_MARGIN: f64 = 1e-6;
+
+/// The most cables certified: the test visits every set of five, `C(n, 5)` of them
+/// (792 for 12 cables).
+pub const MAX_CABLES: usize = 12;
+
+/// An axis-aligned box of platform centres (m), `lo <= hi` on each axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Region {
+    /// The lower corner.
+    pub lo: [f64; 3],
+    /// The upper corner.
+    pub hi: [f64; 3],
+}
+
+impl Region {
+    /// The box as three intervals.
+    pub fn intervals(&self) -> IVec3 {
+        [0, 1, 2].map(|a| Interval::new(self.lo[a], self.hi[a]))
+    }
+
+    /// The centre (rounded, inside the box).
+    pub fn centre(&self) -> [f64; 3] {
+        self.intervals().map(Interval::mid)
+    }
+
+    /// The two halves across the largest side (the first such axis on a tie).
+    pub fn bisect(&self) -> (Region, Region) {
+        let mut axis = 0;
+        for a in 1..3 {
+            if self.hi[a] - self.lo[a] > self.hi[axis] - self.lo[axis] {
+                axis = a;
+            }
+        }
+        let mid = Interval::new(self.lo[axis], self.hi[axis]).mid();
+        let (mut left, mut right) = (*self, *self);
+        left.hi[axis] = mid;
+        right.lo[axis] = mid;
+        (left, right)
+    }
+}
+
+/// A proof that no position of a box is wrench-feasible: a facet of the available
+/// wrench set, one side of which holds the required wrench of one load case at every
+/// position of the box while the cables' wrenches stay on the other.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Separation {
+    /// The load case that cannot be balanced anywhere in the box.
+    pub case: usize,
+    /// The five cables (indices, increasing) whose columns span the facet.
+    pub cables: [usize; 5],
+    /// Which side: `true` for the normal `+c_S` (the wrench beyond the facet at the
+    /// largest `c_S . w`), `false` for `-c_S`.
+    pub positive: bool,
+    /// A lower bound over the box of the wrench's distance beyond the facet's
+    /// hyperplane (N, with moments in N m in the same Euclidean norm).
+    pub excess: f64,
+}
+
+/// The label of a box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Verdict {
+    /// Every position inside is wrench-feasible for every load case.
+    In,
+    /// No position inside is wrench-feasible, with the proof.
+    Out(Separation),
+    /// Neither could be proved.
+    Undecided,
+}
+
+impl Verdict {
+    /// The name in output: `in`, `out` or `undecided`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Verdict::In => "in",
+            Verdict::Out(_) => "out",
+            Verdict::Undecided => "undecided",
+        }
+    }
+}
+
+/// A leaf of the bisection: a box, its label and its depth (0 for the whole extent).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Leaf {
+    /// The box.
+    pub region: Region,
+    /// Its label.
+    pub verdict: Verdict,
+    /// How many bisections made it.
+    pub depth: u32,
+}
+
+/// A cable as the enclosure needs it: the moment arm `R e_i`, the pulley point, radius
+/// and axis.
+#[derive(Debug, Clone, Copy)]
+struct Cable {
+    arm: [f64; 3],
+    point: [f64; 3],
+    radius: f64,
+    axis: [f64; 3],
+}
+
+/// One interval column `[u; (R e) x u]` of the structure matrix.
+pub type IColumn = [Interval; 6];
+
+/// What the proof does not cover in `config`, as the message of the refusal; `None`
+/// when it covers it: a rigid body of at least 6 cables balancing all six wrench
+/// components at one orientation, straight cables (rigid, linear or log tension
+/// models, which leave the verdict to the structure matrix, MODEL.md 6), wrench
+/// feasibility as the condition, and no interference checks.
+pub fn unsupported(config: &Config) -> Option<String> {
+    use crate::cable::TensionModel;
+    let n = config.cable_count();
+    if n > MAX_CABLES {
+        return Some(format!(
+            "{n} cables: the certified workspace visits every set of five cables and takes at most {MAX_CABLES}"
+        ));
+    }
+    if n < 6 || crate::underactuated::Statics::new(config).is_some() {
+        return Some(format!(
+            "a robot of {n} cables is under-actuated: the certified workspace needs a fully constrained robot of at least 6 cables"
+        ));
+    }
+    if crate::underactuated::is_point_mass(config) {
+        return Some("every anchor is at the centre of mass (a point mass, whose moment rows vanish): the certified workspace covers a rigid platform balancing all six wrench components".into());
+    }
+    if config.motion.rows().len() < 6 {
+        return Some(format!(
+            "motion \"{}\" balances only some wrench components; the certified workspace covers the 6D motion pattern only",
+            config.motion.name()
+        ));
+    }
+    if config.orientation_set.is_some() {
+        return Some("an [orientation_set] is not covered: the certified workspace is proved at the fixed platform.orientation".into());
+    }
+    if config.cable.model == TensionModel::Catenary {
+        return Some("the catenary cable model is not covered: the proof encloses the straight-cable structure matrix (rigid, linear or log models)".into());
+    }
+    if config.condition != crate::config::Condition::WrenchFeasible {
+        return Some("only the wrench-feasible condition is certified, not [analysis] condition = \"wrench_closure\"".into());
+    }
+    if config.interference.is_active() {
+        return Some("interference checks ([interference]) are not covered by the proof: remove them to certify the wrench-feasible workspace".into());
+    }
+    None
+}
+
+/// The certification of one config: its cables and wrenches, ready for boxes.
+pub struct Certifier {
+    cables: Vec<Cable>,
+    wrenches: Vec<Vector6<f64>>,
+    limits: TensionLimits,
+    /// `(J, [(J without j, j, negative)])` for every set `J` of 2 to 5 rows (bit masks),
+    /// by size: the terms of `(A ^ v)_J = sum_j (-1)^{#(l in J, l > j)} A_{J - j} v_j`.
+    wedge: [Vec<(u8, WedgeTerms)>; 4],
+}
+
+/// The terms of one component `J` of a wedge product `A ^ v`: `(J without j, j,
+/// negative)` for each row `j` of `J`.
+type WedgeTerms = Vec<(u8, u8, bool)>;
+
+/// A k-vector of the wrench space: its components by the bit mask of their rows.
+type KVector = [Interval; 64];
+
+/// How the facets of a box came out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Facets {
+    /// Every signed distance is above the `in` margin.
+    Inside,
+    /// One facet separates; the proof.
+    Separated(Separation),
+    /// Neither.
+    Unknown,
+}
+
+impl Certifier {
+    /// The certification of `config`, or the refusal of what it does not cover
+    /// ([`unsupported`]).
+    pub fn new(config: &Config) -> Result<Self> {
+        if let Some(why) = unsupported(config) {
+            return Err(Error::Mismatch(format!("certify: {why}")));
+        }
+        let analysis = crate::workspace::Analysis::new(config);
+        let cables = config
+            .routes
+            .iter()
+            .map(|r| {
+                // NB: the same floating-point arm as the point analysis computes.
+                let arm = config.orientation * r.anchor;
+                Cable {
+                    arm: [arm.x, arm.y, arm.z],
+                    point: [r.pulley.point.x, r.pulley.point.y, r.pulley.point.z],
+                    radius: r.pulley.radius,
+                    axis: [r.pulley.axis.x, r.pulley.axis.y, r.pulley.axis.z],
+                }
+            })
+            .collect();
+        let wedge = [2u32, 3, 4, 5].map(|size| {
+            (0u8..64)
+                .filter(|m| m.count_ones() == size)
+                .map(|m| {
+                    let terms = (0u8..6)
+                        .filter(|j| m & (1 << j) != 0)
+                        .map(|j| (m & !(1 << j), j, (m >> (j + 1)).count_ones() % 2 == 1))
+                        .collect();
+                    (m, terms)
+                })
+                .collect()
+        });
+        Ok(Certifier {
+            cables,
+            wrenches: analysis.wrenches.clone(),
+            limits: config.limits,
+            wedge,
+        })
+    }
+
+    /// The interval columns of the structure matrix over `region`; `None` where the
+    /// enclosure reaches an invalid pose (MODEL.md 2) of some cable.
+    pub fn enclose(&self, region: &Region, columns: &mut Vec<IColumn>) -> Option<()> {
+        let x = region.intervals();
+        columns.clear();
+        for c in &self.cables {
+            columns.push(enclose_column(c, &x)?);
+        }
+        Some(())
+    }
+
+    /// The label of `region`, proved over all of it.
+    pub fn check(&self, region: &Region, columns: &mut Vec<IColumn>) -> Verdict {
+        if self.enclose(region, columns).is_none() {
+            return Verdict::Undecided;
+        }
+        match self.facets(columns) {
+            Facets::Inside => Verdict::In,
+            Facets::Separated(s) => Verdict::Out(s),
+            Facets::Unknown => Verdict::Undecided,
+        }
+    }
+
+    /// The smallest lower bound, over the sets of five cables, both signs and every
+    /// load case, of the normalised signed distance `d / |c_S|` (N) over the interval
+    /// columns; at a single position (point intervals) the capacity margin of
+    /// [`crate::margin`] with a moment scale of 1 m, up to rounding. `None` when a
+    /// normal's enclosure holds 0.
+    pub fn margin_lower_bound(&self, columns: &[IColumn]) -> Option<f64> {
+        let mut best = f64::INFINITY;
+        let mut zero = false;
+        self.each_facet(columns, &mut |c, others| {
+            let norm = c
+                .iter()
+                .map(|v| v.sqr())
+                .fold(Interval::point(0.0), |a, b| a + b);
+            let Some(norm) = norm.sqrt().filter(|n| n.lo > 0.0) else {
+                zero = true;
+                return true;
+            };
+            let (hp, hm) = self.supports(c, others, columns);
+            for w in &self.wrenches {
+                let cw = dot6(c, w);
+                for d in [hp - cw, hm + cw] {
+                    let v = if d.lo >= 0.0 {
+                        d.lo / norm.hi
+                    } else {
+                        d.lo / norm.lo
+                    };
+                    best = best.min(v);
+                }
+            }
+            true
+        });
+        (!zero).then_some(best)
+    }
+
+    /// The facet test over the interval columns.
+    fn facets(&self, columns: &[IColumn]) -> Facets {
+        let half = 0.5 * (self.limits.max - self.limits.min);
+        let t_abs = self.limits.min.abs().max(self.limits.max.abs());
+        let col_norms: f64 = columns
+            .iter()
+            .map(|col| col.iter().map(|v| v.mag() * v.mag()).sum::<f64>().sqrt())
+            .sum();
+        let in_margin = IN_MARGIN * half * col_norms;
+        let out_margins: Vec<f64> = self
+            .wrenches
+            .iter()
+            .map(|w| OUT_MARGIN * (w.norm() + t_abs * col_norms))
+            .collect();
+        let mut inside = true;
+        let mut found = None;
+        self.each_facet(columns, &mut |c, others| {
+            // NB: an upper bound of |c_S(x)| over the box scales the margins.
+            let norm = c.iter().map(|v| v.mag() * v.mag()).sum::<f64>().sqrt() * (1.0 + 1e-12);
+            if !norm.is_finite() {
+                inside = false;
+                return true;
+            }
+            let (hp, hm) = self.supports(c, others, columns);
+            for (k, w) in self.wrenches.iter().enumerate() {
+                let cw = dot6(c, w);
+                for (d, positive) in [(hp - cw, true), (hm + cw, false)] {
+                    if !d.is_finite() {
+                        inside = false;
+                        continue;
+                    }
+                    if d.hi < -out_margins[k] * norm {
+                        let mut cables = [0; 5];
+                        let mut j = 0;
+                        for i in 0..columns.len() {
+                            if !others.contains(&i) && j < 5 {
+                                cables[j] = i;
+                                j += 1;
+                            }
+                        }
+                        found = Some(Separation {
+                            case: k,
+                            cables,
+                            positive,
+                            excess: -d.hi / norm,
+                        });
+                        return false;
+                    }
+                    if d.lo <= in_margin * norm {
+                        inside = false;
+                    }
+                }
+            }
+            true
+        });
+        match found {
+            Some(s) => Facets::Separated(s),
+            None if inside => Facets::Inside,
+            None => Facets::Unknown,
+        }
+    }
+
+    /// The support functions `h(+c)` and `h(-c)` of the available wrench set over the
+    /// cables `others` (those not spanning the facet; the others give exactly 0).
+    fn supports(
+        &self,
+        c: &[Interval; 6],
+        others: &[usize],
+        columns: &[IColumn],
+    ) -> (Interval, Interval) {
+        let (lo, hi) = (self.limits.min, self.limits.max);
+        let mut hp = Interval::point(0.0);
+        let mut hm = Interval::point(0.0);
+        for &i in others {
+            let g = dot6i(c, &columns[i]);
+            hp = hp + g.max_scaled(lo, hi);
+            hm = hm + g.max_scaled(-hi, -lo);
+        }
+        (hp, hm)
+    }
+
+    /// Calls `f(c_S, cables not in S)` for every set `S` of five cables, in
+    /// lexicographic order, until it returns false. The wedge products of the sets'
+    /// prefixes are shared.
+    fn each_facet(&self, columns: &[IColumn], f: &mut dyn FnMut(&[Interval; 6], &[usize]) -> bool) {
+        let n = columns.len();
+        if n < 5 {
+            return;
+        }
+        let mut levels = vec![[Interval::point(0.0); 64]; 5];
+        let mut chosen = [0usize; 5];
+        let mut others = Vec::with_capacity(n);
+        self.descend(columns, 0, 0, &mut levels, &mut chosen, &mut others, f);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn descend(
+        &self,
+        columns: &[IColumn],
+        k: usize,
+        start: usize,
+        levels: &mut [KVector],
+        chosen: &mut [usize; 5],
+        others: &mut Vec<usize>,
+        f: &mut dyn FnMut(&[Interval; 6], &[usize]) -> bool,
+    ) -> bool {
+        let n = columns.len();
+        for i in start..=n - (5 - k) {
+            chosen[k] = i;
+            let (done, rest) = levels.split_at_mut(k);
+            let next = &mut rest[0];
+            let v = &columns[i];
+            if k == 0 {
+                for r in 0..6 {
+                    next[1 << r] = v[r];
+                }
+            } else {
+                let prev = &done[k - 1];
+                for (mask, terms) in &self.wedge[k - 1] {
+                    let mut s = Interval::point(0.0);
+                    for &(sub, j, negative) in terms {
+                        let p = prev[sub as usize] * v[j as usize];
+                        s = if negative { s - p } else { s + p };
+                    }
+                    next[*mask as usize] = s;
+                }
+            }
+            if k == 4 {
+                // NB: c_r = (-1)^(5 - r) A_{all rows but r}, so that c . v = det[W_S, v].
+                let a = &levels[4];
+                let c: [Interval; 6] = std::array::from_fn(|r| {
+                    let v = a[63 & !(1 << r)];
+                    if (5 - r) % 2 == 1 {
+                        -v
+                    } else {
+                        v
+                    }
+                });
+                others.clear();
+                others.extend((0..n).filter(|j| !chosen.contains(j)));
+                if !f(&c, others) {
+                    return false;
+                }
+            } else if !self.descend(columns, k + 1, i + 1, levels, chosen, others, f) {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// `c . w` of an interval 6-vector and a real one.
+fn dot6(c: &[Interval; 6], w: &Vector6<f64>) -> Interval {
+    let mut s = Interval::point(0.0);
+    for a in 0..6 {
+        s = s + c[a] * w[a];
+    }
+    s
+}
+
+/// `c . w` of two interval 6-vectors.
+fn dot6i(c: &[Interval; 6], w: &IColumn) -> Interval {
+    let mut s = Interval::point(0.0);
+    for a in 0..6 {
+        s = s + c[a] * w[a];
+    }
+    s
+}
+
+/// The validity threshold of the enclosure: twice the point analysis's, so that a
+/// pose proved valid in real arithmetic is valid after the point analysis's rounding.
+const SAFE_EPS: f64 = 2.0 * GEOMETRY_EPS;
+
+/// The interval column of one cable over the box `x` of platform centres: MODEL.md 2
+/// and 3 in interval arithmetic; `None` where the box may hold an invalid pose.
+fn enclose_column(c: &Cable, x: &IVec3) -> Option<IColumn> {
+    let d: IVec3 = [0, 1, 2].map(|a| (x[a] + c.arm[a]) - c.point[a]);
+    let u: IVec3 = if c.radius == 0.0 {
+        let len = (d[0].sqr() + d[1].sqr() + d[2].sqr()).sqrt()?;
+        if len.lo <= SAFE_EPS {
+            return None;
+        }
+        [0, 1, 2]
+            .map(|a| (-d[a]).checked_div(len))
+            .into_iter()
+            .collect::<Option<Vec<_>>>()?
+            .try_into()
+            .ok()?
+    } else {
+        let r = c.radius;
+        let k = &c.axis;
+        let dz = dot_real(&d, k);
+        let p: IVec3 = [0, 1, 2].map(|a| d[a] - dz * k[a]);
+        let dxy = (p[0].sqr() + p[1].sqr() + p[2].sqr()).sqrt()?;
+        if dxy.lo <= SAFE_EPS {
+            return None;
+        }
+        let e = dxy - r;
+        let d2 = e.sqr() + dz.sqr();
+        let big_d = d2.sqrt()?;
+        if (big_d - r).lo <= SAFE_EPS {
+            return None;
+        }
+        let lc = (d2 - r * r).sqrt()?;
+        if lc.lo <= SAFE_EPS {
+            return None;
+        }
+        let cos_g = (e * r - dz * lc).checked_div(d2)?;
+        let sin_g = (dz * r + e * lc).checked_div(d2)?;
+        let along = (cos_g + 1.0) * r;
+        let mut u = [Interval::point(0.0); 3];
+        for a in 0..3 {
+            let s = p[a].checked_div(dxy)?.clamp_to(-1.0, 1.0);
+            u[a] = (s * along + sin_g * (r * k[a]) - d[a]).checked_div(lc)?;
+        }
+        u
+    };
+    // NB: u is a unit vector, so each component is in [-1, 1] whatever the enclosure.
+    let u = u.map(|v| v.clamp_to(-1.0, 1.0));
+    let m = cross_real(&c.arm, &u);
+    let col = [u[0], u[1], u[2], m[0], m[1], m[2]];
+    col.iter().all(|v| v.is_finite()).then_some(col)
+}
+
+/// The interval columns over `region` of the cables of `config` at its orientation, for
+/// tests and callers outside a [`Certifier`]; `None` where the box may hold an invalid
+/// pose.
+pub fn enclose_columns(config: &Config, region: &Region) -> Option<Vec<IColumn>> {
+    let c = Certifier::new(config).ok()?;
+    let mut cols = Vec::new();
+    c.enclose(region, &mut cols)?;
+    Some(cols)
+}
+
+/// The leaves of the bisection of `root` down to `depth` levels, in depth-first order
+/// (the first half before the second), labelled by `certifier`. `progress` is called
+/// after each level with the depth done and the boxes labelled so far.
+pub fn certify(
+    certifier: &Certifier,
+    root: Region,
+    depth: u32,
+    progress: &(dyn Fn(u32, u64) + Sync),
+) -> Result<Vec<Leaf>> {
+    if depth > MAX_DEPTH {
+        return Err(Error::option(
+            "certify",
+            depth,
+            format!("the depth must be in 0..={MAX_DEPTH}"),
+        ));
+    }
+    // NB: a box's path (its halves, first = 0, from the root) left-aligned in 64 bits
+    // orders the leaves depth first whatever the threads did.
+    let mut level: Vec<(Region, u64)> = vec![(root, 0)];
+    let mut leaves: Vec<(u64, Leaf)> = Vec::new();
+    let mut done = 0u64;
+    for d in 0..=depth {
+        let verdicts: Vec<Verdict> = level
+            .par_iter()
+            .map_init(Vec::new, |columns, (r, _)| certifier.check(r, columns))
+            .collect();
+        done += level.len() as u64;
+        let mut next = Vec::new();
+        for ((region, path), verdict) in level.into_iter().zip(verdicts) {
+            if verdict == Verdict::Undecided && d < depth {
+                let (a, b) = region.bisect();
+                let bit = 1u64 << (63 - d);
+                next.push((a, path));
+                next.push((b, path | bit));
+            } else {
+                leaves.push((
+                    path,
+                    Leaf {
+                        region,
+                        verdict,
+                        depth: d,
+                    },
+                ));
+            }
+        }
+        progress(d, done);
+        if next.len() > MAX_LEVEL_BOXES {
+            return Err(Error::option(
+                "certify",
+                depth,
+                format!(
+                    "level {} would hold {} undecided boxes (at most {MAX_LEVEL_BOXES}): choose a smaller depth",
+                    d + 1,
+                    next.len()
+                ),
+            ));
+        }
+        level = next;
+        if level.is_empty() {
+            break;
+        }
+    }
+    leaves.sort_by_key(|(p, l)| (*p, l.depth));
+    Ok(leaves.into_iter().map(|(_, l)| l).collect())
+}
+
+/// The volumes of a box map (m^3).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Volumes {
+    /// The whole extent.
+    pub total: f64,
+    /// Boxes proved feasible: a lower bound of the feasible volume.
+    pub inner: f64,
+    /// Boxes proved infeasible.
+    pub out: f64,
+    /// Boxes not decided.
+    pub undecided: f64,
+    /// `inner + undecided`: an upper bound of the feasible volume.
+    pub outer: f64,
+    /// `undecided / total`.
+    pub undecided_share: f64,
+}
+
+impl Volumes {
+    /// The volumes of `leaves`, the bisection of `root`: measured over the axes on
+    /// which `root` has a width (an area for a flat extent, a length for a line).
+    pub fn of(leaves: &[Leaf], root: &Region) -> Volumes {
+        let axes: Vec<usize> = (0..3).filter(|&a| root.hi[a] > root.lo[a]).collect();
+        let measure = |r: &Region| -> f64 { axes.iter().map(|&a| r.hi[a] - r.lo[a]).product() };
+        let mut v = Volumes::default();
+        for l in leaves {
+            let vol = measure(&l.region);
+            v.total += vol;
+            match l.verdict {
+                Verdict::In => v.inner += vol,
+                Verdict::Out(_) => v.out += vol,
+                Verdict::Undecided => v.undecided += vol,
+            }
+        }
+        v.outer = v.inner + v.undecided;
+        v.undecided_share = if v.total > 0.0 {
+            v.undecided / v.total
+        } else {
+            0.0
+        };
+        v
+    }
+}
+
+#[cfg(test)]
+mod tests;
