@@ -255,6 +255,183 @@ impl Div<f64> for Interval {
     }
 }
 
+/// What [`crate::certify`]'s kinematics needs of a number: the ring operations,
+/// with reals too, and the partial operations of intervals. [`Interval`] encloses
+/// values; [`Dual`] encloses values and their gradients.
+pub trait Enclosure:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Neg<Output = Self>
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+{
+    /// `{x^2}`.
+    fn sqr(self) -> Self;
+    /// `{sqrt x}`, `None` where undefined (or, for a gradient, not differentiable).
+    fn sqrt(self) -> Option<Self>;
+    /// `{x / y}`, `None` when `y` may be 0.
+    fn checked_div(self, y: Self) -> Option<Self>;
+    /// The value cut to `[lo, hi]`, for a quantity known to lie there.
+    fn clamp_to(self, lo: f64, hi: f64) -> Self;
+    /// The enclosure of the value.
+    fn value(self) -> Interval;
+}
+
+impl Enclosure for Interval {
+    fn sqr(self) -> Self {
+        Interval::sqr(self)
+    }
+    fn sqrt(self) -> Option<Self> {
+        Interval::sqrt(self)
+    }
+    fn checked_div(self, y: Self) -> Option<Self> {
+        Interval::checked_div(self, y)
+    }
+    fn clamp_to(self, lo: f64, hi: f64) -> Self {
+        Interval::clamp_to(self, lo, hi)
+    }
+    fn value(self) -> Interval {
+        self
+    }
+}
+
+/// A function of a 3-vector over a box, enclosed with its gradient (forward-mode
+/// automatic differentiation in interval arithmetic): `v` holds `f(x)` and `g[a]`
+/// holds `df/dx_a` for every `x` of the box where `f` is differentiable. Every
+/// operation refuses (`None`) where the derivative may not exist, so a finished
+/// [`Dual`] encloses the gradient over the whole box; the mean-value theorem then
+/// gives `f(x) in f(x0) + sum_a g[a] (x_a - x0_a)` for `x`, `x0` in the box (the
+/// centred form; Moore, Kearfott and Cloud 2009, 6.4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dual {
+    /// The value.
+    pub v: Interval,
+    /// The partial derivatives.
+    pub g: [Interval; 3],
+}
+
+impl Dual {
+    /// The coordinate `a` of the box `x`: the value `x[a]` and the gradient `e_a`.
+    pub fn coordinate(x: &IVec3, a: usize) -> Dual {
+        let mut g = [Interval::point(0.0); 3];
+        g[a] = Interval::point(1.0);
+        Dual { v: x[a], g }
+    }
+}
+
+impl Neg for Dual {
+    type Output = Dual;
+    fn neg(self) -> Dual {
+        Dual {
+            v: -self.v,
+            g: self.g.map(|g| -g),
+        }
+    }
+}
+
+impl Add for Dual {
+    type Output = Dual;
+    fn add(self, y: Dual) -> Dual {
+        Dual {
+            v: self.v + y.v,
+            g: [0, 1, 2].map(|a| self.g[a] + y.g[a]),
+        }
+    }
+}
+
+impl Sub for Dual {
+    type Output = Dual;
+    fn sub(self, y: Dual) -> Dual {
+        Dual {
+            v: self.v - y.v,
+            g: [0, 1, 2].map(|a| self.g[a] - y.g[a]),
+        }
+    }
+}
+
+impl Mul for Dual {
+    type Output = Dual;
+    // NB: the product rule adds two products.
+    #[allow(clippy::suspicious_arithmetic_impl)]
+    fn mul(self, y: Dual) -> Dual {
+        Dual {
+            v: self.v * y.v,
+            g: [0, 1, 2].map(|a| self.g[a] * y.v + self.v * y.g[a]),
+        }
+    }
+}
+
+impl Add<f64> for Dual {
+    type Output = Dual;
+    fn add(self, y: f64) -> Dual {
+        Dual {
+            v: self.v + y,
+            g: self.g,
+        }
+    }
+}
+
+impl Sub<f64> for Dual {
+    type Output = Dual;
+    fn sub(self, y: f64) -> Dual {
+        Dual {
+            v: self.v - y,
+            g: self.g,
+        }
+    }
+}
+
+impl Mul<f64> for Dual {
+    type Output = Dual;
+    fn mul(self, y: f64) -> Dual {
+        Dual {
+            v: self.v * y,
+            g: self.g.map(|g| g * y),
+        }
+    }
+}
+
+impl Enclosure for Dual {
+    fn sqr(self) -> Self {
+        let twice = self.v * 2.0;
+        Dual {
+            v: self.v.sqr(),
+            g: self.g.map(|g| g * twice),
+        }
+    }
+    fn sqrt(self) -> Option<Self> {
+        let v = self.v.sqrt()?;
+        // NB: the root is not differentiable at 0.
+        let twice = v * 2.0;
+        let mut g = self.g;
+        for x in &mut g {
+            *x = x.checked_div(twice)?;
+        }
+        Some(Dual { v, g })
+    }
+    fn checked_div(self, y: Self) -> Option<Self> {
+        let v = self.v.checked_div(y.v)?;
+        let mut g = [Interval::point(0.0); 3];
+        for (ga, (sa, ya)) in g.iter_mut().zip(self.g.iter().zip(&y.g)) {
+            *ga = (*sa - v * *ya).checked_div(y.v)?;
+        }
+        Some(Dual { v, g })
+    }
+    fn clamp_to(self, lo: f64, hi: f64) -> Self {
+        // NB: the quantity is the same function; only its value's enclosure narrows.
+        Dual {
+            v: self.v.clamp_to(lo, hi),
+            g: self.g,
+        }
+    }
+    fn value(self) -> Interval {
+        self.v
+    }
+}
+
 /// A 3-vector of intervals.
 pub type IVec3 = [Interval; 3];
 

@@ -34,11 +34,11 @@
 //! swivel undefined) is `undecided`.
 
 use crate::config::Config;
-use crate::distribution::TensionLimits;
+use crate::distribution::{Outcome, TensionDistributor, TensionLimits};
 use crate::error::{Error, Result};
-use crate::interval::{cross_real, dot_real, IVec3, Interval};
+use crate::interval::{Dual, Enclosure, Interval};
 use crate::kinematics::GEOMETRY_EPS;
-use nalgebra::Vector6;
+use nalgebra::{DMatrix, Vector6};
 use rayon::prelude::*;
 
 pub mod run;
@@ -77,7 +77,7 @@ pub struct Region {
 
 impl Region {
     /// The box as three intervals.
-    pub fn intervals(&self) -> IVec3 {
+    pub fn intervals(&self) -> [Interval; 3] {
         [0, 1, 2].map(|a| Interval::new(self.lo[a], self.hi[a]))
     }
 
@@ -212,6 +212,7 @@ pub struct Certifier {
     cables: Vec<Cable>,
     wrenches: Vec<Vector6<f64>>,
     limits: TensionLimits,
+    solver: crate::distribution::SolverSettings,
     /// `(J, [(J without j, j, negative)])` for every set `J` of 2 to 5 rows (bit masks),
     /// by size: the terms of `(A ^ v)_J = sum_j (-1)^{#(l in J, l > j)} A_{J - j} v_j`.
     wedge: [Vec<(u8, WedgeTerms)>; 4],
@@ -221,19 +222,26 @@ pub struct Certifier {
 /// negative)` for each row `j` of `J`.
 type WedgeTerms = Vec<(u8, u8, bool)>;
 
+/// The shares of the tension range by which the fallback tension candidates stay
+/// inside both limits ([`Certifier::check`]).
+const SHRINK: [f64; 3] = [0.2, 0.05, 0.01];
+
+/// Per-thread buffers of [`Certifier::check`]: the interval columns, the tension
+/// solvers of the candidates, the midpoint matrix and a tension vector.
+pub struct Scratch {
+    columns: Vec<IColumn>,
+    centre: Vec<IColumn>,
+    gradients: Vec<Gradient>,
+    shrunk: Vec<TensionDistributor>,
+    w0: DMatrix<f64>,
+    t: Vec<f64>,
+}
+
+/// The partial derivatives `d w_i / d x_a` of one column over a box, by row and axis.
+pub type Gradient = [[Interval; 3]; 6];
+
 /// A k-vector of the wrench space: its components by the bit mask of their rows.
 type KVector = [Interval; 64];
-
-/// How the facets of a box came out.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Facets {
-    /// Every signed distance is above the `in` margin.
-    Inside,
-    /// One facet separates; the proof.
-    Separated(Separation),
-    /// Neither.
-    Unknown,
-}
 
 impl Certifier {
     /// The certification of `config`, or the refusal of what it does not cover
@@ -273,6 +281,7 @@ impl Certifier {
             cables,
             wrenches: analysis.wrenches.clone(),
             limits: config.limits,
+            solver: config.solver.clone(),
             wedge,
         })
     }
@@ -288,16 +297,285 @@ impl Certifier {
         Some(())
     }
 
-    /// The label of `region`, proved over all of it.
-    pub fn check(&self, region: &Region, columns: &mut Vec<IColumn>) -> Verdict {
-        if self.enclose(region, columns).is_none() {
+    /// The gradients of the columns of the structure matrix over `region` (each
+    /// column's partial derivatives by the platform centre's coordinates); `None`
+    /// where the box may hold an invalid pose or a point where a column is not
+    /// differentiable.
+    pub fn enclose_gradients(&self, region: &Region, gradients: &mut Vec<Gradient>) -> Option<()> {
+        let x = region.intervals();
+        let xd = [0, 1, 2].map(|a| Dual::coordinate(&x, a));
+        gradients.clear();
+        for c in &self.cables {
+            let col = enclose_column(c, &xd)?;
+            gradients.push(col.map(|v| v.g));
+        }
+        Some(())
+    }
+
+    /// Buffers for [`Certifier::check`], one per thread.
+    pub fn scratch(&self) -> Scratch {
+        let n = self.cables.len();
+        let range = self.limits.max - self.limits.min;
+        let shrunk = SHRINK
+            .iter()
+            .map(|f| {
+                let limits = TensionLimits {
+                    min: self.limits.min + f * range,
+                    max: self.limits.max - f * range,
+                };
+                TensionDistributor::new(n, limits, self.solver.clone())
+            })
+            .collect();
+        Scratch {
+            columns: Vec::with_capacity(n),
+            centre: Vec::with_capacity(n),
+            gradients: Vec::with_capacity(n),
+            shrunk,
+            w0: DMatrix::zeros(6, n),
+            t: vec![0.0; n],
+        }
+    }
+
+    /// The label of `region`, proved over all of it: `in` by tensions
+    /// ([`Certifier::prove`]), `out` by a separating facet
+    /// ([`Certifier::separate`]), both in the centred form over the box.
+    pub fn check(&self, region: &Region, scratch: &mut Scratch) -> Verdict {
+        let x0 = region.centre();
+        let centre = Region { lo: x0, hi: x0 };
+        if self.enclose(region, &mut scratch.columns).is_none()
+            || self.enclose(&centre, &mut scratch.centre).is_none()
+            || self
+                .enclose_gradients(region, &mut scratch.gradients)
+                .is_none()
+        {
             return Verdict::Undecided;
         }
-        match self.facets(columns) {
-            Facets::Inside => Verdict::In,
-            Facets::Separated(s) => Verdict::Out(s),
-            Facets::Unknown => Verdict::Undecided,
+        let step: [Interval; 3] =
+            std::array::from_fn(|a| Interval::new(region.lo[a], region.hi[a]) - x0[a]);
+        if self.tensions_inside(&step, scratch) {
+            return Verdict::In;
         }
+        match self.separate(&step, scratch) {
+            Some(s) => Verdict::Out(s),
+            None => Verdict::Undecided,
+        }
+    }
+
+    /// The `out` test: for each load case, the facet of the available wrench set at
+    /// the box's centre that the required wrench is farthest beyond (the sets of five
+    /// cables, MODEL.md 5), and its normal `c` kept fixed over the box: if
+    /// `h(c) = sum_i max(t_min c.w_i(x), t_max c.w_i(x)) < c.w` at every `x`, where
+    /// `h` is the support function of the available wrench set, then `c` separates
+    /// `w` from that set at every position (no rank condition is needed: any fixed
+    /// direction proves it). `c.w_i(x)` is enclosed in the centred form.
+    fn separate(&self, step: &[Interval; 3], s: &Scratch) -> Option<Separation> {
+        let cases = self.wrenches.len();
+        // The most violated facet at the centre for each case: (distance / |c|, c,
+        // set, side).
+        let mut best: Vec<(f64, [f64; 6], [usize; 5], bool)> =
+            vec![(0.0, [0.0; 6], [0; 5], true); cases];
+        let n = s.centre.len();
+        let (lo, hi) = (self.limits.min, self.limits.max);
+        self.each_facet(&s.centre, &mut |c, others| {
+            let c: [f64; 6] = c.map(|v| v.mid());
+            let norm = c.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if norm.is_nan() || norm <= 0.0 {
+                return true;
+            }
+            let (mut hp, mut hm) = (0.0, 0.0);
+            for &i in others {
+                let g: f64 = (0..6).map(|r| c[r] * s.centre[i][r].mid()).sum();
+                hp += (lo * g).max(hi * g);
+                hm += (-lo * g).max(-hi * g);
+            }
+            for (k, w) in self.wrenches.iter().enumerate() {
+                let cw: f64 = (0..6).map(|r| c[r] * w[r]).sum();
+                for (d, positive) in [(hp - cw, true), (hm + cw, false)] {
+                    let v = d / norm;
+                    if v < best[k].0 {
+                        let mut set = [0; 5];
+                        let mut j = 0;
+                        for i in 0..n {
+                            if !others.contains(&i) && j < 5 {
+                                set[j] = i;
+                                j += 1;
+                            }
+                        }
+                        let sign = if positive { 1.0 } else { -1.0 };
+                        best[k] = (v, c.map(|x| sign * x), set, positive);
+                    }
+                }
+            }
+            true
+        });
+        let t_abs = lo.abs().max(hi.abs());
+        let col_norms: f64 = s
+            .columns
+            .iter()
+            .map(|col| col.iter().map(|v| v.mag() * v.mag()).sum::<f64>().sqrt())
+            .sum();
+        let zero = Interval::point(0.0);
+        for (k, (v, c, set, positive)) in best.iter().enumerate() {
+            if v.is_nan() || *v >= 0.0 {
+                continue;
+            }
+            let mut h = zero;
+            for i in 0..n {
+                let mut g = (0..6).fold(zero, |a, r| a + s.centre[i][r] * c[r]);
+                for (a, st) in step.iter().enumerate() {
+                    let slope = (0..6).fold(zero, |acc, r| acc + s.gradients[i][r][a] * c[r]);
+                    g = g + slope * *st;
+                }
+                h = h + g.max_scaled(lo, hi);
+            }
+            let w = &self.wrenches[k];
+            let cw = (0..6).fold(zero, |a, r| a + Interval::point(c[r]) * w[r]);
+            let d = h - cw;
+            // NB: an upper bound of |c|.
+            let norm = c.iter().map(|x| x * x).sum::<f64>().sqrt() * (1.0 + 1e-12);
+            let margin = OUT_MARGIN * (w.norm() + t_abs * col_norms) * norm;
+            if d.is_finite() && d.hi < -margin {
+                return Some(Separation {
+                    case: k,
+                    cables: *set,
+                    positive: *positive,
+                    excess: -d.hi / norm,
+                });
+            }
+        }
+        None
+    }
+
+    /// The `in` test by tensions: for every load case, a tension vector `t0` found at
+    /// the box's centre, and a proof ([`Certifier::prove`]) that at every position of
+    /// the box the tensions of six of the cables can follow the position within the
+    /// limits while the others keep `t0`.
+    fn tensions_inside(&self, step: &[Interval; 3], s: &mut Scratch) -> bool {
+        let n = s.centre.len();
+        for (i, col) in s.centre.iter().enumerate() {
+            for (a, v) in col.iter().enumerate() {
+                s.w0[(a, i)] = v.mid();
+            }
+        }
+        let mid = 0.5 * (self.limits.min + self.limits.max);
+        'cases: for w in &self.wrenches {
+            // NB: the least change from mid-range tensions, t_m + W0^+ (w - W0 t_m):
+            // the most central candidate when it is within the limits.
+            let w0 = &s.w0;
+            let gram = w0 * w0.transpose();
+            let residual = w - w0 * nalgebra::DVector::from_element(n, mid);
+            if let Some(g) = nalgebra::Matrix6::from_iterator(gram.iter().copied()).try_inverse() {
+                let change = w0.transpose() * (g * residual);
+                for i in 0..n {
+                    s.t[i] = mid + change[i];
+                }
+                if self.prove(&s.centre, &s.gradients, step, w0, w, &s.t) {
+                    continue 'cases;
+                }
+            }
+            // NB: then tensions at least a share of the range inside both limits.
+            for d in &mut s.shrunk {
+                if d.solve(w0, w, &mut s.t).outcome == Outcome::Feasible
+                    && self.prove(&s.centre, &s.gradients, step, w0, w, &s.t)
+                {
+                    continue 'cases;
+                }
+            }
+            return false;
+        }
+        true
+    }
+
+    /// Whether tensions within the limits balance `w` at every position `x0 + h` of a
+    /// box, `h` in `step`, given the columns at `x0` (`centre`), their gradients over
+    /// the box and `t0`, any tensions near a solution at the midpoint matrix `w0`.
+    ///
+    /// The `n - 6` cables of least slack keep `t0`; the other six, `B`, solve
+    /// `A(x) t_B = b(x)` with `A = W_B(x)` and `b = w - W_N(x) t0_N`. With
+    /// `C = W0_B^-1` and `E(x) = C A(x) - I`, `rho >= |E(x)|_inf` and `rho < 1` make
+    /// every `A(x)` regular, and `e = t_B - t0_B` solves `e = y - E e` with
+    /// `y(x) = C (b - A t0_B) = C (w - W(x) t0)`: hence `|e|_inf <= |y|_inf / (1 - rho)
+    /// = delta` and `e_i` in `y_i + [-1, 1] sum_k |E_ik| delta` (the residual form
+    /// of interval linear systems; Neumaier, *Interval Methods for Systems of
+    /// Equations*, 1990, ch. 4). `y` and `E` are enclosed in the centred form (each
+    /// entry's value at `x0` plus its gradient over the box times `h`), which keeps
+    /// the dependence of all cables on the same position. Every `t_B` within the
+    /// limits, with the `in` margin, proves the box.
+    fn prove(
+        &self,
+        centre: &[IColumn],
+        gradients: &[Gradient],
+        step: &[Interval; 3],
+        w0: &DMatrix<f64>,
+        w: &Vector6<f64>,
+        t0: &[f64],
+    ) -> bool {
+        let n = centre.len();
+        let (lo, hi) = (self.limits.min, self.limits.max);
+        let m = IN_MARGIN * (hi - lo);
+        let slack: Vec<f64> = t0.iter().map(|&t| (t - lo).min(hi - t)).collect();
+        if slack.iter().any(|&s| s.is_nan() || s <= m) {
+            return false;
+        }
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| slack[b].total_cmp(&slack[a]));
+        let Some(basis) = independent_six(w0, &order) else {
+            return false;
+        };
+        let basis = &basis[..];
+        let mut a0 = nalgebra::Matrix6::zeros();
+        for (k, &j) in basis.iter().enumerate() {
+            for r in 0..6 {
+                a0[(r, k)] = w0[(r, j)];
+            }
+        }
+        let Some(c) = a0.try_inverse() else {
+            return false;
+        };
+        let zero = Interval::point(0.0);
+        // The centred form of a row of C times a function of x: its value at x0 plus
+        // its gradient over the box times the step.
+        let centred = |value: &dyn Fn(usize) -> Interval,
+                       grad: &dyn Fn(usize, usize) -> Interval,
+                       i: usize| {
+            let mut v = (0..6).fold(zero, |v, r| v + value(r) * c[(i, r)]);
+            for (a, h) in step.iter().enumerate() {
+                let g = (0..6).fold(zero, |v, r| v + grad(r, a) * c[(i, r)]);
+                v = v + g * *h;
+            }
+            v
+        };
+        // y = C (w - W(x) t0).
+        let y: [Interval; 6] = std::array::from_fn(|i| {
+            centred(
+                &|r| (0..n).fold(Interval::point(w[r]), |v, j| v - centre[j][r] * t0[j]),
+                &|r, a| (0..n).fold(zero, |v, j| v - gradients[j][r][a] * t0[j]),
+                i,
+            )
+        });
+        let mut row_sums = [zero; 6];
+        for (i, sum) in row_sums.iter_mut().enumerate() {
+            for (k, &j) in basis.iter().enumerate() {
+                let mut e = centred(&|r| centre[j][r], &|r, a| gradients[j][r][a], i);
+                if i == k {
+                    e = e - 1.0;
+                }
+                *sum = *sum + Interval::point(e.mag());
+            }
+        }
+        let rho = row_sums.iter().fold(0.0f64, |a, s| a.max(s.hi));
+        if rho.is_nan() || rho >= 1.0 {
+            return false;
+        }
+        let y_max = y.iter().fold(0.0f64, |a, v| a.max(v.mag()));
+        let Some(delta) = Interval::point(y_max).checked_div(Interval::point(1.0) - rho) else {
+            return false;
+        };
+        basis.iter().enumerate().all(|(i, &j)| {
+            let bound = (row_sums[i] * delta.hi).hi;
+            let t = y[i] + Interval::new(-bound, bound) + t0[j];
+            t.is_finite() && t.lo - lo > m && hi - t.hi > m
+        })
     }
 
     /// The smallest lower bound, over the sets of five cables, both signs and every
@@ -332,68 +610,6 @@ impl Certifier {
             true
         });
         (!zero).then_some(best)
-    }
-
-    /// The facet test over the interval columns.
-    fn facets(&self, columns: &[IColumn]) -> Facets {
-        let half = 0.5 * (self.limits.max - self.limits.min);
-        let t_abs = self.limits.min.abs().max(self.limits.max.abs());
-        let col_norms: f64 = columns
-            .iter()
-            .map(|col| col.iter().map(|v| v.mag() * v.mag()).sum::<f64>().sqrt())
-            .sum();
-        let in_margin = IN_MARGIN * half * col_norms;
-        let out_margins: Vec<f64> = self
-            .wrenches
-            .iter()
-            .map(|w| OUT_MARGIN * (w.norm() + t_abs * col_norms))
-            .collect();
-        let mut inside = true;
-        let mut found = None;
-        self.each_facet(columns, &mut |c, others| {
-            // NB: an upper bound of |c_S(x)| over the box scales the margins.
-            let norm = c.iter().map(|v| v.mag() * v.mag()).sum::<f64>().sqrt() * (1.0 + 1e-12);
-            if !norm.is_finite() {
-                inside = false;
-                return true;
-            }
-            let (hp, hm) = self.supports(c, others, columns);
-            for (k, w) in self.wrenches.iter().enumerate() {
-                let cw = dot6(c, w);
-                for (d, positive) in [(hp - cw, true), (hm + cw, false)] {
-                    if !d.is_finite() {
-                        inside = false;
-                        continue;
-                    }
-                    if d.hi < -out_margins[k] * norm {
-                        let mut cables = [0; 5];
-                        let mut j = 0;
-                        for i in 0..columns.len() {
-                            if !others.contains(&i) && j < 5 {
-                                cables[j] = i;
-                                j += 1;
-                            }
-                        }
-                        found = Some(Separation {
-                            case: k,
-                            cables,
-                            positive,
-                            excess: -d.hi / norm,
-                        });
-                        return false;
-                    }
-                    if d.lo <= in_margin * norm {
-                        inside = false;
-                    }
-                }
-            }
-            true
-        });
-        match found {
-            Some(s) => Facets::Separated(s),
-            None if inside => Facets::Inside,
-            None => Facets::Unknown,
-        }
     }
 
     /// The support functions `h(+c)` and `h(-c)` of the available wrench set over the
@@ -485,6 +701,33 @@ impl Certifier {
     }
 }
 
+/// Six columns of `w` taken greedily in `order` (most slack first), each kept when it
+/// is far from the span of those kept before (a tenth of its norm, then any
+/// independence at all if that leaves fewer than six); `None` when `w` has rank < 6.
+fn independent_six(w: &DMatrix<f64>, order: &[usize]) -> Option<Vec<usize>> {
+    for threshold in [0.1, 1e-6] {
+        let mut kept = Vec::with_capacity(6);
+        let mut basis: Vec<Vector6<f64>> = Vec::with_capacity(6);
+        for &j in order {
+            let v = Vector6::from_fn(|r, _| w[(r, j)]);
+            let norm = v.norm();
+            let mut r = v;
+            for q in &basis {
+                r -= q * q.dot(&r);
+            }
+            let rn = r.norm();
+            if rn > threshold * norm {
+                basis.push(r / rn);
+                kept.push(j);
+                if kept.len() == 6 {
+                    return Some(kept);
+                }
+            }
+        }
+    }
+    None
+}
+
 /// `c . w` of an interval 6-vector and a real one.
 fn dot6(c: &[Interval; 6], w: &Vector6<f64>) -> Interval {
     let mut s = Interval::point(0.0);
@@ -507,55 +750,57 @@ fn dot6i(c: &[Interval; 6], w: &IColumn) -> Interval {
 /// pose proved valid in real arithmetic is valid after the point analysis's rounding.
 const SAFE_EPS: f64 = 2.0 * GEOMETRY_EPS;
 
-/// The interval column of one cable over the box `x` of platform centres: MODEL.md 2
-/// and 3 in interval arithmetic; `None` where the box may hold an invalid pose.
-fn enclose_column(c: &Cable, x: &IVec3) -> Option<IColumn> {
-    let d: IVec3 = [0, 1, 2].map(|a| (x[a] + c.arm[a]) - c.point[a]);
-    let u: IVec3 = if c.radius == 0.0 {
+/// The column of one cable over the box `x` of platform centres, given as numbers
+/// of type `T` (intervals, or intervals with their gradients): MODEL.md 2 and 3 in
+/// interval arithmetic; `None` where the box may hold an invalid pose.
+fn enclose_column<T: Enclosure>(c: &Cable, x: &[T; 3]) -> Option<[T; 6]> {
+    let d: [T; 3] = [0, 1, 2].map(|a| (x[a] + c.arm[a]) - c.point[a]);
+    let mut u: [T; 3] = d;
+    if c.radius == 0.0 {
         let len = (d[0].sqr() + d[1].sqr() + d[2].sqr()).sqrt()?;
-        if len.lo <= SAFE_EPS {
+        if len.value().lo <= SAFE_EPS {
             return None;
         }
-        [0, 1, 2]
-            .map(|a| (-d[a]).checked_div(len))
-            .into_iter()
-            .collect::<Option<Vec<_>>>()?
-            .try_into()
-            .ok()?
+        for a in 0..3 {
+            u[a] = (-d[a]).checked_div(len)?;
+        }
     } else {
         let r = c.radius;
         let k = &c.axis;
-        let dz = dot_real(&d, k);
-        let p: IVec3 = [0, 1, 2].map(|a| d[a] - dz * k[a]);
+        let dz = d[0] * k[0] + d[1] * k[1] + d[2] * k[2];
+        let p: [T; 3] = [0, 1, 2].map(|a| d[a] - dz * k[a]);
         let dxy = (p[0].sqr() + p[1].sqr() + p[2].sqr()).sqrt()?;
-        if dxy.lo <= SAFE_EPS {
+        if dxy.value().lo <= SAFE_EPS {
             return None;
         }
         let e = dxy - r;
         let d2 = e.sqr() + dz.sqr();
         let big_d = d2.sqrt()?;
-        if (big_d - r).lo <= SAFE_EPS {
+        if (big_d.value() - r).lo <= SAFE_EPS {
             return None;
         }
         let lc = (d2 - r * r).sqrt()?;
-        if lc.lo <= SAFE_EPS {
+        if lc.value().lo <= SAFE_EPS {
             return None;
         }
         let cos_g = (e * r - dz * lc).checked_div(d2)?;
         let sin_g = (dz * r + e * lc).checked_div(d2)?;
         let along = (cos_g + 1.0) * r;
-        let mut u = [Interval::point(0.0); 3];
         for a in 0..3 {
             let s = p[a].checked_div(dxy)?.clamp_to(-1.0, 1.0);
             u[a] = (s * along + sin_g * (r * k[a]) - d[a]).checked_div(lc)?;
         }
-        u
-    };
+    }
     // NB: u is a unit vector, so each component is in [-1, 1] whatever the enclosure.
     let u = u.map(|v| v.clamp_to(-1.0, 1.0));
-    let m = cross_real(&c.arm, &u);
+    let arm = &c.arm;
+    let m = [
+        u[2] * arm[1] - u[1] * arm[2],
+        u[0] * arm[2] - u[2] * arm[0],
+        u[1] * arm[0] - u[0] * arm[1],
+    ];
     let col = [u[0], u[1], u[2], m[0], m[1], m[2]];
-    col.iter().all(|v| v.is_finite()).then_some(col)
+    col.iter().all(|v| v.value().is_finite()).then_some(col)
 }
 
 /// The interval columns over `region` of the cables of `config` at its orientation, for
@@ -592,7 +837,7 @@ pub fn certify(
     for d in 0..=depth {
         let verdicts: Vec<Verdict> = level
             .par_iter()
-            .map_init(Vec::new, |columns, (r, _)| certifier.check(r, columns))
+            .map_init(|| certifier.scratch(), |s, (r, _)| certifier.check(r, s))
             .collect();
         done += level.len() as u64;
         let mut next = Vec::new();
