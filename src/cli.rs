@@ -329,6 +329,12 @@ pub struct AnalyzeArgs {
     /// LEVELS times (down to step / 2^LEVELS), and write every point evaluated.
     #[arg(long, value_name = "LEVELS")]
     pub refine: Option<u32>,
+    /// Certify boxes instead of sampling points: bisect the grid's extent (largest side
+    /// first) up to DEPTH levels and label each box `in` (every position feasible),
+    /// `out` (none is) or `undecided`, by interval analysis (docs/certify.md). The CSV
+    /// has xmin,xmax,ymin,ymax,zmin,zmax,status,depth,cause,excess.
+    #[arg(long, value_name = "DEPTH")]
+    pub certify: Option<u32>,
     /// Compute only part K of N of the grid (1 <= K <= N) and write OUT.meta.json for `merge`.
     #[arg(long, value_name = "K/N", value_parser = parse_shard)]
     pub shard: Option<Shard>,

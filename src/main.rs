@@ -117,6 +117,29 @@ fn check_combinations(command: &Command) -> std::result::Result<(), Failure> {
     let usage = |m: &str| Err(Failure::Usage(m.into()));
     let stdout = |o: &Option<PathBuf>| o.as_deref().is_none_or(|p| p == Path::new("-"));
     match command {
+        Command::Analyze(a) if a.certify.is_some() => {
+            // NB: a box map has its own columns and proof; none of these options has a
+            // meaning for it.
+            let refused = [
+                ("--refine", a.refine.is_some()),
+                ("--shard", a.shard.is_some()),
+                ("--plot", a.plot.is_some()),
+                ("--columns", !a.columns.is_empty()),
+                ("--largest-tilt", a.largest_tilt.is_some()),
+                ("--geometric-stiffness", a.geometric_stiffness),
+                ("--uncertainty", a.uncertainty.is_some()),
+                ("--samples", a.samples.is_some()),
+                ("--seed", a.seed.is_some()),
+                ("--confidence", a.confidence.is_some()),
+                ("--uncertainty-method", a.uncertainty_method.is_some()),
+                ("--k", a.k.is_some()),
+            ];
+            if let Some((flag, _)) = refused.iter().find(|(_, g)| *g) {
+                return usage(&format!(
+                    "--certify and {flag} cannot be combined: the certified box map has its own columns and covers the fixed orientation's wrench-feasible workspace only"
+                ));
+            }
+        }
         Command::Analyze(a) => {
             if a.plot.is_some() && stdout(&a.output) {
                 return usage("--plot needs the voxel map in a file: give -o FILE.csv");
@@ -311,6 +334,29 @@ fn source(c: ConfigArgs) -> ConfigSource {
 fn run(cli: Cli) -> std::result::Result<u8, Failure> {
     check_combinations(&cli.command)?;
     match cli.command {
+        Command::Analyze(a) if a.certify.is_some() => {
+            let opts = cdpr_wfw::certify::run::CertifyOptions {
+                source: source(a.config),
+                output: analyze_output(a.output)?,
+                summary: a.summary,
+                threads: a.threads,
+                depth: a.certify.unwrap_or_default(),
+            };
+            let progress = Progress::new(!a.quiet);
+            let summary =
+                cdpr_wfw::certify::run::run(&opts, &|done, total| progress.at(done, total));
+            progress.finish();
+            let summary = summary?;
+            if summary.grid_feasible_in_out > 0 || summary.grid_infeasible_in_in > 0 {
+                say(&format!(
+                    "warning: the grid's point analysis disagrees with the proof: {} feasible points in `out` boxes, {} points not feasible in `in` boxes (a tolerance of the point analysis, or a bug: please report it)",
+                    summary.grid_feasible_in_out, summary.grid_infeasible_in_in
+                ));
+            }
+            if !a.quiet {
+                say(&summary.line());
+            }
+        }
         Command::Analyze(a) => {
             let output = match (&a.output, &a.plot) {
                 // NB: --plot without -o gets the message about --plot, not the terminal.
