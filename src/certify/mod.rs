@@ -3,35 +3,26 @@
 //! analysis (Gouttefarde, Merlet and Daney, ICRA 2007; Gouttefarde, Daney and Merlet,
 //! IEEE T-RO 27(1), 2011). docs/certify.md describes the method.
 //!
-//! Over a box `X` of platform centres (the orientation fixed), [`Certifier::enclose`]
-//! evaluates the pulley kinematics and the structure matrix (MODEL.md 2, 3) in
-//! outward-rounded interval arithmetic ([`crate::interval`]): every column `w_i(x)`,
-//! `x` in `X`, lies in the interval column `[w_i]`. The required wrench of each load
-//! case does not depend on the position.
+//! Over a box `X` of platform centres (the orientation fixed), the pulley kinematics
+//! and the structure matrix (MODEL.md 2, 3) are evaluated in outward-rounded interval
+//! arithmetic ([`crate::interval`]), values and gradients ([`Dual`]): every quantity
+//! built from the columns is then enclosed over the box in the centred form, its value
+//! at the centre plus its gradient's enclosure times the step. The required wrench of
+//! each load case does not depend on the position.
 //!
-//! The test is the capacity margin by hyperplane shifting ([`crate::margin`]) in
-//! interval arithmetic. For each set `S` of five cables the facet normal
-//! `c_S(x) = w_s1(x) ^ ... ^ w_s5(x)` (the generalized cross product: `c_S . v =
-//! det[W_S(x), v]`) is a polynomial in the columns, so its interval evaluation over the
-//! `[w_i]` encloses `c_S(x)` for every `x` of the box at once: the normal moves with
-//! the position, and the enclosure follows it. `c_S(x) . w_i(x) = 0` for `i` in `S`
-//! holds exactly at every `x`, so the facet's signed distances
-//! `d_+(x) = sum_{i not in S} max(t_min c.w_i, t_max c.w_i) - c.w_k` and
-//! `d_-(x) = sum_{i not in S} max(-t_min c.w_i, -t_max c.w_i) + c.w_k` need only the
-//! other cables. Then, with margins `m` scaled by an upper bound of `|c_S(x)|`:
-//!
-//! - `in` when every `d_+` and `d_-` of every set and load case has a lower bound
-//!   `> m`: at every `x` every `c_S(x)` is then non-zero (a zero normal gives 0), `W(x)`
-//!   has rank 6 (at rank 5 the normal of the range gives `d_+ + d_- = 0`), so the
-//!   sets' hyperplanes include every facet of the available wrench set and the wrench
-//!   is inside it, farther than `m / |c|` from its boundary;
-//! - `out` when one `d_+` or `d_-` of one load case has an upper bound `< -m`: at every
-//!   `x` that direction separates the wrench from the available set (no rank needed),
-//!   and the set of cables, the sign and the load case are the certificate.
+//! - `in` ([`Certifier::check`]): for every load case, tensions at the centre, six
+//!   independent cables that follow the position while the others keep their
+//!   tensions, and an interval bound (the residual form of the linear system) that
+//!   keeps the six within the limits at every position of the box;
+//! - `out`: the facet of the available wrench set that the wrench lies farthest
+//!   beyond at the centre (the hyperplane shifting of [`crate::margin`]), its normal
+//!   `c` fixed, and the support function `h(c, x)` bounded below `c . w` over the box:
+//!   then no tensions balance the wrench anywhere in it.
 //!
 //! A box passing neither test is bisected (largest side first) down to the depth asked
 //! for. A box whose enclosure reaches an invalid pose (the anchor at the pulley, a
-//! swivel undefined) is `undecided`.
+//! swivel undefined) or a point where the kinematics is not differentiable is
+//! `undecided`. docs/certify.md has the method in full.
 
 use crate::config::Config;
 use crate::distribution::{Outcome, TensionDistributor, TensionLimits};
@@ -56,10 +47,10 @@ pub const MAX_LEVEL_BOXES: usize = 1 << 24;
 /// finds every point of an `out` box infeasible too.
 pub const OUT_MARGIN: f64 = 1e-5;
 
-/// The safety margin of `in`, relative to the wrench scale
-/// `sum_i |w_i| (t_max - t_min) / 2`: the required wrench is at least this far inside
-/// every facet, so that the point analysis's QP, which works to about 1e-9 of it,
-/// finds tensions there.
+/// The safety margin of `in`, relative to the tension range `t_max - t_min`: every
+/// tension bound of the proof stays this far inside the limits, so that the point
+/// analysis's QP, which works to about 1e-9 of the problem's scale, finds tensions
+/// there.
 pub const IN_MARGIN: f64 = 1e-6;
 
 /// The most cables certified: the test visits every set of five, `C(n, 5)` of them
@@ -337,8 +328,8 @@ impl Certifier {
     }
 
     /// The label of `region`, proved over all of it: `in` by tensions
-    /// ([`Certifier::prove`]), `out` by a separating facet
-    /// ([`Certifier::separate`]), both in the centred form over the box.
+    /// (`Certifier::prove`), `out` by a separating facet
+    /// (`Certifier::separate`), both in the centred form over the box (docs/certify.md).
     pub fn check(&self, region: &Region, scratch: &mut Scratch) -> Verdict {
         let x0 = region.centre();
         let centre = Region { lo: x0, hi: x0 };
@@ -553,17 +544,21 @@ impl Certifier {
                 i,
             )
         });
-        let mut row_sums = [zero; 6];
-        for (i, sum) in row_sums.iter_mut().enumerate() {
+        // |E_ik| bounded above, by row.
+        let mut e_mag = [[0.0f64; 6]; 6];
+        let mut rho = 0.0f64;
+        for (i, row) in e_mag.iter_mut().enumerate() {
+            let mut sum = zero;
             for (k, &j) in basis.iter().enumerate() {
                 let mut e = centred(&|r| centre[j][r], &|r, a| gradients[j][r][a], i);
                 if i == k {
                     e = e - 1.0;
                 }
-                *sum = *sum + Interval::point(e.mag());
+                row[k] = e.mag();
+                sum = sum + Interval::point(row[k]);
             }
+            rho = rho.max(sum.hi);
         }
-        let rho = row_sums.iter().fold(0.0f64, |a, s| a.max(s.hi));
         if rho.is_nan() || rho >= 1.0 {
             return false;
         }
@@ -571,8 +566,21 @@ impl Certifier {
         let Some(delta) = Interval::point(y_max).checked_div(Interval::point(1.0) - rho) else {
             return false;
         };
+        // NB: |e| <= d componentwise implies |e_i| <= |y_i| + sum_k |E_ik| d_k, which
+        // is <= d_i again from d = delta: each sweep keeps a bound and tightens it.
+        let mut d = [delta.hi; 6];
+        for _ in 0..3 {
+            for i in 0..6 {
+                let s = (0..6).fold(Interval::point(y[i].mag()), |a, k| {
+                    a + Interval::point(e_mag[i][k]) * d[k]
+                });
+                d[i] = d[i].min(s.hi);
+            }
+        }
         basis.iter().enumerate().all(|(i, &j)| {
-            let bound = (row_sums[i] * delta.hi).hi;
+            let bound = (0..6)
+                .fold(zero, |a, k| a + Interval::point(e_mag[i][k]) * d[k])
+                .hi;
             let t = y[i] + Interval::new(-bound, bound) + t0[j];
             t.is_finite() && t.lo - lo > m && hi - t.hi > m
         })
