@@ -223,6 +223,7 @@ pub struct Scratch {
     columns: Vec<IColumn>,
     centre: Vec<IColumn>,
     gradients: Vec<Gradient>,
+    centre_feasible: Vec<bool>,
     shrunk: Vec<TensionDistributor>,
     w0: DMatrix<f64>,
     t: Vec<f64>,
@@ -231,8 +232,29 @@ pub struct Scratch {
 /// The partial derivatives `d w_i / d x_a` of one column over a box, by row and axis.
 pub type Gradient = [[Interval; 3]; 6];
 
-/// A k-vector of the wrench space: its components by the bit mask of their rows.
-type KVector = [Interval; 64];
+/// The numbers the wedge products are computed in: reals at a point, intervals over
+/// a box.
+trait Wedge:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Neg<Output = Self>
+{
+    fn zero() -> Self;
+}
+
+impl Wedge for f64 {
+    fn zero() -> Self {
+        0.0
+    }
+}
+
+impl Wedge for Interval {
+    fn zero() -> Self {
+        Interval::point(0.0)
+    }
+}
 
 impl Certifier {
     /// The certification of `config`, or the refusal of what it does not cover
@@ -314,13 +336,18 @@ impl Certifier {
                     min: self.limits.min + f * range,
                     max: self.limits.max - f * range,
                 };
-                TensionDistributor::new(n, limits, self.solver.clone())
+                // NB: the exact method alone: a candidate it cannot settle is only a
+                // candidate less, and clarabel costs some 50 times more per solve.
+                let mut solver = self.solver.clone();
+                solver.method = crate::distribution::SolverMethod::Nullspace;
+                TensionDistributor::new(n, limits, solver)
             })
             .collect();
         Scratch {
             columns: Vec::with_capacity(n),
             centre: Vec::with_capacity(n),
             gradients: Vec::with_capacity(n),
+            centre_feasible: Vec::new(),
             shrunk,
             w0: DMatrix::zeros(6, n),
             t: vec![0.0; n],
@@ -361,21 +388,27 @@ impl Certifier {
     /// direction proves it). `c.w_i(x)` is enclosed in the centred form.
     fn separate(&self, step: &[Interval; 3], s: &Scratch) -> Option<Separation> {
         let cases = self.wrenches.len();
+        // NB: a case balanced at the centre cannot be separated over the box; the
+        // facets are not enumerated when every case is.
+        if s.centre_feasible.len() == cases && s.centre_feasible.iter().all(|&f| f) {
+            return None;
+        }
         // The most violated facet at the centre for each case: (distance / |c|, c,
         // set, side).
         let mut best: Vec<(f64, [f64; 6], [usize; 5], bool)> =
             vec![(0.0, [0.0; 6], [0; 5], true); cases];
         let n = s.centre.len();
         let (lo, hi) = (self.limits.min, self.limits.max);
-        self.each_facet(&s.centre, &mut |c, others| {
-            let c: [f64; 6] = c.map(|v| v.mid());
+        let centre: Vec<[f64; 6]> = s.centre.iter().map(|col| col.map(|v| v.mid())).collect();
+        self.each_facet(&centre, &mut |c: &[f64; 6], others| {
+            let c = *c;
             let norm = c.iter().map(|v| v * v).sum::<f64>().sqrt();
             if norm.is_nan() || norm <= 0.0 {
                 return true;
             }
             let (mut hp, mut hm) = (0.0, 0.0);
             for &i in others {
-                let g: f64 = (0..6).map(|r| c[r] * s.centre[i][r].mid()).sum();
+                let g: f64 = (0..6).map(|r| c[r] * centre[i][r]).sum();
                 hp += (lo * g).max(hi * g);
                 hm += (-lo * g).max(-hi * g);
             }
@@ -407,7 +440,7 @@ impl Certifier {
             .sum();
         let zero = Interval::point(0.0);
         for (k, (v, c, set, positive)) in best.iter().enumerate() {
-            if v.is_nan() || *v >= 0.0 {
+            if v.is_nan() || *v >= 0.0 || s.centre_feasible.get(k) == Some(&true) {
                 continue;
             }
             let mut h = zero;
@@ -449,7 +482,10 @@ impl Certifier {
             }
         }
         let mid = 0.5 * (self.limits.min + self.limits.max);
-        'cases: for w in &self.wrenches {
+        let (lo, hi) = (self.limits.min, self.limits.max);
+        s.centre_feasible.clear();
+        s.centre_feasible.resize(self.wrenches.len(), false);
+        'cases: for (k, w) in self.wrenches.iter().enumerate() {
             // NB: the least change from mid-range tensions, t_m + W0^+ (w - W0 t_m):
             // the most central candidate when it is within the limits.
             let w0 = &s.w0;
@@ -460,16 +496,20 @@ impl Certifier {
                 for i in 0..n {
                     s.t[i] = mid + change[i];
                 }
+                // NB: tensions within the limits at the centre (up to the rounding of
+                // the product, far below the out margin) rule out `out` for this case.
+                s.centre_feasible[k] = s.t.iter().all(|&t| lo <= t && t <= hi);
                 if self.prove(&s.centre, &s.gradients, step, w0, w, &s.t) {
                     continue 'cases;
                 }
             }
             // NB: then tensions at least a share of the range inside both limits.
             for d in &mut s.shrunk {
-                if d.solve(w0, w, &mut s.t).outcome == Outcome::Feasible
-                    && self.prove(&s.centre, &s.gradients, step, w0, w, &s.t)
-                {
-                    continue 'cases;
+                if d.solve(w0, w, &mut s.t).outcome == Outcome::Feasible {
+                    s.centre_feasible[k] = true;
+                    if self.prove(&s.centre, &s.gradients, step, w0, w, &s.t) {
+                        continue 'cases;
+                    }
                 }
             }
             return false;
@@ -481,7 +521,8 @@ impl Certifier {
     /// box, `h` in `step`, given the columns at `x0` (`centre`), their gradients over
     /// the box and `t0`, any tensions near a solution at the midpoint matrix `w0`.
     ///
-    /// The `n - 6` cables of least slack keep `t0`; the other six, `B`, solve
+    /// Six independent cables of most slack at the centre (`independent_six`), `B`,
+    /// follow the position and the others keep `t0`: the six solve
     /// `A(x) t_B = b(x)` with `A = W_B(x)` and `b = w - W_N(x) t0_N`. With
     /// `C = W0_B^-1` and `E(x) = C A(x) - I`, `rho >= |E(x)|_inf` and `rho < 1` make
     /// every `A(x)` regular, and `e = t_B - t0_B` solves `e = y - E e` with
@@ -642,27 +683,31 @@ impl Certifier {
     /// Calls `f(c_S, cables not in S)` for every set `S` of five cables, in
     /// lexicographic order, until it returns false. The wedge products of the sets'
     /// prefixes are shared.
-    fn each_facet(&self, columns: &[IColumn], f: &mut dyn FnMut(&[Interval; 6], &[usize]) -> bool) {
+    fn each_facet<T: Wedge>(
+        &self,
+        columns: &[[T; 6]],
+        f: &mut dyn FnMut(&[T; 6], &[usize]) -> bool,
+    ) {
         let n = columns.len();
         if n < 5 {
             return;
         }
-        let mut levels = vec![[Interval::point(0.0); 64]; 5];
+        let mut levels = vec![[T::zero(); 64]; 5];
         let mut chosen = [0usize; 5];
         let mut others = Vec::with_capacity(n);
         self.descend(columns, 0, 0, &mut levels, &mut chosen, &mut others, f);
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn descend(
+    fn descend<T: Wedge>(
         &self,
-        columns: &[IColumn],
+        columns: &[[T; 6]],
         k: usize,
         start: usize,
-        levels: &mut [KVector],
+        levels: &mut [[T; 64]],
         chosen: &mut [usize; 5],
         others: &mut Vec<usize>,
-        f: &mut dyn FnMut(&[Interval; 6], &[usize]) -> bool,
+        f: &mut dyn FnMut(&[T; 6], &[usize]) -> bool,
     ) -> bool {
         let n = columns.len();
         for i in start..=n - (5 - k) {
@@ -677,7 +722,7 @@ impl Certifier {
             } else {
                 let prev = &done[k - 1];
                 for (mask, terms) in &self.wedge[k - 1] {
-                    let mut s = Interval::point(0.0);
+                    let mut s = T::zero();
                     for &(sub, j, negative) in terms {
                         let p = prev[sub as usize] * v[j as usize];
                         s = if negative { s - p } else { s + p };
@@ -688,7 +733,7 @@ impl Certifier {
             if k == 4 {
                 // NB: c_r = (-1)^(5 - r) A_{all rows but r}, so that c . v = det[W_S, v].
                 let a = &levels[4];
-                let c: [Interval; 6] = std::array::from_fn(|r| {
+                let c: [T; 6] = std::array::from_fn(|r| {
                     let v = a[63 & !(1 << r)];
                     if (5 - r) % 2 == 1 {
                         -v
