@@ -122,7 +122,6 @@ fn check_combinations(command: &Command) -> std::result::Result<(), Failure> {
             // meaning for it.
             let refused = [
                 ("--refine", a.refine.is_some()),
-                ("--shard", a.shard.is_some()),
                 ("--plot", a.plot.is_some()),
                 ("--columns", !a.columns.is_empty()),
                 ("--largest-tilt", a.largest_tilt.is_some()),
@@ -134,6 +133,9 @@ fn check_combinations(command: &Command) -> std::result::Result<(), Failure> {
                 ("--uncertainty-method", a.uncertainty_method.is_some()),
                 ("--k", a.k.is_some()),
             ];
+            if a.shard.is_some() {
+                return usage("--certify and --shard cannot be combined: a box map is computed whole (shards and `merge` of box maps are not supported, docs/certify.md); run --certify without --shard");
+            }
             if let Some((flag, _)) = refused.iter().find(|(_, g)| *g) {
                 return usage(&format!(
                     "--certify and {flag} cannot be combined: the certified box map has its own columns and covers the fixed orientation's wrench-feasible workspace only"

@@ -124,7 +124,8 @@ fn certify_with_shard_is_refused() {
         &config("paper-box.toml"),
         &["--certify", "6", "--shard", "1/2"],
     );
-    out.code(2).stderr_has(&["--certify", "--shard"]);
+    out.code(2)
+        .stderr_has(&["--certify", "--shard", "not supported"]);
     assert!(csv.is_none());
 }
 
