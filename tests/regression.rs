@@ -2,6 +2,7 @@
 //! the code before the fix. Grouped by what went wrong.
 
 mod catenary;
+mod certify;
 mod first_hour;
 mod fit_inputs;
 mod guards;
