@@ -34,6 +34,7 @@ pub enum Command {
     /// Write a voxel map as a VTK file (.vti or .vtu) for ParaView.
     Export(ExportArgs),
     /// Fit the config to measured cable lengths; find the effects it lacks.
+    #[command(after_help = FIT_EFFECTS_HELP)]
     Fit(FitArgs),
     /// Fit a DMA series: dynamic modulus and the effects a sinusoid lacks.
     Dma(DmaArgs),
@@ -205,6 +206,10 @@ pub struct ExportArgs {
     #[arg(long, value_name = "FILE.vti")]
     pub vtk: PathBuf,
 }
+
+/// The effect families `--only`, `--exclude`, `--fix`, `--bound`, `--prior` and
+/// `--calibration` take (a unit test keeps the list equal to the library's).
+const FIT_EFFECTS_HELP: &str = "Effect families (for --only, --exclude, --fix, --bound, --prior, --calibration):\n  pulley_radius, elasticity, pulley_position, length_offset, cable_sag, length_scale, frame_offset, drift, time_lag, anchor_position, body_offset, length_poly, cable_lag, direction_offset\n(docs/fit.md says what each one is)";
 
 /// `fit`.
 #[derive(Debug, Args)]
@@ -673,6 +678,18 @@ mod tests {
         assert_eq!(c.tension_tol, cdpr_wfw::compare::DEFAULT_TENSION_TOL);
         assert_eq!(c.rel_tol, cdpr_wfw::compare::DEFAULT_REL_TOL);
         assert_eq!(c.max_flips, cdpr_wfw::compare::DEFAULT_MAX_FLIPS);
+    }
+
+    /// `fit --help` names every effect family the library has, and only those.
+    #[test]
+    fn fit_help_lists_the_effect_families() {
+        let mut names: Vec<&str> = cdpr_wfw::fit::robot::Effect::ALL
+            .iter()
+            .map(|e| e.name())
+            .collect();
+        names.dedup();
+        let listed = FIT_EFFECTS_HELP.lines().nth(1).unwrap().trim();
+        assert_eq!(listed, names.join(", "));
     }
 
     /// `sweep --help` listed `--accel`, which sweep cannot use.

@@ -313,13 +313,21 @@ pub fn steps_table(
     ));
     for st in steps.iter().filter(|_| verbose) {
         for a in &st.alternatives {
+            let chosen = st.variant.as_deref().unwrap_or("");
+            // NB: the ratio is the chosen form's over the other's; a negative one means
+            // the other fits the training samples better (it has more parameters).
+            let favoured = if a.log_likelihood_ratio >= 0.0 {
+                chosen
+            } else {
+                a.variant.as_str()
+            };
             s.push_str(&format!(
-                "  {} ({}) vs ({}): log-likelihood ratio {:.2}, BIC {:+.1}: {}\n",
+                "  {} ({chosen}) vs ({}): log-likelihood ratio {:.2} in favour of ({favoured}), BIC {:+.1} for ({}): {}\n",
                 st.effect,
-                st.variant.as_deref().unwrap_or(""),
                 a.variant,
-                a.log_likelihood_ratio,
+                a.log_likelihood_ratio.abs(),
                 a.delta_bic,
+                a.variant,
                 if a.distinguishable {
                     "the data tells them apart"
                 } else {
