@@ -247,3 +247,15 @@ fn the_quoting_rules_hold() {
     assert!(mismatch(&e(&["1", "...", "3"]), "1\n2\n3\n").is_none());
     assert!(mismatch(&e(&["4"]), "1\n2\n3\n").is_some());
 }
+
+/// The README is a guide: what it is, install, the two commands, your own robot, a tour,
+/// where to read more. Reference material goes to docs/.
+#[test]
+fn the_readme_stays_a_guide() {
+    let text = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let lines = text.lines().count();
+    assert!(
+        lines <= 400,
+        "README.md has {lines} lines: move reference material to docs/reference.md"
+    );
+}
