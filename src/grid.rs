@@ -1,5 +1,5 @@
 //! The analysis grid, built from integer counts so that every point is `lo + k*step`
-//! exactly once and the order is fixed: x fastest, then y, then z (MODEL.md 8).
+//! exactly once and the order is fixed: x fastest, then y, then z (docs/model.md 8).
 
 /// Grids larger than this are refused: at any plausible speed they would not finish.
 pub const MAX_GRID_POINTS: u64 = 10_000_000_000;

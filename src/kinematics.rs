@@ -1,4 +1,4 @@
-//! Pulley-compensated inverse kinematics and the structure matrix (MODEL.md sections 2
+//! Pulley-compensated inverse kinematics and the structure matrix (docs/model.md sections 2
 //! and 3): for each cable, where it leaves its pulley, its length, its direction, and
 //! the 6 x n matrix that maps cable tensions to the wrench on the platform.
 
@@ -40,7 +40,7 @@ pub struct Pose {
     pub rotation: Rotation3<f64>,
 }
 
-/// Why a pose cannot be evaluated for one cable (MODEL.md 2, "Invalid poses").
+/// Why a pose cannot be evaluated for one cable (docs/model.md 2, "Invalid poses").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InvalidPose {
     /// `D <= r`: the anchor lies inside (or on) the pulley.
@@ -64,7 +64,7 @@ impl fmt::Display for InvalidPose {
     }
 }
 
-/// The geometry of one cable at one pose (MODEL.md 2).
+/// The geometry of one cable at one pose (docs/model.md 2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CableGeometry {
     /// `L_c`: free cable length from the tangent point to the anchor (m).
@@ -81,7 +81,7 @@ pub struct CableGeometry {
     pub pulley_centre: Vector3<f64>,
 }
 
-/// Inverse kinematics of one cable with pulley wrap, MODEL.md 2, for the anchor at
+/// Inverse kinematics of one cable with pulley wrap, docs/model.md 2, for the anchor at
 /// `anchor` (world frame).
 ///
 /// The wrap angle uses the atan2 form, which is correct on both sides of `d_xy = r`
@@ -211,7 +211,7 @@ fn tangent(pulley: &Pulley, anchor: &Vector3<f64>) -> Result<Tangent, InvalidPos
     })
 }
 
-/// Fills `w` (6 x n) with the structure matrix at `pose` (MODEL.md 3): column i is
+/// Fills `w` (6 x n) with the structure matrix at `pose` (docs/model.md 3): column i is
 /// `[u_i; (R e_i) x u_i]`, with the tangent-point direction `u_i` and the moment arm
 /// `R e_i` (not a unit vector: the paper's `e_i x L_i` with unit vectors is
 /// dimensionally wrong).
@@ -456,7 +456,7 @@ mod tests {
             }
         }
 
-        /// dL/dA = -u (MODEL.md 2) by central finite differences, random pulleys.
+        /// dL/dA = -u (docs/model.md 2) by central finite differences, random pulleys.
         #[test]
         fn length_gradient_is_minus_unit(
             o in arb_vec(1.0), axis in arb_axis(), r in 0.0..0.1f64, a in arb_vec(1.0)

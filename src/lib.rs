@@ -7,7 +7,7 @@
 //! and accelerating the platform demands. Among such tensions the tool reports the
 //! minimum-norm distribution (minimise `sum t_i^2`).
 //!
-//! The formulas are those of the project's MODEL.md; each module says which section it
+//! The formulas are those of docs/model.md; each module says which section it
 //! implements:
 //!
 //! - [`kinematics`]: pulley wrap, cable lengths and directions, structure matrix (2, 3);

@@ -1,6 +1,6 @@
 //! Measurements whose truth is known: `simulate` draws poses in a box, computes the
 //! cable lengths and tensions a robot with the declared truth effects would report and
-//! adds noise; `simulate-dma` writes a DMA series (MODEL.md 7) with creep, harmonics
+//! adds noise; `simulate-dma` writes a DMA series (docs/model.md 7) with creep, harmonics
 //! or hardening. The simulator computes the physics its own way (exact catenary for
 //! sag, the poses moved into the measurement frame, the encoder errors on the reading)
 //! and writes only the CSV: a fit never sees the truth.

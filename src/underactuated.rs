@@ -1,11 +1,11 @@
-//! Under-actuated statics (MODEL.md 11): a robot of m < 6 cables commands m pose
+//! Under-actuated statics (docs/model.md 11): a robot of m < 6 cables commands m pose
 //! coordinates and the other 6 - m angles settle where the platform is in equilibrium.
 //!
 //! Commanded: the position, and for 4 cables the yaw, for 5 the yaw and the pitch (the
 //! config's `platform.orientation` gives them). Free: the remaining angles of
 //! `R = Rz(yaw) Ry(pitch) Rx(roll)`. At a commanded position the unknowns are the m
 //! tensions and the 6 - m free angles, the equations the 6 rows of
-//! `W(R) t = w_req(R)` (MODEL.md 3-4; the weight's moment turns with the centre of
+//! `W(R) t = w_req(R)` (docs/model.md 3-4; the weight's moment turns with the centre of
 //! mass). A point mass (every anchor at the centre of mass, or `motion = "3T"`) with
 //! 3 cables has no free angle: `W t = w` is a 3 x 3 system.
 //!
@@ -27,7 +27,7 @@
 //! equilibrium that interferes is reported as such, whatever its tensions.
 //!
 //! Stability: with the cable lengths held, the platform can move only along the null
-//! space `N` of `W^T` (`dL = -W^T dpose`, MODEL.md 2-3). The equilibrium is stable when
+//! space `N` of `W^T` (`dL = -W^T dpose`, docs/model.md 2-3). The equilibrium is stable when
 //! `N^T K N` is positive definite, with `K` the stiffness at constant tension (the
 //! geometric term `K_g` of [`crate::cable::stiffness`]) plus that of the weight, whose
 //! moment `(R c) x m g` turns with the platform: `K_w = -[m g]x [R c]x` in the rotation
@@ -122,7 +122,7 @@ pub enum Outcome {
     Unstable,
     /// No equilibrium found from any start.
     NoEquilibrium,
-    /// The pose is invalid for some cable (MODEL.md 2).
+    /// The pose is invalid for some cable (docs/model.md 2).
     InvalidPose,
     /// Equilibrium found, but at the pose it reaches a cable comes too close to another,
     /// passes through the platform or an obstacle, or the platform overlaps an obstacle
@@ -171,8 +171,8 @@ pub struct Equilibrium {
     pub rpy: [f64; 3],
     /// Cable tensions (N), config order.
     pub tensions: Vec<f64>,
-    /// Cable lengths that command the pose (m): the geometric lengths (MODEL.md 2) of
-    /// rigid cables, the unstretched ones of elastic cables (MODEL.md 6), each as its
+    /// Cable lengths that command the pose (m): the geometric lengths (docs/model.md 2) of
+    /// rigid cables, the unstretched ones of elastic cables (docs/model.md 6), each as its
     /// encoder reads it under the config's length calibration (`length_offset`,
     /// `length_scale`, `length_poly`); empty without an equilibrium.
     pub lengths: Vec<f64>,
@@ -386,7 +386,7 @@ impl<'a> Statics<'a> {
             Ok((s, e)) => (Some(s), e),
             Err(e) => return self.invalid(position, base, e, iterations),
         };
-        // NB: an elastic cable is commanded by its unstretched length (MODEL.md 6);
+        // NB: an elastic cable is commanded by its unstretched length (docs/model.md 6);
         // where the law has none (a slack cable) the geometric one stays.
         for (l, &ti) in lengths.iter_mut().zip(t.iter()) {
             if let Ok(Some(state)) = self.config.cable_law.state(*l, ti) {

@@ -1,4 +1,4 @@
-//! Load cases and the wrench the cables must supply (MODEL.md section 4): Newton-Euler
+//! Load cases and the wrench the cables must supply (docs/model.md section 4): Newton-Euler
 //! for the platform with its centre of mass offset, angular velocity and external wrench.
 
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
@@ -45,7 +45,7 @@ impl LoadCase {
 /// The 8 (or fewer, where a half-width is 0) vertices `a + (±bx, ±by, ±bz)` of an
 /// acceleration box, each a load case named `base[+x-y+z]` after its signs. Since the
 /// wrenches the cables can produce at a pose form a convex set, the box is feasible iff
-/// every vertex is (MODEL.md 4).
+/// every vertex is (docs/model.md 4).
 pub fn box_vertices(base: &LoadCase, half_widths: &Vector3<f64>) -> Vec<LoadCase> {
     let axes = ["x", "y", "z"];
     vertices(base, half_widths.as_slice(), &axes, |c, j, d| {
@@ -118,7 +118,7 @@ pub fn wrench_polytope_vertices(base: &LoadCase, offsets: &[Vector6<f64>]) -> Ve
         .collect()
 }
 
-/// The wrench `w_req` the cables must supply, `W t = w_req` (MODEL.md 4):
+/// The wrench `w_req` the cables must supply, `W t = w_req` (docs/model.md 4):
 ///
 /// `[ m (a_c - g) ; I_w alpha + omega x I_w omega + c_w x m (a_c - g) ] - w_ext`
 ///

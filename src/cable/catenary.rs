@@ -1,11 +1,11 @@
-//! The elastic catenary (MODEL.md 10, Irvine): a cable of weight `w` per unstretched
+//! The elastic catenary (docs/model.md 10, Irvine): a cable of weight `w` per unstretched
 //! length and axial rigidity `E A_c` hanging from the platform anchor `A` (end 1) to
 //! the point `C` where it leaves the pulley (end 2), `h >= 0` apart horizontally and
 //! `v` apart vertically (`C` above `A` for `v > 0`).
 //!
 //! With `H` and `V` the horizontal and vertical components of the cable's pull on the
 //! platform at `A`, `s` the unstretched arc length from `A` and `k = 1 - T_0 / (E A_c)`
-//! (strain measured from the reference tension `T_0`, as in the linear law of MODEL.md 6):
+//! (strain measured from the reference tension `T_0`, as in the linear law of docs/model.md 6):
 //!
 //! ```text
 //! x(s) = H s / EA + k (H / w) [asinh((V + w s) / H) - asinh(V / H)]
@@ -650,7 +650,7 @@ pub(crate) mod tests {
     }
 
     /// The catenary's arc length over its chord is the first-order sag term of
-    /// `fit::sag` (MODEL.md 10: "the sag term in fit is the first order of this in
+    /// `fit::sag` (docs/model.md 10: "the sag term in fit is the first order of this in
     /// w^2"), up to the next order `(w L / T)^2`.
     #[test]
     fn lengthening_matches_the_first_order_sag_term() {

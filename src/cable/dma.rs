@@ -1,4 +1,4 @@
-//! Dynamic moduli from a DMA table (MODEL.md section 7): a consistency check of the
+//! Dynamic moduli from a DMA table (docs/model.md section 7): a consistency check of the
 //! table's columns and the storage modulus at a requested frequency.
 //!
 //! A row holds the stress and strain amplitudes `sigma_max`, `epsilon_max`, the complex
@@ -290,7 +290,7 @@ impl DmaRowSummary {
     pub fn detail(&self) -> String {
         let show = |p: Option<f64>| p.map_or("undefined".to_string(), |p| format!("{p:.3} deg"));
         format!(
-            "{}: phase {} deg in the table, {} from storage/complex modulus, {} from loss factor (MODEL.md 7)",
+            "{}: phase {} deg in the table, {} from storage/complex modulus, {} from loss factor (docs/model.md 7)",
             self.diagnosis,
             self.phase,
             show(self.phase_from_moduli),
@@ -374,9 +374,9 @@ impl DmaCheck {
         };
         let hint = match marks.as_slice() {
             [one] => format!(
-                " (MODEL.md 7); if this is known, say so with cable.dma_known_inconsistent = \"{one}\""
+                " (docs/model.md 7); if this is known, say so with cable.dma_known_inconsistent = \"{one}\""
             ),
-            _ => " (MODEL.md 7)".to_string(),
+            _ => " (docs/model.md 7)".to_string(),
         };
         Some(format!("cable.dma {}{hint}", parts.join("; ")))
     }

@@ -1,10 +1,10 @@
-//! Cable tension models (MODEL.md section 6): the unstretched (commanded) length,
+//! Cable tension models (docs/model.md section 6): the unstretched (commanded) length,
 //! elongation and axial stiffness of a cable from its geometric length and tension,
 //! and the inverse law giving the tension at a fixed unstretched length.
 //!
-//! Submodules: [`dma`] reads and checks a table of dynamic moduli (MODEL.md section 7)
+//! Submodules: [`dma`] reads and checks a table of dynamic moduli (docs/model.md section 7)
 //! and [`stiffness`] builds the platform stiffness from the structure matrix and the
-//! pulley kinematics (MODEL.md sections 2, 3 and 6).
+//! pulley kinematics (docs/model.md sections 2, 3 and 6).
 
 pub mod catenary;
 pub mod dma;
@@ -24,7 +24,7 @@ pub enum TensionModel {
     Linear,
     /// Logarithmic (true-strain) law of the paper's Eq. 18: `t = T_0 + E A_c ln(L / l)`.
     Log,
-    /// Irvine's elastic catenary (MODEL.md 10): Hooke's law along a cable that sags
+    /// Irvine's elastic catenary (docs/model.md 10): Hooke's law along a cable that sags
     /// under its weight `weight_per_length`; with no weight, the linear law exactly.
     /// Its per-cable formulas here are the straight linear cable's.
     Catenary,

@@ -1,5 +1,5 @@
 //! What the robot must do and suffer at one pose under one tension distribution
-//! (MODEL.md 6): each winch's commanded (unstretched) length, each cable's elongation
+//! (docs/model.md 6): each winch's commanded (unstretched) length, each cable's elongation
 //! and axial stiffness, and the platform stiffness `K = W diag(k) W^T` (plus, on
 //! request, the geometric term).
 
@@ -208,7 +208,7 @@ mod tests {
     }
 
     /// K with the geometric term is -d(wrench)/d(pose) at constant commanded lengths,
-    /// for the paper robot with and without pulleys, both elastic models (MODEL.md 6).
+    /// for the paper robot with and without pulleys, both elastic models (docs/model.md 6).
     #[test]
     fn stiffness_matches_finite_difference_of_wrench() {
         for (radius, model) in [(0.03, "log"), (0.0, "log"), (0.03, "linear")] {

@@ -1,10 +1,10 @@
-//! Platform stiffness of a cable robot (MODEL.md sections 2, 3 and 6).
+//! Platform stiffness of a cable robot (docs/model.md sections 2, 3 and 6).
 //!
 //! The stiffness is `K = -d(wrench)/d(pose)` at constant unstretched lengths, where the
 //! cable wrench on the platform is `w = sum_i t_i [u_i; a_i x u_i]` (force; moment about
 //! the platform centre `G`) and the pose is `(translation of G, small rotation vector)`
 //! in the world frame, the rotation acting on the left: `R -> exp([dtheta]x) R`.
-//! With `dL_i = -u_i . dA_i` (MODEL.md section 2) and `dt_i = k_i dL_i`, `K` splits into
+//! With `dL_i = -u_i . dA_i` (docs/model.md section 2) and `dt_i = k_i dL_i`, `K` splits into
 //!
 //! - the elastic term `K_e = W diag(k) W^T` (symmetric, positive semidefinite), and
 //! - the geometric term from the change of `u_i` and of the moment arm `a_i = R e_i`
@@ -50,7 +50,7 @@ pub const IN_PLANE_TOLERANCE: f64 = 1e-8;
 pub const DEFAULT_SINGULAR_TOLERANCE: f64 = 1e-12;
 
 /// What the pulley's geometric term needs besides the cable direction and free length:
-/// the pulley plane, from MODEL.md section 2's kinematics. The radius itself is not
+/// the pulley plane, from docs/model.md section 2's kinematics. The radius itself is not
 /// needed: it enters through `u` and `L_c`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PulleySwivel {
@@ -65,7 +65,7 @@ pub struct PulleySwivel {
 
 impl PulleySwivel {
     /// The swivel of a pulley with point `O` and unit axis `k` for an anchor at `A`
-    /// (all world frame): `s` and `d_xy` as in MODEL.md section 2. Fails on the axis.
+    /// (all world frame): `s` and `d_xy` as in docs/model.md section 2. Fails on the axis.
     pub fn new(
         pulley_point: &Vector3<f64>,
         axis: &Vector3<f64>,
@@ -219,7 +219,7 @@ impl CableStiffnessInput {
         Ok(())
     }
 
-    /// The cable's column of the structure matrix, `[u; a x u]` (MODEL.md section 3).
+    /// The cable's column of the structure matrix, `[u; a x u]` (docs/model.md section 3).
     pub fn wrench_direction(&self) -> Vector6<f64> {
         let m = self.moment_arm.cross(&self.direction);
         Vector6::new(
@@ -638,7 +638,7 @@ mod tests {
 
     type V3 = Vector3<f64>;
 
-    /// A pulley as in MODEL.md section 2.
+    /// A pulley as in docs/model.md section 2.
     #[derive(Clone, Copy)]
     struct Pulley {
         o: V3,
@@ -646,7 +646,7 @@ mod tests {
         k: V3,
     }
 
-    /// Output of MODEL.md section 2's kinematics for one cable.
+    /// Output of docs/model.md section 2's kinematics for one cable.
     struct Kin {
         length: f64,
         free_length: f64,
@@ -655,7 +655,7 @@ mod tests {
         d_xy: f64,
     }
 
-    /// MODEL.md section 2, written independently of the module.
+    /// docs/model.md section 2, written independently of the module.
     fn kinematics(p: &Pulley, a: V3) -> Kin {
         if p.r == 0.0 {
             let v = p.o - a;
@@ -853,7 +853,7 @@ mod tests {
 
     #[test]
     fn test_kinematics_length_gradient_is_minus_u() {
-        // MODEL.md section 2: dL/dA = -u, also with a pulley.
+        // docs/model.md section 2: dL/dA = -u, also with a pulley.
         let mut rng = Rng(7);
         for r in [0.0, 0.03] {
             let (pulleys, anchors) = robot(r);

@@ -4,7 +4,7 @@
 //! IEEE T-RO 27(1), 2011). docs/certify.md describes the method.
 //!
 //! Over a box `X` of platform centres (the orientation fixed), the pulley kinematics
-//! and the structure matrix (MODEL.md 2, 3) are evaluated in outward-rounded interval
+//! and the structure matrix (docs/model.md 2, 3) are evaluated in outward-rounded interval
 //! arithmetic ([`crate::interval`]), values and gradients ([`Dual`]): every quantity
 //! built from the columns is then enclosed over the box in the centred form, its value
 //! at the centre plus its gradient's enclosure times the step. The required wrench of
@@ -43,7 +43,7 @@ pub const MAX_LEVEL_BOXES: usize = 1 << 24;
 /// The safety margin of `out`, relative to the wrench scale
 /// `|w_k| + max(|t_min|, |t_max|) sum_i |w_i|`: the required wrench must lie beyond a
 /// facet by more than this, so that the point analysis (whose tension QP accepts
-/// residuals of 1e-6 of `|w|_inf`, MODEL.md 5, and rounding of 1e-12 of the products)
+/// residuals of 1e-6 of `|w|_inf`, docs/model.md 5, and rounding of 1e-12 of the products)
 /// finds every point of an `out` box infeasible too.
 pub const OUT_MARGIN: f64 = 1e-5;
 
@@ -159,7 +159,7 @@ pub type IColumn = [Interval; 6];
 /// What the proof does not cover in `config`, as the message of the refusal; `None`
 /// when it covers it: a rigid body of at least 6 cables balancing all six wrench
 /// components at one orientation, straight cables (rigid, linear or log tension
-/// models, which leave the verdict to the structure matrix, MODEL.md 6), wrench
+/// models, which leave the verdict to the structure matrix, docs/model.md 6), wrench
 /// feasibility as the condition, and no interference checks.
 pub fn unsupported(config: &Config) -> Option<String> {
     use crate::cable::TensionModel;
@@ -300,7 +300,7 @@ impl Certifier {
     }
 
     /// The interval columns of the structure matrix over `region`; `None` where the
-    /// enclosure reaches an invalid pose (MODEL.md 2) of some cable.
+    /// enclosure reaches an invalid pose (docs/model.md 2) of some cable.
     pub fn enclose(&self, region: &Region, columns: &mut Vec<IColumn>) -> Option<()> {
         let x = region.intervals();
         columns.clear();
@@ -381,7 +381,7 @@ impl Certifier {
 
     /// The `out` test: for each load case, the facet of the available wrench set at
     /// the box's centre that the required wrench is farthest beyond (the sets of five
-    /// cables, MODEL.md 5), and its normal `c` kept fixed over the box: if
+    /// cables, docs/model.md 5), and its normal `c` kept fixed over the box: if
     /// `h(c) = sum_i max(t_min c.w_i(x), t_max c.w_i(x)) < c.w` at every `x`, where
     /// `h` is the support function of the available wrench set, then `c` separates
     /// `w` from that set at every position (no rank condition is needed: any fixed
@@ -804,7 +804,7 @@ fn dot6i(c: &[Interval; 6], w: &IColumn) -> Interval {
 const SAFE_EPS: f64 = 2.0 * GEOMETRY_EPS;
 
 /// The column of one cable over the box `x` of platform centres, given as numbers
-/// of type `T` (intervals, or intervals with their gradients): MODEL.md 2 and 3 in
+/// of type `T` (intervals, or intervals with their gradients): docs/model.md 2 and 3 in
 /// interval arithmetic; `None` where the box may hold an invalid pose.
 fn enclose_column<T: Enclosure>(c: &Cable, x: &[T; 3]) -> Option<[T; 6]> {
     let d: [T; 3] = [0, 1, 2].map(|a| (x[a] + c.arm[a]) - c.point[a]);

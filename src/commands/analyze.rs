@@ -437,7 +437,7 @@ pub fn analyze(
     })
 }
 
-/// The analysis of a robot of fewer than 6 cables (MODEL.md 11): the equilibrium at
+/// The analysis of a robot of fewer than 6 cables (docs/model.md 11): the equilibrium at
 /// every grid position, as CSV ([`crate::underactuated::header`]).
 fn analyze_underactuated(
     opts: &AnalyzeOptions,
@@ -622,9 +622,9 @@ fn file_name(p: &Path) -> String {
 /// What to tell the user about a robot of fewer than 7 cables, if anything. With every
 /// anchor at the centre of mass the platform is a point mass: the moment rows of the structure
 /// matrix vanish and the map is the translational workspace, which is meaningful. A
-/// rigid body of 3 to 5 cables, or a point mass of 3, is under-actuated (MODEL.md 11): the
+/// rigid body of 3 to 5 cables, or a point mass of 3, is under-actuated (docs/model.md 11): the
 /// run is the equilibrium map instead, and the message says so. Otherwise fewer than 7
-/// cables cannot resist every wrench (MODEL.md 5), and the message says what to do.
+/// cables cannot resist every wrench (docs/model.md 5), and the message says what to do.
 pub fn cable_count_message(config: &crate::Config) -> Option<String> {
     use crate::underactuated::Kind;
     let n = config.cable_count();
@@ -632,14 +632,14 @@ pub fn cable_count_message(config: &crate::Config) -> Option<String> {
         Some(Kind::RigidBody { .. }) => {
             let kind = Kind::of(config)?;
             return Some(format!(
-                "{n} cables: the platform is under-actuated (a rigid body needs at least 6 cables to hold its 6 coordinates), so the run is its equilibrium map (MODEL.md 11): at each position the commanded coordinates ({}) are held and {} settle where the weight is balanced; the columns give the orientation reached, the tensions, the cable lengths that command it and whether it is stable",
+                "{n} cables: the platform is under-actuated (a rigid body needs at least 6 cables to hold its 6 coordinates), so the run is its equilibrium map (docs/model.md 11): at each position the commanded coordinates ({}) are held and {} settle where the weight is balanced; the columns give the orientation reached, the tensions, the cable lengths that command it and whether it is stable",
                 commanded(n),
                 kind.free_angles().join(", ")
             ));
         }
         Some(Kind::PointMass) => {
             return Some(format!(
-                "{n} cables holding a point mass: the run is its equilibrium map (MODEL.md 11): the tensions balancing the weight at each position (a 3 x 3 system), the cable lengths that command it, and whether they are within the limits"
+                "{n} cables holding a point mass: the run is its equilibrium map (docs/model.md 11): the tensions balancing the weight at each position (a 3 x 3 system), the cable lengths that command it, and whether they are within the limits"
             ));
         }
         None => {}

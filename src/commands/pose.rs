@@ -1,7 +1,7 @@
 //! `cdpr-wfw pose`: everything about one platform position: per cable the pulley
 //! kinematics, per load case the required wrench and the tension distribution.
 //!
-//! An under-actuated robot (MODEL.md 11) gets its equilibrium at the position instead
+//! An under-actuated robot (docs/model.md 11) gets its equilibrium at the position instead
 //! of the load cases, and the cable geometry at the orientation it reaches. With an
 //! `[orientation_set]` every orientation of the set gets its verdict, as `analyze`
 //! evaluates the point.
@@ -37,7 +37,7 @@ pub struct PoseOptions {
     pub distribution: (crate::distribution::Distribution, Option<f64>),
 }
 
-/// The equilibrium of an under-actuated robot at the commanded position (MODEL.md 11).
+/// The equilibrium of an under-actuated robot at the commanded position (docs/model.md 11).
 #[derive(Debug, Clone, Serialize)]
 pub struct EquilibriumReport {
     /// What is solved: `rigid_body` or `point_mass`.
@@ -192,7 +192,7 @@ pub struct CaseReport {
     pub catenary: Option<Vec<CatenaryReport>>,
 }
 
-/// One cable's catenary under one load case's tensions (MODEL.md 10).
+/// One cable's catenary under one load case's tensions (docs/model.md 10).
 #[derive(Debug, Clone, Serialize)]
 pub struct CatenaryReport {
     /// Cable name.

@@ -7,7 +7,7 @@
 //!
 //! ```text
 //! length_offset = b      m     the encoder reads l_enc = (1 + s) l + q l^2 + b
-//! length_scale  = s      -     for an unstretched length l (MODEL.md 6)
+//! length_scale  = s      -     for an unstretched length l (docs/model.md 6)
 //! length_poly   = q      1/m   (winch spooling: the quadratic of a winch calibration)
 //! anchor_offset = [x, y, z]  m, platform frame: added to `anchor`
 //! drift         = d      m/s   the encoder reads d time more (measurement only)

@@ -73,7 +73,7 @@ pub struct Config {
     pub cable_law: CableLaw,
     /// Where the modulus came from: `modulus`, or the DMA table at `cable.frequency`.
     pub modulus_source: Option<String>,
-    /// Disagreements found in the `[[cable.dma]]` table (MODEL.md 7): warnings, or
+    /// Disagreements found in the `[[cable.dma]]` table (docs/model.md 7): warnings, or
     /// errors in strict mode.
     pub dma_issues: Vec<ConfigIssue>,
     /// Things worth saying that are not errors (for example a grid that does not reach
@@ -1207,7 +1207,7 @@ impl Validator<'_> {
     }
 
     /// `cable.weight_per_length` (N/m): required, finite and >= 0 by the catenary model
-    /// (MODEL.md 10), whose vertical is the world's z, so a weight needs gravity along -z;
+    /// (docs/model.md 10), whose vertical is the world's z, so a weight needs gravity along -z;
     /// ignored, with a warning, by the other models.
     fn weight_per_length(
         &mut self,
@@ -1260,7 +1260,7 @@ impl Validator<'_> {
     }
 
     /// Reads the storage modulus at `cable.frequency` from the DMA table and checks the
-    /// table (MODEL.md 7) with the relative `tolerance`. Only when an elastic model reads
+    /// table (docs/model.md 7) with the relative `tolerance`. Only when an elastic model reads
     /// the table (`used`), rows that disagree and are not explained by the column known
     /// to disagree (`known`) become one warning line and `dma_issues` (one per row, for strict mode), in the
     /// same wording.

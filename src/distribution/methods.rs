@@ -1,4 +1,4 @@
-//! The tension distributions of the field besides the minimum-norm one (MODEL.md
+//! The tension distributions of the field besides the minimum-norm one (docs/model.md
 //! section 5 names the objective as a choice). Whether tensions exist at all is never
 //! decided here: the certified verdict of [`super::TensionDistributor`] decides it, and
 //! a method only picks tensions where that verdict is feasible. A method that finds

@@ -1,4 +1,4 @@
-//! The tension distribution (MODEL.md section 5): for a structure matrix `W`, a required
+//! The tension distribution (docs/model.md section 5): for a structure matrix `W`, a required
 //! wrench `w` and tension limits, the tensions minimising `sum t_i^2` subject to
 //! `W t = w` and `t_min <= t <= t_max`, or a proof that none exist.
 //!
@@ -78,7 +78,7 @@ pub struct SolverSettings {
     pub tol_gap_rel: f64,
     /// Clarabel's iteration limit.
     pub max_iter: u32,
-    /// Relative tolerance of the independent check of a feasible answer (MODEL.md 5: 1e-6).
+    /// Relative tolerance of the independent check of a feasible answer (docs/model.md 5: 1e-6).
     pub verify_tol: f64,
 }
 

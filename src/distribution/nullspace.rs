@@ -1,4 +1,4 @@
-//! Exact tension distribution by null-space reduction (MODEL.md section 5).
+//! Exact tension distribution by null-space reduction (docs/model.md section 5).
 //!
 //! Solves `minimise sum t_i^2  s.t.  W t = w,  t_min <= t <= t_max` for a 6 x n
 //! structure matrix `W` of full rank. With a pivoted Householder QR of `W^T`, every

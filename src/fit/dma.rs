@@ -1,4 +1,4 @@
-//! The dynamic modulus from a DMA series (MODEL.md 7) and the effects a plain sinusoid
+//! The dynamic modulus from a DMA series (docs/model.md 7) and the effects a plain sinusoid
 //! lacks: creep (`drift`, linear or logarithmic in time), load-dependent stiffness
 //! (`harmonics`, 2nd and 3rd) and hardening (`amplitude_trend`).
 //!

@@ -281,7 +281,7 @@ fn xyz_layout(config: &Config) -> Layout {
     }
 }
 
-/// A common pulley radius (MODEL.md 2).
+/// A common pulley radius (docs/model.md 2).
 pub struct PulleyRadius;
 
 impl FitEffect for PulleyRadius {
@@ -365,7 +365,7 @@ impl FitEffect for PulleyRadii {
     }
 }
 
-/// Cable stretch with axial rigidity EA under an elastic law (MODEL.md 6).
+/// Cable stretch with axial rigidity EA under an elastic law (docs/model.md 6).
 pub struct Elasticity(pub TensionModel);
 
 impl FitEffect for Elasticity {

@@ -1,8 +1,8 @@
 //! Checking the model against measurement and finding what it lacks: predict the
-//! measured cable lengths with the declared config (MODEL.md 2 geometry, MODEL.md 6
+//! measured cable lengths with the declared config (docs/model.md 2 geometry, docs/model.md 6
 //! elongation), then add effects from a library one at a time while the data supports
 //! them ([`selection`]), and test what remains for structure ([`structure`]). The DMA
-//! counterpart (MODEL.md 7) is in [`dma`].
+//! counterpart (docs/model.md 7) is in [`dma`].
 //!
 //! Held-out samples: chosen by [`settings::Holdout`] (for `fit` by default the last
 //! 20 % in time; for `dma` every fifth sample), held out of every fit and used only to

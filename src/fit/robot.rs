@@ -6,10 +6,10 @@
 //! ```text
 //! G, R  = R_f G_m + t_f - R b, R_f R_m             (frame_offset: R_f = exp([w]x);
 //!                                                      body_offset b)
-//! L     = MODEL.md 2 length with pulley O_i + dO_i (pulley_position), anchor
+//! L     = docs/model.md 2 length with pulley O_i + dO_i (pulley_position), anchor
 //!         e_i + de_i (anchor_position) and radius r (pulley_radius, else the config's)
 //! S     = L + w^2 h^2 L_c / (24 T^2)                 (cable_sag, w = rho |g|, see [`super::sag`])
-//! l     = S exp(-(T - T_0) / EA)  or  S / (1 + (T - T_0) / EA)   (MODEL.md 6; elasticity)
+//! l     = S exp(-(T - T_0) / EA)  or  S / (1 + (T - T_0) / EA)   (docs/model.md 6; elasticity)
 //! l_enc = (1 + s_i) l + q_i l^2 + b_i + d_i time + z_i   (length_scale, length_poly,
 //!                                       length_offset, drift, encoder_zero of relative
 //!                                       encoders)

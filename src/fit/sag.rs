@@ -1,5 +1,5 @@
 //! The length of a sagging cable: exact catenary and its first order in `w^2`
-//! (`w = rho g`, weight per length), the `cable_sag` effect. Extends MODEL.md 2, which
+//! (`w = rho g`, weight per length), the `cable_sag` effect. Extends docs/model.md 2, which
 //! takes the free cable as straight.
 //!
 //! A cable of weight `w` per length hangs between two points a horizontal span `h` and

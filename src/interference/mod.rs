@@ -1,4 +1,4 @@
-//! Interference at one pose (MODEL.md 2 gives the free segments): whether two cables
+//! Interference at one pose (docs/model.md 2 gives the free segments): whether two cables
 //! come closer than their diameter plus a clearance, whether a cable passes through the
 //! platform or an obstacle, and whether the platform overlaps an obstacle.
 //!

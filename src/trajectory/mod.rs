@@ -1,5 +1,5 @@
 //! Inverse dynamics along a trajectory: per sample of a path (time, pose and, where
-//! given, its derivatives) the Newton-Euler required wrench of MODEL.md section 4, its
+//! given, its derivatives) the Newton-Euler required wrench of docs/model.md section 4, its
 //! certified tension verdict (section 5) with the tensions of the chosen
 //! [`Distribution`], the commanded cable lengths under the cable model (section 6) and
 //! the cable speeds.
@@ -11,7 +11,7 @@
 //! `alpha = E q'' + pitch' (yaw' z x Rz y) + roll' ((yaw' z + pitch' Rz y) x Rz Ry x)`.
 //!
 //! Cable speed: `dL_i/dt = -u_i . (v + omega x R e_i)` (the gradient of the pulley
-//! model's length with respect to the anchor is `-u_i`, MODEL.md 2), the rate of the
+//! model's length with respect to the anchor is `-u_i`, docs/model.md 2), the rate of the
 //! geometric length; under an elastic model the commanded length differs from it by
 //! the elongation, whose rate is left out.
 
@@ -427,7 +427,7 @@ impl<'a> TrajectoryEvaluator<'a> {
         })
     }
 
-    /// The required wrench of a sample (MODEL.md 4).
+    /// The required wrench of a sample (docs/model.md 4).
     pub fn wrench(&self, s: &Sample, rotation: &Rotation3<f64>) -> Vector6<f64> {
         let case = LoadCase {
             name: String::new(),

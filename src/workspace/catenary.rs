@@ -1,7 +1,7 @@
-//! The per-point problem under the elastic catenary (MODEL.md 10): the cable's pull on
+//! The per-point problem under the elastic catenary (docs/model.md 10): the cable's pull on
 //! the platform turns with its tension, so the structure matrix depends on the
 //! tensions. The tensions sought are the least-norm distribution's fixed point: `t`
-//! solves the tension QP of MODEL.md 5 with the columns of `t`'s own catenaries.
+//! solves the tension QP of docs/model.md 5 with the columns of `t`'s own catenaries.
 //!
 //! From the straight cable's distribution, Newton's method on the fixed point's
 //! conditions with the QP's active bounds held (`t_j = c_j(t_j) . mu` for a free cable,
@@ -39,7 +39,7 @@ pub const NEWTON_TROUBLES: usize = 4;
 /// reached.
 pub const CONVERGENCE: f64 = 1e-11;
 
-/// The equality tolerance of the final check (MODEL.md 5: within 1e-6 relative).
+/// The equality tolerance of the final check (docs/model.md 5: within 1e-6 relative).
 pub const BALANCE_TOLERANCE: f64 = 1e-6;
 
 /// The `solver_error` detail of a point whose fixed point was not reached.
@@ -929,7 +929,7 @@ mod tests {
         Config::load("configs/paper.toml".as_ref(), &sets).unwrap()
     }
 
-    /// MODEL.md 10: `w -> 0` is the straight linear cable. No weight takes the linear
+    /// docs/model.md 10: `w -> 0` is the straight linear cable. No weight takes the linear
     /// model's path, so the verdicts and tensions are its own bit for bit; a weight of
     /// 1e-12 N/m goes through the fixed point and must land within 1e-9 of them.
     #[test]

@@ -1,4 +1,4 @@
-//! The ordered parallel driver (MODEL.md 8): points are evaluated in parallel and
+//! The ordered parallel driver (docs/model.md 8): points are evaluated in parallel and
 //! handed on in grid order (x fastest, then y, then z), chunk by chunk, so memory does
 //! not grow with the grid and output does not depend on the thread count.
 

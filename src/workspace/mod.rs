@@ -1,4 +1,4 @@
-//! The wrench-feasible workspace over a grid (MODEL.md sections 4 and 8): a point is in
+//! The wrench-feasible workspace over a grid (docs/model.md sections 4 and 8): a point is in
 //! the WFW iff every load case of the required wrench set can be balanced by tensions
 //! within the limits there. By job: `point` evaluates one point, `driver` runs a grid
 //! in parallel and in order, `summary` counts what it found; `refine` and `shard`

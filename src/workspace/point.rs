@@ -1,4 +1,4 @@
-//! One grid point (MODEL.md sections 2 to 6): the pose's kinematics and structure
+//! One grid point (docs/model.md sections 2 to 6): the pose's kinematics and structure
 //! matrix, the tension distribution of every load case, the point's verdict and, under
 //! an elastic cable, its cable response. [`PointEvaluator`] holds the buffers one
 //! thread needs; [`PointRecord`] is what it returns.
@@ -31,7 +31,7 @@ pub enum PointStatus {
     Feasible,
     /// Some load case cannot be balanced within the limits (proved).
     Infeasible,
-    /// The pose itself is invalid for some cable (MODEL.md 2).
+    /// The pose itself is invalid for some cable (docs/model.md 2).
     InvalidPose,
     /// No verdict could be established for some case, and none was proved infeasible.
     SolverError,
@@ -166,7 +166,7 @@ impl PointRecord {
     }
 }
 
-/// The cable response at a feasible point (MODEL.md 6).
+/// The cable response at a feasible point (docs/model.md 6).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CablePoint {
     /// Commanded (unstretched) lengths `l_i` under the worst case's tensions (m).
@@ -195,7 +195,7 @@ pub struct CablePoint {
     pub catenary: Option<CatenaryColumns>,
 }
 
-/// Per cable, what the catenary model adds to a feasible point (MODEL.md 10): the
+/// Per cable, what the catenary model adds to a feasible point (docs/model.md 10): the
 /// anchor's tension is the point's tension column.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CatenaryColumns {
@@ -214,7 +214,7 @@ pub struct Analysis<'a> {
     pub config: &'a Config,
     /// The load cases: the config's, or those given to [`Analysis::with_load_cases`].
     load_cases: Vec<LoadCase>,
-    /// `w_req` per load case (MODEL.md 4).
+    /// `w_req` per load case (docs/model.md 4).
     pub wrenches: Vec<Vector6<f64>>,
     /// Whether the platform stiffness includes the geometric term.
     pub geometric_stiffness: GeometricStiffness,
@@ -1028,7 +1028,7 @@ impl PointEvaluator<'_> {
         let mut catenary = None;
         if self.analysis.catenary.is_some() {
             // NB: the commanded lengths are the catenaries'; the stiffness stays the
-            // straight linear cable's (MODEL.md 10 gives no catenary stiffness).
+            // straight linear cable's (docs/model.md 10 gives no catenary stiffness).
             let cables = self.catenary.as_ref().map_err(Clone::clone)?;
             for ((s, cat), g) in resp.states.iter_mut().zip(cables).zip(&self.geometry) {
                 s.unstretched_length = cat.unstretched_length;

@@ -35,7 +35,7 @@ pub struct Extreme {
     pub cable: Option<String>,
 }
 
-/// Cable-model figures of a run (MODEL.md 6), for an elastic tension model.
+/// Cable-model figures of a run (docs/model.md 6), for an elastic tension model.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct CableSummary {
     /// The tension model.

@@ -131,7 +131,7 @@ fn known_inconsistent_must_name_a_column() {
 }
 
 /// A 4-cable robot whose anchors are apart is a rigid body that 4 cables cannot hold
-/// against every wrench: the run is its equilibrium map (MODEL.md 11), and the message
+/// against every wrench: the run is its equilibrium map (docs/model.md 11), and the message
 /// says so. SCAMPI hangs stably everywhere on its grid.
 #[test]
 fn rigid_body_with_four_cables_gets_the_equilibrium_map() {

@@ -30,7 +30,7 @@ fn paper_centre(sets: &[&str]) -> (Config, DMatrix<f64>, Vector6<f64>) {
 }
 
 /// The tensions of every method, asserted feasible, within the limits and balancing
-/// the wrench to 1e-6 of |w| (MODEL.md section 5).
+/// the wrench to 1e-6 of |w| (docs/model.md section 5).
 #[track_caller]
 fn balanced_tensions(sets: &[&str]) -> Vec<(SolverMethod, Vec<f64>)> {
     let (config, w_mat, w) = paper_centre(sets);
