@@ -83,6 +83,10 @@ pub struct TrajectoryArgs {
     /// Also write the run's summary as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     pub summary: Option<PathBuf>,
+    /// Also draw the tensions (with the limits) and the cable speeds over time, the
+    /// stretches that are not feasible shaded (.png or .svg).
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
     /// Tension distribution.
     #[arg(long, value_parser = distribution_parser(), default_value = "min_norm")]
     pub distribution: cdpr_wfw::distribution::Distribution,

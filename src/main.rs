@@ -603,6 +603,7 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 path: t.path,
                 output: t.output,
                 summary: t.summary,
+                plot: t.plot,
                 settings: cdpr_wfw::trajectory::Settings {
                     distribution: t.distribution,
                     reference_tension: t.reference_tension,

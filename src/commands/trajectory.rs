@@ -4,6 +4,7 @@
 use super::ConfigSource;
 use crate::error::Result;
 use crate::export::{check_distinct, write_json, Output, RunPath};
+use crate::plot::trajectory::{write_trajectory_plot, TrajectoryPlotSpec};
 use crate::trajectory::{self, input, Settings, TrajectorySummary};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -19,6 +20,8 @@ pub struct TrajectoryOptions {
     pub output: PathBuf,
     /// Also write the summary as JSON here.
     pub summary: Option<PathBuf>,
+    /// Also draw the tensions and cable speeds over time here (PNG or SVG).
+    pub plot: Option<PathBuf>,
     /// What is computed.
     pub settings: Settings,
 }
@@ -41,6 +44,10 @@ pub fn trajectory(opts: &TrajectoryOptions) -> Result<TrajectoryOutcome> {
     ];
     if let Some(p) = &opts.summary {
         paths.push(RunPath::output("summary", p));
+    }
+    if let Some(p) = &opts.plot {
+        crate::plot::trajectory::plot_format(p)?;
+        paths.push(RunPath::output("plot", p));
     }
     check_distinct(&paths)?;
     let config = opts.source.load()?;
@@ -77,6 +84,21 @@ pub fn trajectory(opts: &TrajectoryOptions) -> Result<TrajectoryOutcome> {
     out.commit()?;
     if let Some(p) = &opts.summary {
         write_json(p, &run.summary)?;
+    }
+    if let Some(p) = &opts.plot {
+        let spec = TrajectoryPlotSpec {
+            title: format!(
+                "{}: {} distribution",
+                opts.path
+                    .file_name()
+                    .map(|f| f.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                run.summary.distribution
+            ),
+            limits: (config.limits.min, config.limits.max),
+            size: crate::plot::DEFAULT_SIZE,
+        };
+        write_trajectory_plot(&run.records, run.segments.as_deref(), &spec, p)?;
     }
     Ok(TrajectoryOutcome {
         summary: run.summary,

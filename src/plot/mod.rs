@@ -7,6 +7,7 @@
 
 pub mod color;
 mod slice;
+pub mod trajectory;
 mod view3d;
 
 pub use crate::voxel_map::{Column, Lattice, VoxelMap};

@@ -498,3 +498,92 @@ fn pose_distribution_keeps_the_verdict() {
     ]);
     out.code(2).stderr_has(&["--reference-tension", "weighted"]);
 }
+
+/// Decodes a PNG into (width, height, RGB bytes).
+fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let frame = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(frame.color_type, png::ColorType::Rgb);
+    buf.truncate(frame.buffer_size());
+    (frame.width, frame.height, buf)
+}
+
+/// `--plot`: a platform at rest whose samples 5 to 9 of 0..=14 accelerate along x
+/// at 500 m/s^2 (far beyond what a 5 N limit allows) gets a picture of the default
+/// size with one shaded band, around those samples' times; the same path without the
+/// acceleration has no shade. A name that is not a picture is refused, exit 2, and
+/// nothing is written.
+#[test]
+fn plot_shades_the_infeasible_stretch() {
+    use cdpr_wfw::plot::trajectory::SHADE_INFEASIBLE;
+    let dir = tempdir();
+    let write_path = |name: &str, az: f64| {
+        let mut text = String::from("time,x,y,z,vx,vy,vz,ax,ay,az\n");
+        for k in 0..=14 {
+            let a = if (5..=9).contains(&k) { az } else { 0.0 };
+            writeln!(text, "{},0,0,0.3,0,0,0,{a},0,0", k as f64 * 0.1).unwrap();
+        }
+        let file = dir.path().join(name);
+        std::fs::write(&file, text).unwrap();
+        file
+    };
+    let shade_columns = |path: &Path, expect_feasible: usize| {
+        let png = dir.path().join("t.png");
+        let p = png.to_str().unwrap();
+        let (_, map) = trajectory_ok(
+            dir.path(),
+            &config("paper.toml"),
+            path,
+            &["--plot", p, "--set", "cable.tension_max=5"],
+        );
+        assert_eq!(map.feasible_count(), expect_feasible);
+        let (w, h, rgb) = decode_png(&std::fs::read(&png).unwrap());
+        assert_eq!((w, h), (1000, 800));
+        let shade = [SHADE_INFEASIBLE.0, SHADE_INFEASIBLE.1, SHADE_INFEASIBLE.2];
+        // The columns holding more than 200 pixels of the shade (the key's swatch is
+        // 16 px tall).
+        (0..w as usize)
+            .filter(|&x| {
+                (0..h as usize)
+                    .filter(|&y| rgb[3 * (y * w as usize + x)..][..3] == shade)
+                    .count()
+                    > 200
+            })
+            .collect::<Vec<usize>>()
+    };
+    let bad = shade_columns(&write_path("bad.csv", 500.0), 10);
+    assert!(!bad.is_empty(), "no shaded band");
+    assert!(
+        bad.windows(2).all(|p| p[1] == p[0] + 1),
+        "one band: {bad:?}"
+    );
+    // Samples 5 to 9 stand for 0.45 s to 0.95 s of 1.4 s: the band covers about
+    // 5/14 of the time axis, which takes most of the width.
+    let (lo, hi) = (bad[0] as f64, *bad.last().unwrap() as f64);
+    assert!(
+        hi - lo > 0.25 * 1000.0 && hi - lo < 5.0 / 14.0 * 1000.0,
+        "{lo}..{hi}"
+    );
+    let good = shade_columns(&write_path("good.csv", 0.0), 15);
+    assert!(good.is_empty(), "{good:?}");
+
+    let out = cdpr([
+        "trajectory",
+        config("paper.toml").to_str().unwrap(),
+        dir.path().join("good.csv").to_str().unwrap(),
+        "-o",
+        dir.path().join("x.csv").to_str().unwrap(),
+        "--plot",
+        dir.path().join("t.jpg").to_str().unwrap(),
+    ]);
+    out.code(2).no_panic();
+    assert!(
+        out.stderr.contains("plot") && out.stderr.contains(".png"),
+        "{}",
+        out.stderr
+    );
+    assert!(!dir.path().join("x.csv").exists() && !dir.path().join("t.jpg").exists());
+}
