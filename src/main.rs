@@ -420,6 +420,41 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 }
             }
         }
+        Command::Plot(p) if cdpr_wfw::certify::boxmap::is_box_map(&p.input) => {
+            let refused = [
+                ("--view", p.view.is_some()),
+                ("--section", p.section.is_some()),
+                ("--color", p.color.is_some()),
+                ("--frame", p.frame.is_some()),
+                ("--range", p.range.is_some()),
+            ];
+            if let Some((name, _)) = refused.iter().find(|(_, given)| *given) {
+                return Err(Failure::Usage(format!(
+                    "{name}: {} is a box map (xmin,xmax,...), drawn as a slice of in/undecided/out boxes only: give --slice AXIS=VALUE, and --size if wanted",
+                    p.input.display()
+                )));
+            }
+            let Some(slice) = &p.slice else {
+                return Err(Failure::Usage(format!(
+                    "--slice: {} is a box map (xmin,xmax,...), drawn as a slice: give --slice AXIS=VALUE, e.g. --slice z=0.4",
+                    p.input.display()
+                )));
+            };
+            let opts = commands::BoxPlotOptions {
+                slice: cli::parse_slice(slice).map_err(Failure::Usage)?,
+                size: match &p.size {
+                    Some(s) => cli::parse_size(s).map_err(Failure::Usage)?,
+                    None => cdpr_wfw::plot::DEFAULT_SIZE,
+                },
+                input: p.input,
+                output: p.output,
+            };
+            let n = commands::plot_boxes(&opts)?;
+            say(&format!(
+                "drew the {n} boxes the plane crosses to {}",
+                opts.output.display()
+            ));
+        }
         Command::Plot(p) => {
             let opts = PlotOptions {
                 spec: plot_spec(&p)?,

@@ -32,6 +32,7 @@ use crate::kinematics::GEOMETRY_EPS;
 use nalgebra::{DMatrix, Vector6};
 use rayon::prelude::*;
 
+pub mod boxmap;
 pub mod run;
 
 /// The deepest bisection accepted: `2^30` leaves of a fully undecided box.

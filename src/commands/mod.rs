@@ -15,7 +15,8 @@ pub use fit::{dma, fit, simulate, simulate_dma, DmaOptions, FitOptions};
 pub use import::{import_caspr, ImportCasprOptions, ImportOutcome};
 pub use merge::{merge, MergeOptions};
 pub use plot::{
-    export, plot, standard_set, standard_set_paths, ExportOptions, PlotOptions, StandardSet,
+    export, plot, plot_boxes, standard_set, standard_set_paths, BoxPlotOptions, ExportOptions,
+    PlotOptions, StandardSet,
 };
 pub use pose::{pose, PoseOptions};
 pub use sweep::{sweep, SweepOptions, SWEEP_HEADER};

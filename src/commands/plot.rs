@@ -252,3 +252,51 @@ pub fn export(opts: &ExportOptions) -> Result<usize> {
     let map = VoxelMap::read_file(&opts.input)?;
     vtk::write_vtk(&map, format, &opts.vtk)
 }
+
+/// Options of `plot` for a box map (the CSV of `analyze --certify`).
+#[derive(Debug, Clone)]
+pub struct BoxPlotOptions {
+    /// The box-map CSV.
+    pub input: PathBuf,
+    /// The picture (`.png`).
+    pub output: PathBuf,
+    /// The plane to draw.
+    pub slice: Slice,
+    /// Picture size in pixels.
+    pub size: (u32, u32),
+}
+
+/// Draws a slice of a box map; returns the number of boxes the plane crosses.
+pub fn plot_boxes(opts: &BoxPlotOptions) -> Result<usize> {
+    use crate::certify::boxmap::{render_slice_png, BoxMap};
+    check_distinct(&[
+        RunPath::input("INPUT", &opts.input),
+        RunPath::output("output", &opts.output),
+    ])?;
+    if Format::of(&opts.output)? != Format::Png {
+        return Err(Error::option(
+            "output",
+            opts.output.display(),
+            "a box map is drawn as PNG: expected a .png file name",
+        ));
+    }
+    let ok = |v: u32| (crate::plot::SIZE_LIMITS.0..=crate::plot::SIZE_LIMITS.1).contains(&v);
+    if !ok(opts.size.0) || !ok(opts.size.1) {
+        return Err(Error::option(
+            "size",
+            format!("{}x{}", opts.size.0, opts.size.1),
+            format!(
+                "expected each side {} to {} pixels",
+                crate::plot::SIZE_LIMITS.0,
+                crate::plot::SIZE_LIMITS.1
+            ),
+        ));
+    }
+    let map = BoxMap::read_file(&opts.input)?;
+    let (bytes, centres) = render_slice_png(&map, opts.slice, opts.size)?;
+    let mut out = Output::create(&opts.output)?;
+    out.write_all(&bytes)
+        .map_err(|e| Error::io("cannot write", &opts.output, e))?;
+    out.commit()?;
+    Ok(centres.iter().filter(|c| c.is_some()).count())
+}

@@ -405,7 +405,7 @@ fn draw_err(e: impl std::fmt::Display) -> Error {
     Error::Internal(format!("cannot draw the picture: {e}"))
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The embedded font parses; if it ever did not, text would be missing, not wrong.
@@ -417,7 +417,7 @@ fn register_font() {
     });
 }
 
-fn font(size: f64) -> TextStyle<'static> {
+pub(crate) fn font(size: f64) -> TextStyle<'static> {
     ("sans-serif", size).into_font().color(&INK)
 }
 
@@ -819,7 +819,7 @@ fn check_size((w, h): (u32, u32)) -> Result<()> {
 
 /// Encodes RGB pixels as PNG: with a palette when the picture has at most 256
 /// colours (smaller files, the same pixels), else as 8-bit RGB.
-fn encode_png(out: &mut impl Write, rgb: &[u8], (w, h): (u32, u32)) -> Result<()> {
+pub(crate) fn encode_png(out: &mut impl Write, rgb: &[u8], (w, h): (u32, u32)) -> Result<()> {
     let err = |e: png::EncodingError| Error::Internal(format!("cannot encode the PNG: {e}"));
     let mut palette: Vec<[u8; 3]> = Vec::new();
     let mut index_of: std::collections::HashMap<[u8; 3], u8> = std::collections::HashMap::new();

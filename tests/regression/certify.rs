@@ -151,3 +151,59 @@ fn certify_of_what_the_proof_does_not_cover_is_refused() {
     out.code(2).stderr_has(&["certify", "0..=30"]);
     assert!(csv.is_none());
 }
+
+/// The paper's robot of the test above, its box map at depth 15 and its default grid
+/// (10 cm), written once for the tests of `plot` and `compare` on box maps.
+fn box_and_grid() -> &'static (tempfile::TempDir, std::path::PathBuf, std::path::PathBuf) {
+    static RUN: std::sync::OnceLock<(tempfile::TempDir, std::path::PathBuf, std::path::PathBuf)> =
+        std::sync::OnceLock::new();
+    RUN.get_or_init(|| {
+        let dir = tempdir();
+        let paper = config("paper-box.toml");
+        let boxes = dir.path().join("boxes.csv");
+        let grid = dir.path().join("grid.csv");
+        let common = ["--set", "cable.tension_max=1000", "--accel", "100,0,0"];
+        let mut args: Vec<&str> = vec!["analyze", paper.to_str().unwrap()];
+        args.extend(common);
+        let mut with_boxes = args.clone();
+        with_boxes.extend(["--certify", "15", "-o", boxes.to_str().unwrap()]);
+        cdpr(&with_boxes).code(0);
+        args.extend(["-o", grid.to_str().unwrap()]);
+        cdpr(&args).code(0);
+        (dir, boxes, grid)
+    })
+}
+
+/// `plot` of a box map draws a slice of the requested size; the options of voxel-map
+/// pictures (a 3D view, a colouring, an SVG) and a missing `--slice` are refused.
+#[test]
+fn plot_of_a_box_map_draws_a_slice_and_refuses_what_does_not_apply() {
+    let (dir, boxes, _) = box_and_grid();
+    let png = dir.path().join("boxes-z.png");
+    let b = boxes.to_str().unwrap();
+    let p = png.to_str().unwrap();
+    cdpr(["plot", b, "-o", p, "--slice", "z=0.4", "--size", "640x480"])
+        .code(0)
+        .stderr_has(&["boxes the plane crosses"]);
+    let bytes = std::fs::read(&png).unwrap();
+    let decoder = png::Decoder::new(std::io::Cursor::new(&bytes[..]));
+    let reader = decoder.read_info().unwrap();
+    assert_eq!((reader.info().width, reader.info().height), (640, 480));
+    for extra in [
+        &["--view", "iso"][..],
+        &["--slice", "z=0.4", "--color", "feasible"],
+        &["--slice", "z=0.4", "--range", "0,1"],
+        &[],
+    ] {
+        let mut args = vec!["plot", b, "-o", p];
+        args.extend(extra);
+        cdpr(&args).code(2).stderr_has(&["box map"]);
+    }
+    let svg = dir.path().join("boxes.svg");
+    cdpr(["plot", b, "-o", svg.to_str().unwrap(), "--slice", "z=0.4"])
+        .code(2)
+        .stderr_has(&["PNG"]);
+    cdpr(["plot", b, "-o", p, "--slice", "z=2"])
+        .code(2)
+        .stderr_has(&["slice", "spans"]);
+}
