@@ -23,7 +23,8 @@ pub enum Command {
     Analyze(AnalyzeArgs),
     /// Report kinematics and tensions at one platform position.
     Pose(PoseArgs),
-    /// Compare two voxel maps by position: exit 0 within tolerance, 1 regression, 2 unusable input.
+    /// Compare two voxel maps by position: exit 0 within tolerance, 1 regression, 2 unusable input;
+    /// or a box map (analyze --certify) with a grid: exit 1 if a grid point contradicts a box.
     Compare(CompareArgs),
     /// Join the parts of a sharded analysis into the unsharded CSV, byte for byte.
     Merge(MergeArgs),
@@ -168,7 +169,7 @@ fn parse_direction(s: &str) -> Result<[f64; 3], String> {
 /// `plot`.
 #[derive(Debug, Args)]
 pub struct PlotArgs {
-    /// The voxel map (CSV written by analyze).
+    /// The voxel map (CSV written by analyze), or a box map (analyze --certify).
     pub input: PathBuf,
     /// The picture: .png or .svg.
     #[arg(short, long, value_name = "FILE.png")]
@@ -338,7 +339,7 @@ pub struct SimulateDmaArgs {
 /// `compare`.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
-    /// The reference voxel map (CSV).
+    /// The reference voxel map (CSV), or a box map to check the grid NEW against.
     pub reference: PathBuf,
     /// The new voxel map (CSV).
     pub new: PathBuf,

@@ -499,6 +499,69 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 emit(&report.to_text(p.compare_models))?;
             }
         }
+        Command::Compare(c) if cdpr_wfw::certify::boxmap::is_box_map(&c.reference) => {
+            use cdpr_wfw::certify::boxmap::{compare_grid, BoxMap};
+            let mut paths = vec![
+                RunPath::input("REFERENCE", &c.reference),
+                RunPath::input("NEW", &c.new),
+            ];
+            if let Some(r) = &c.report {
+                paths.push(RunPath::output("report", r));
+            }
+            check_distinct(&paths)?;
+            if cdpr_wfw::certify::boxmap::is_box_map(&c.new) {
+                return Err(Failure::Usage(format!(
+                    "NEW: {} is a box map too; a box map is compared with a point grid: compare BOXES.csv GRID.csv",
+                    c.new.display()
+                )));
+            }
+            let boxes = BoxMap::read_file(&c.reference)?;
+            let grid = cdpr_wfw::plot::VoxelMap::read_file(&c.new)?;
+            let r = compare_grid(&boxes, &grid);
+            let mut text = format!(
+                "{} grid points of {} inside the box map {}\n\
+                 feasible points in out boxes: {} (must be 0)\n\
+                 infeasible points in in boxes: {} (must be 0)\n\
+                 feasible points in undecided boxes: {} of {}\n",
+                r.points,
+                c.new.display(),
+                c.reference.display(),
+                r.feasible_in_out.len(),
+                r.infeasible_in_in.len(),
+                r.feasible_in_undecided,
+                r.in_undecided
+            );
+            for (what, list) in [
+                ("feasible in an out box", &r.feasible_in_out),
+                ("infeasible in an in box", &r.infeasible_in_in),
+            ] {
+                for p in list.iter().take(10) {
+                    text.push_str(&format!("  {what}: ({}, {}, {})\n", p[0], p[1], p[2]));
+                }
+            }
+            text.push_str(if r.passed() {
+                "PASS: the grid agrees with the proof\n"
+            } else {
+                "FAIL: the grid contradicts the proof\n"
+            });
+            emit(&text)?;
+            if let Some(path) = &c.report {
+                let pts =
+                    |l: &[[f64; 3]]| l.iter().map(|p| serde_json::json!(p)).collect::<Vec<_>>();
+                write_json(
+                    path,
+                    &serde_json::json!({
+                        "points": r.points,
+                        "feasible_in_out": pts(&r.feasible_in_out),
+                        "infeasible_in_in": pts(&r.infeasible_in_in),
+                        "feasible_in_undecided": r.feasible_in_undecided,
+                        "in_undecided": r.in_undecided,
+                        "passed": r.passed(),
+                    }),
+                )?;
+            }
+            return Ok(if r.passed() { 0 } else { 1 });
+        }
         Command::Compare(c) => {
             let mut paths = vec![
                 RunPath::input("REFERENCE", &c.reference),

@@ -207,3 +207,58 @@ fn plot_of_a_box_map_draws_a_slice_and_refuses_what_does_not_apply() {
         .code(2)
         .stderr_has(&["slice", "spans"]);
 }
+
+/// `compare BOXES GRID`: the honest pair passes and counts the feasible points in
+/// `undecided` boxes; a box map doctored so that its `in` boxes read `out` puts the
+/// feasible points they hold into `out` boxes, and fails with exit 1 naming them.
+#[test]
+fn compare_of_a_box_map_and_a_grid_finds_feasible_points_in_out_boxes() {
+    let (dir, boxes, grid) = box_and_grid();
+    let (b, g) = (boxes.to_str().unwrap(), grid.to_str().unwrap());
+    let honest = cdpr(["compare", b, g]);
+    honest.code(0).stdout_has(&[
+        "feasible points in out boxes: 0",
+        "infeasible points in in boxes: 0",
+        "PASS",
+    ]);
+    let count = |text: &str, key: &str| -> usize {
+        let line = text.lines().find(|l| l.starts_with(key)).unwrap();
+        line[key.len()..]
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let points = count(&honest.stdout, "");
+    let undecided_total: usize = honest
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("feasible points in undecided boxes: "))
+        .unwrap()
+        .rsplit(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let text = std::fs::read_to_string(boxes).unwrap();
+    let ins = text.lines().filter(|l| l.contains(",in,")).count();
+    assert!(ins > 0 && points == 343, "{ins} in boxes, {points} points");
+    // Every grid point outside undecided boxes is in an `in` box here (there are no
+    // `out` boxes at this load), and so feasible.
+    assert!(!text.contains(",out,"));
+    let in_in_boxes = points - undecided_total;
+    assert!(in_in_boxes > 0);
+    let doctored = dir.path().join("doctored.csv");
+    std::fs::write(&doctored, text.replace(",in,", ",out,")).unwrap();
+    let out = cdpr(["compare", doctored.to_str().unwrap(), g]);
+    out.code(1).stdout_has(&["FAIL", "feasible in an out box"]);
+    assert_eq!(
+        count(&out.stdout, "feasible points in out boxes: "),
+        in_in_boxes
+    );
+    // Two box maps are not a comparison of a box map and a grid.
+    cdpr(["compare", b, doctored.to_str().unwrap()])
+        .code(2)
+        .stderr_has(&["box map"]);
+}
