@@ -420,6 +420,41 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
                 }
             }
         }
+        Command::Plot(p) if cdpr_wfw::certify::boxmap::is_box_map(&p.input) => {
+            let refused = [
+                ("--view", p.view.is_some()),
+                ("--section", p.section.is_some()),
+                ("--color", p.color.is_some()),
+                ("--frame", p.frame.is_some()),
+                ("--range", p.range.is_some()),
+            ];
+            if let Some((name, _)) = refused.iter().find(|(_, given)| *given) {
+                return Err(Failure::Usage(format!(
+                    "{name}: {} is a box map (xmin,xmax,...), drawn as a slice of in/undecided/out boxes only: give --slice AXIS=VALUE, and --size if wanted",
+                    p.input.display()
+                )));
+            }
+            let Some(slice) = &p.slice else {
+                return Err(Failure::Usage(format!(
+                    "--slice: {} is a box map (xmin,xmax,...), drawn as a slice: give --slice AXIS=VALUE, e.g. --slice z=0.4",
+                    p.input.display()
+                )));
+            };
+            let opts = commands::BoxPlotOptions {
+                slice: cli::parse_slice(slice).map_err(Failure::Usage)?,
+                size: match &p.size {
+                    Some(s) => cli::parse_size(s).map_err(Failure::Usage)?,
+                    None => cdpr_wfw::plot::DEFAULT_SIZE,
+                },
+                input: p.input,
+                output: p.output,
+            };
+            let n = commands::plot_boxes(&opts)?;
+            say(&format!(
+                "drew the {n} boxes the plane crosses to {}",
+                opts.output.display()
+            ));
+        }
         Command::Plot(p) => {
             let opts = PlotOptions {
                 spec: plot_spec(&p)?,
@@ -463,6 +498,69 @@ fn run(cli: Cli) -> std::result::Result<u8, Failure> {
             } else {
                 emit(&report.to_text(p.compare_models))?;
             }
+        }
+        Command::Compare(c) if cdpr_wfw::certify::boxmap::is_box_map(&c.reference) => {
+            use cdpr_wfw::certify::boxmap::{compare_grid, BoxMap};
+            let mut paths = vec![
+                RunPath::input("REFERENCE", &c.reference),
+                RunPath::input("NEW", &c.new),
+            ];
+            if let Some(r) = &c.report {
+                paths.push(RunPath::output("report", r));
+            }
+            check_distinct(&paths)?;
+            if cdpr_wfw::certify::boxmap::is_box_map(&c.new) {
+                return Err(Failure::Usage(format!(
+                    "NEW: {} is a box map too; a box map is compared with a point grid: compare BOXES.csv GRID.csv",
+                    c.new.display()
+                )));
+            }
+            let boxes = BoxMap::read_file(&c.reference)?;
+            let grid = cdpr_wfw::plot::VoxelMap::read_file(&c.new)?;
+            let r = compare_grid(&boxes, &grid);
+            let mut text = format!(
+                "{} grid points of {} inside the box map {}\n\
+                 feasible points in out boxes: {} (must be 0)\n\
+                 infeasible points in in boxes: {} (must be 0)\n\
+                 feasible points in undecided boxes: {} of {}\n",
+                r.points,
+                c.new.display(),
+                c.reference.display(),
+                r.feasible_in_out.len(),
+                r.infeasible_in_in.len(),
+                r.feasible_in_undecided,
+                r.in_undecided
+            );
+            for (what, list) in [
+                ("feasible in an out box", &r.feasible_in_out),
+                ("infeasible in an in box", &r.infeasible_in_in),
+            ] {
+                for p in list.iter().take(10) {
+                    text.push_str(&format!("  {what}: ({}, {}, {})\n", p[0], p[1], p[2]));
+                }
+            }
+            text.push_str(if r.passed() {
+                "PASS: the grid agrees with the proof\n"
+            } else {
+                "FAIL: the grid contradicts the proof\n"
+            });
+            emit(&text)?;
+            if let Some(path) = &c.report {
+                let pts =
+                    |l: &[[f64; 3]]| l.iter().map(|p| serde_json::json!(p)).collect::<Vec<_>>();
+                write_json(
+                    path,
+                    &serde_json::json!({
+                        "points": r.points,
+                        "feasible_in_out": pts(&r.feasible_in_out),
+                        "infeasible_in_in": pts(&r.infeasible_in_in),
+                        "feasible_in_undecided": r.feasible_in_undecided,
+                        "in_undecided": r.in_undecided,
+                        "passed": r.passed(),
+                    }),
+                )?;
+            }
+            return Ok(if r.passed() { 0 } else { 1 });
         }
         Command::Compare(c) => {
             let mut paths = vec![
