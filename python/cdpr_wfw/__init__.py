@@ -22,7 +22,7 @@ import numpy as np
 
 from . import _native
 
-__all__ = ["Config", "VoxelMap", "analyze", "pose", "fit", "__version__"]
+__all__ = ["Config", "VoxelMap", "analyze", "pose", "trajectory", "fit", "__version__"]
 
 __version__ = _native.version()
 
@@ -187,6 +187,26 @@ def pose(
     if len(at) != 3:
         raise ValueError(f"at: expected 3 coordinates (m), got {len(at)}")
     return json.loads(_native.pose(c.path, _sets(set), _accel(accel), at))
+
+
+def trajectory(
+    config: Union[Config, str, os.PathLike, Mapping[str, Any]],
+    path: Union[str, os.PathLike],
+    distribution: str = "min_norm",
+    reference_tension: Optional[float] = None,
+    between: Optional[float] = None,
+    set: Optional[Mapping[str, Any]] = None,
+) -> VoxelMap:
+    """Inverse dynamics along the path CSV ``path`` (``time,x,y,z`` and optionally the
+    orientation and derivatives), as ``cdpr-wfw trajectory``: one entry per sample
+    (``time``, the pose, ``feasible``, ``status``, tensions ``t1..``, lengths ``l1..``,
+    cable speeds ``ldot1..``). ``distribution`` is one of the command's methods;
+    ``between`` checks between the samples to that tension step (N)."""
+    c = _config(config)
+    text, summary, warnings = _native.trajectory(
+        c.path, _sets(set), os.fspath(path), distribution, reference_tension, between
+    )
+    return VoxelMap(_parse_csv(text), json.loads(summary), list(warnings))
 
 
 def fit(

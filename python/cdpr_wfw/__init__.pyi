@@ -40,4 +40,12 @@ def pose(
     accel: Optional[Sequence[float]] = ...,
     set: Optional[Mapping[str, Any]] = ...,
 ) -> Dict[str, Any]: ...
+def trajectory(
+    config: ConfigLike,
+    path: Union[str, os.PathLike],
+    distribution: str = ...,
+    reference_tension: Optional[float] = ...,
+    between: Optional[float] = ...,
+    set: Optional[Mapping[str, Any]] = ...,
+) -> VoxelMap: ...
 def fit(config: Union[Config, str, os.PathLike], measurements: Union[str, os.PathLike]) -> Dict[str, Any]: ...

@@ -42,9 +42,11 @@ fn analyze(
     for c in &columns {
         match known.iter_mut().find(|(name, _)| name == c) {
             Some((_, on)) => *on = true,
-            None => return Err(PyValueError::new_err(format!(
+            None => {
+                return Err(PyValueError::new_err(format!(
                 "columns: unknown group {c:?}: expected \"cable\", \"margin\" or \"interference\""
-            ))),
+            )))
+            }
         }
     }
     let dir = tempfile::tempdir().map_err(|e| PyValueError::new_err(e.to_string()))?;
@@ -82,9 +84,55 @@ fn pose(path: &str, sets: Vec<String>, accel: Option<[f64; 3]>, at: [f64; 3]) ->
         at,
         geometric_stiffness: false,
         compare_models: false,
+        distribution: (cdpr_wfw::distribution::Distribution::MinNorm, None),
     };
     let report = commands::pose(&opts).map_err(value_error)?;
     serde_json::to_string(&report).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// Runs `trajectory` along the path CSV at `samples`; returns the samples' CSV text, the
+/// summary as JSON and the warnings.
+#[pyfunction]
+#[pyo3(signature = (path, sets, samples, distribution, reference_tension, between))]
+fn trajectory(
+    py: Python<'_>,
+    path: &str,
+    sets: Vec<String>,
+    samples: &str,
+    distribution: &str,
+    reference_tension: Option<f64>,
+    between: Option<f64>,
+) -> PyResult<(String, String, Vec<String>)> {
+    use cdpr_wfw::distribution::Distribution;
+    let method = Distribution::from_name(distribution).ok_or_else(|| {
+        let names: Vec<&str> = Distribution::ALL.iter().map(|d| d.name()).collect();
+        PyValueError::new_err(format!(
+            "distribution: unknown method {distribution:?}: expected one of {}",
+            names.join(", ")
+        ))
+    })?;
+    let dir = tempfile::tempdir().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let output = dir.path().join("trajectory.csv");
+    let opts = commands::TrajectoryOptions {
+        source: source(path, sets, None),
+        path: PathBuf::from(samples),
+        output: output.clone(),
+        summary: None,
+        plot: None,
+        settings: cdpr_wfw::trajectory::Settings {
+            distribution: method,
+            reference_tension,
+            between,
+            ..Default::default()
+        },
+    };
+    let outcome = py
+        .detach(|| commands::trajectory(&opts))
+        .map_err(value_error)?;
+    let csv = std::fs::read_to_string(&output).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let summary = serde_json::to_string(&outcome.summary)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok((csv, summary, outcome.warnings))
 }
 
 /// Runs `fit` with its default settings (those of the config's `[fit]` table); returns
@@ -177,6 +225,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(pose, m)?)?;
     m.add_function(wrap_pyfunction!(fit, m)?)?;
+    m.add_function(wrap_pyfunction!(trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(check_config, m)?)?;
     m.add_function(wrap_pyfunction!(dict_to_toml, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;

@@ -109,3 +109,20 @@ def test_to_pandas_where_installed():
 def test_unknown_column_group_is_refused():
     with pytest.raises(ValueError, match="unknown group"):
         cdpr_wfw.analyze(MINIMAL, columns=["margins"])
+
+
+def test_trajectory_equals_the_command_line_csv(tmp_path):
+    helix = ROOT / "examples" / "trajectory" / "helix.csv"
+    out = tmp_path / "t.csv"
+    r = cli("trajectory", PAPER, helix, "-o", out, "--distribution", "min_max")
+    assert r.returncode == 0, r.stderr
+    expected = read_csv(out)
+    t = cdpr_wfw.trajectory(PAPER, helix, distribution="min_max")
+    assert t.columns == list(expected.keys())
+    for name, column in expected.items():
+        if column.dtype == float:
+            np.testing.assert_array_equal(t[name], column, err_msg=name)
+        else:
+            assert list(t[name]) == list(column), name
+    with pytest.raises(ValueError, match="unknown method"):
+        cdpr_wfw.trajectory(PAPER, helix, distribution="fastest")
