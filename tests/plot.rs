@@ -545,6 +545,9 @@ fn front_frame_edges_and_pulley_labels_are_drawn_over_the_voxels() {
             b.1 .0 <= vb.0 .0 || vb.1 .0 <= b.0 .0 || b.1 .1 <= vb.0 .1 || vb.1 .1 <= b.0 .1;
         assert!(apart, "{name} at {b:?} overlaps the voxels at {vb:?}");
     }
+    // Its marker lies over the voxels: the label says it is in front of them.
+    let names: Vec<&str> = info.labels.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["P1", "P2", "P3 (in front)"]);
     // The SVG lists elements in drawing order: frame-coloured lines after the last voxel face.
     let frame_stroke = format!("stroke=\"#{:02X}{:02X}{:02X}\"", FRAME.0, FRAME.1, FRAME.2);
     let last_face = svg.rfind("<polygon").unwrap();

@@ -517,9 +517,14 @@ fn overlap(a: PixelBox, b: PixelBox) -> bool {
     a.0 .0 < b.1 .0 && b.0 .0 < a.1 .0 && a.0 .1 < b.1 .1 && b.0 .1 < a.1 .1
 }
 
+/// How far (px) a pulley's label may be pushed to clear the voxels and other labels.
+const MAX_LABEL_PUSH: f64 = 240.0;
+
 /// Each pulley's name beside it, away from the voxels: pushed outwards from the
 /// voxels' centre on the screen until it clears their box and the labels already
-/// placed (or has moved 120 px).
+/// placed (or has moved [`MAX_LABEL_PUSH`] px). A pulley whose marker falls on the
+/// voxels' box is labelled "(behind)" or "(in front)", so that it does not read as a
+/// pulley inside the workspace.
 fn draw_pulley_labels<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     frame: &Frame,
@@ -536,6 +541,16 @@ fn draw_pulley_labels<DB: DrawingBackend>(
     );
     for (name, p) in &frame.pulleys {
         let px = cam.pixel(*p);
+        // NB: a pulley behind the voxels is not drawn; its label, placed off them,
+        // says so, or it would read as a pulley inside the workspace.
+        // The same for one in front of them: its marker lies over the voxels.
+        let over = voxels.is_some_and(|v| overlap((px, (px.0 + 1, px.1 + 1)), v));
+        let label = match (over, cam.depth(*p) <= scene_depth) {
+            (true, true) => format!("{name} (behind)"),
+            (true, false) => format!("{name} (in front)"),
+            (false, _) => name.clone(),
+        };
+        let name = &label;
         let (tw, th) = root.estimate_text_size(name, &style).map_err(draw_err)?;
         let (tw, th) = (tw as i32, th as i32);
         let (dx, dy) = ((px.0 - centre.0) as f64, (px.1 - centre.1) as f64);
@@ -555,7 +570,7 @@ fn draw_pulley_labels<DB: DrawingBackend>(
         };
         let mut d = 8.0;
         let mut at = place(d);
-        while d < 120.0
+        while d < MAX_LABEL_PUSH
             && (voxels.is_some_and(|v| overlap(at, v))
                 || info.labels.iter().any(|l| overlap(at, l.1))
                 || axis_labels.iter().any(|&l| overlap(at, l)))
