@@ -3,7 +3,7 @@
 //! summary and the grid's point estimate for comparison.
 
 use super::{certify, Certifier, Leaf, Region, Verdict, Volumes, MAX_DEPTH};
-use crate::commands::{ConfigSource, MAX_THREADS};
+use crate::commands::{thread_pool, ConfigSource};
 use crate::error::{ConfigError, ConfigIssue, Error, Result};
 use crate::export::{check_distinct, commit_all, write_json_into, Output, RunPath};
 use crate::workspace::{Analysis, PointStatus};
@@ -128,25 +128,6 @@ pub fn format_leaf(out: &mut String, leaf: &Leaf, case_names: &[String], cable_n
     }
 }
 
-/// A rayon pool of `threads` workers (all cores when `None`).
-fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    match threads {
-        Some(0) => return Err(Error::option("threads", 0, "must be at least 1")),
-        Some(t) if t > MAX_THREADS => {
-            return Err(Error::option(
-                "threads",
-                t,
-                format!("at most {MAX_THREADS} worker threads (the default is one per core)"),
-            ))
-        }
-        _ => {}
-    }
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::Internal(format!("cannot start worker threads: {e}")))
-}
-
 /// The leaf holding `p` among `leaves` (the first, for a point on a shared face);
 /// `None` outside them all. NB: a linear scan per point is too slow for a large grid;
 /// [`grid_check`] walks the leaves instead.
@@ -227,7 +208,7 @@ pub fn run(opts: &CertifyOptions, progress: &(dyn Fn(u64, u64) + Sync)) -> Resul
         })
     })?;
     let certifier = Certifier::new(&config)?;
-    let pool = pool(opts.threads)?;
+    let pool = thread_pool(opts.threads)?;
     let mut out = Output::create(&opts.output)?;
     let mut summary_out = opts
         .summary

@@ -10,7 +10,9 @@ mod pose;
 mod sweep;
 mod trajectory;
 
-pub use analyze::{analyze, run_hash, AnalyzeOptions, AnalyzeOutcome, Extent, MAX_THREADS};
+pub use analyze::{
+    analyze, run_hash, thread_pool, AnalyzeOptions, AnalyzeOutcome, Extent, MAX_THREADS,
+};
 pub use fit::{dma, fit, simulate, simulate_dma, DmaOptions, FitOptions};
 pub use import::{import_caspr, ImportCasprOptions, ImportOutcome};
 pub use merge::{merge, MergeOptions};
