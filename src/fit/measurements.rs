@@ -79,6 +79,8 @@ pub(crate) fn read_table(path: &Path) -> Result<Table> {
             ));
         }
     }
+    // NB: the reader is not flexible: a row whose field count differs from the
+    // header's is refused here, so the callers need not count fields.
     let mut rows = Vec::new();
     for rec in reader.records() {
         let rec = rec.map_err(|e| {
@@ -224,14 +226,6 @@ pub fn read_measurements(path: &Path, n_cables: usize) -> Result<Measurements> {
     let mut samples = Vec::with_capacity(t.rows.len());
     for (line, rec) in &t.rows {
         let line = *line;
-        if rec.len() != t.header.len() {
-            return Err(bad(
-                &t.file,
-                line,
-                "",
-                format!("{} fields, the header has {}", rec.len(), t.header.len()),
-            ));
-        }
         let position = Vector3::new(
             t.value(line, rec, cx[0])?,
             t.value(line, rec, cx[1])?,
@@ -406,14 +400,6 @@ pub fn read_dma_series(path: &Path) -> Result<DmaSeries> {
         elongation: vec![],
     };
     for (line, rec) in &t.rows {
-        if rec.len() != t.header.len() {
-            return Err(bad(
-                &t.file,
-                *line,
-                "",
-                format!("{} fields, the header has {}", rec.len(), t.header.len()),
-            ));
-        }
         s.time.push(t.value(*line, rec, c[0])?);
         s.force.push(t.value(*line, rec, c[1])?);
         s.elongation.push(t.value(*line, rec, c[2])?);

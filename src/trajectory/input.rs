@@ -103,14 +103,6 @@ pub fn read_path(path: &Path) -> Result<RawPath> {
     }
     for (line, rec) in &t.rows {
         let line = *line;
-        if rec.len() != t.header.len() {
-            return Err(bad(
-                &t.file,
-                line,
-                "",
-                format!("{} fields, the header has {}", rec.len(), t.header.len()),
-            ));
-        }
         let time = t.value(line, rec, time_col)?;
         if let Some(&last) = out.time.last() {
             // NB: `value` has rejected every non-finite number.
