@@ -285,3 +285,23 @@ pub fn listing(dir: &Path) -> Vec<String> {
     names.sort();
     names
 }
+
+/// Simulates `poses` samples of the fixture `truth` with generator seed `seed` and
+/// 0.1 mm length noise into `dir/meas.csv`; asserts it succeeded.
+pub fn simulate(dir: &Path, truth: &str, poses: usize, seed: u64) -> PathBuf {
+    let meas = dir.join("meas.csv");
+    cdpr([
+        "simulate".as_ref(),
+        fixture(truth).as_os_str(),
+        "--poses".as_ref(),
+        poses.to_string().as_ref(),
+        "--seed".as_ref(),
+        seed.to_string().as_ref(),
+        "--noise-length".as_ref(),
+        "1e-4".as_ref(),
+        "-o".as_ref(),
+        meas.as_os_str(),
+    ])
+    .code(0);
+    meas
+}

@@ -2,26 +2,12 @@
 //! effect list; every fitted config then goes through `analyze`.
 
 use super::common::{analyze_ok, cdpr, fixture, tempdir};
-use std::path::Path;
 
-/// Simulates `poses` samples of `truth` into `dir/meas.csv`.
+/// `poses` samples of the fixture `truth` (seed 3).
 fn simulate(dir: &Path, truth: &str, poses: usize) -> std::path::PathBuf {
-    let meas = dir.join("meas.csv");
-    cdpr([
-        "simulate".as_ref(),
-        fixture(truth).as_os_str(),
-        "--poses".as_ref(),
-        poses.to_string().as_ref(),
-        "--seed".as_ref(),
-        "3".as_ref(),
-        "--noise-length".as_ref(),
-        "1e-4".as_ref(),
-        "-o".as_ref(),
-        meas.as_os_str(),
-    ])
-    .code(0);
-    meas
+    super::common::simulate(dir, truth, poses, 3)
 }
+use std::path::Path;
 
 fn report(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()

@@ -7,21 +7,7 @@ use std::path::{Path, PathBuf};
 /// Simulates `poses` samples of `tests/fixtures/fit4-truth.toml` (a 30 ms time lag, a
 /// 3 cm pulley radius, offsets) into `dir/meas.csv`.
 fn simulate(dir: &Path, poses: usize) -> PathBuf {
-    let meas = dir.join("meas.csv");
-    cdpr([
-        "simulate".as_ref(),
-        fixture("fit4-truth.toml").as_os_str(),
-        "--poses".as_ref(),
-        poses.to_string().as_ref(),
-        "--seed".as_ref(),
-        "3".as_ref(),
-        "--noise-length".as_ref(),
-        "1e-4".as_ref(),
-        "-o".as_ref(),
-        meas.as_os_str(),
-    ])
-    .code(0);
-    meas
+    crate::cli::common::simulate(dir, "fit4-truth.toml", poses, 3)
 }
 
 /// The rows of a CSV (header first), each split into fields.

@@ -1,6 +1,6 @@
 //! Inputs accepted that should have been refused, and messages that mislead.
 
-use crate::cli::common::{analyze, analyze_ok, cdpr, fixture, tempdir, Outcome};
+use crate::cli::common::{analyze, analyze_ok, cdpr, fixture, simulate, tempdir, Outcome};
 use std::path::{Path, PathBuf};
 
 /// `tests/fixtures/small.toml` with `edit` applied to its text, written into `dir`.
@@ -511,25 +511,6 @@ fn plot_refuses_a_frame_of_another_robot() {
     assert!(!png.exists(), "no picture is drawn");
 }
 
-/// Simulates `poses` samples of the fixture `truth` into `dir/meas.csv` (0.1 mm noise).
-fn simulated(dir: &Path, truth: &str, poses: &str) -> PathBuf {
-    let meas = dir.join("meas.csv");
-    cdpr([
-        "simulate".as_ref(),
-        fixture(truth).as_os_str(),
-        "--poses".as_ref(),
-        poses.as_ref(),
-        "--seed".as_ref(),
-        "5".as_ref(),
-        "--noise-length".as_ref(),
-        "1e-4".as_ref(),
-        "-o".as_ref(),
-        meas.as_os_str(),
-    ])
-    .code(0);
-    meas
-}
-
 /// Runs `fit CONFIG MEAS --report r.json -o f.toml EXTRA`; returns the outcome, the
 /// report and the fitted config's path.
 fn fit_report(
@@ -584,7 +565,7 @@ fn relative_lengths(csv: &str) -> String {
 #[test]
 fn fit_accepts_relative_encoder_readings() {
     let dir = tempdir();
-    let meas = simulated(dir.path(), "fit4-truth.toml", "200");
+    let meas = simulate(dir.path(), "fit4-truth.toml", 200, 5);
     let rel = relative_lengths(&std::fs::read_to_string(&meas).unwrap());
     assert!(rel.contains(",-"), "some readings are negative");
     std::fs::write(&meas, rel).unwrap();
@@ -600,7 +581,7 @@ fn fit_accepts_relative_encoder_readings() {
 #[test]
 fn fit_holds_out_the_end_of_a_time_series_by_default() {
     let dir = tempdir();
-    let meas = simulated(dir.path(), "fit4-truth.toml", "200");
+    let meas = simulate(dir.path(), "fit4-truth.toml", 200, 5);
     let (_, r, _) = fit_report(dir.path(), &fixture("fit4.toml"), &meas, &[]);
     assert_eq!(r["holdout"], "last:0.2", "{}", r["holdout"]);
 }
@@ -610,7 +591,7 @@ fn fit_holds_out_the_end_of_a_time_series_by_default() {
 #[test]
 fn fit_table_ends_with_the_final_model() {
     let dir = tempdir();
-    let meas = simulated(dir.path(), "fit4-truth.toml", "300");
+    let meas = simulate(dir.path(), "fit4-truth.toml", 300, 5);
     let (out, r, _) = fit_report(dir.path(), &fixture("fit4.toml"), &meas, &[]);
     let last = out
         .stderr
@@ -630,7 +611,7 @@ fn fit_table_ends_with_the_final_model() {
 #[test]
 fn fit_keeps_no_parameter_outside_its_physical_bounds() {
     let dir = tempdir();
-    let meas = simulated(dir.path(), "fit4-truth.toml", "200");
+    let meas = simulate(dir.path(), "fit4-truth.toml", 200, 5);
     let text = std::fs::read_to_string(&meas).unwrap();
     // Lengths replaced by constants (plus a small pattern): no pose dependence.
     let flat: String = text
